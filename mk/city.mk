@@ -1,0 +1,1 @@
+# city stage targets (owned by the city stage).

@@ -1,0 +1,1 @@
+# eval stage targets (owned by the eval stage).

@@ -1,0 +1,1 @@
+# flight stage targets (owned by the flight stage).

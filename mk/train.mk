@@ -1,0 +1,1 @@
+# train stage targets (owned by the train stage).

@@ -1,0 +1,1 @@
+# winds stage targets (owned by the winds stage).

@@ -1,0 +1,8 @@
+//! `teevtol info` (being built; the owning stage replaces this file).
+
+#[derive(clap::Args, Debug)]
+pub struct Args {}
+
+pub fn run(_args: Args) -> anyhow::Result<()> {
+    anyhow::bail!("`teevtol info` is not available in this build")
+}

@@ -1,0 +1,1 @@
+//! The eVTOL energy model and the POMDP environment (single and batched).

@@ -1,0 +1,1 @@
+//! OpenFOAM: case writer, runner and result reader.

@@ -1,0 +1,1 @@
+//! ONNX policies run through ort against the batched environment.

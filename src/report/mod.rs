@@ -1,0 +1,1 @@
+//! Tables, statistics (t-tests) and the paper's report.
