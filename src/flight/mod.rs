@@ -1,1 +1,36 @@
 //! The eVTOL energy model and the POMDP environment (single and batched).
+//!
+//! - [`EnergyConfig`] / [`EnergyModel::move_cost`]: THE energy and time of a
+//!   move; the planners, bindings and ONNX evaluation call it too.
+//! - [`FlightConfig`] (`[energy]` + `[env]`): every knob, TOML or JSON.
+//! - [`Scene`] (one wind field + obstacle distances) and [`World`] (scenes on
+//!   one grid + energy model + OD pools).
+//! - [`FlightEnv`] (one episode) and [`BatchEnv`] (N in parallel, training
+//!   or evaluation mode), both on the step rule in `episode.rs`.
+//!
+//! Invariants: pure (no IO besides [`FlightConfig::load`]), deterministic for
+//! a seed, no allocation per step in training mode.
+
+mod actions;
+mod batch;
+mod config;
+mod curriculum;
+mod energy;
+mod env;
+mod episode;
+mod error;
+mod obs;
+mod path;
+mod scene;
+
+pub use actions::{action_index, action_offset, move_actions, ACTION_OFFSETS, N_ACTIONS, STAY_ACTION};
+pub use batch::{BatchEnv, CauseCounts, EvalEpisode, StepBuffers};
+pub use config::{CurriculumConfig, EnvConfig, FlightConfig, RewardConfig, Strategy};
+pub use curriculum::{Curriculum, OdDraw, OdPair, OdPools, ShapingTable, STAGE_NAMES};
+pub use energy::{EnergyConfig, EnergyMode, EnergyModel, MoveCost};
+pub use env::{FlightEnv, Transition};
+pub use episode::{strategy_cost, EpisodeInfo, Termination};
+pub use error::FlightError;
+pub use obs::{OBS_DIM, OBS_NAMES, OBS_VERSION};
+pub use path::PathRecord;
+pub use scene::{Scene, World};

@@ -1,0 +1,378 @@
+//! [`BatchEnv`]: N episodes stepped in parallel (rayon) into
+//! structure-of-arrays buffers: observations `[N, 22]`, rewards, terminated
+//! and truncated flags. Training mode auto-resets a finished env in the same
+//! step (its last observation goes to [`BatchEnv::final_obs`]); evaluation
+//! mode runs an explicit list of episodes once and records their paths.
+
+use std::sync::Arc;
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+
+use super::actions::N_ACTIONS;
+use super::config::EnvConfig;
+use super::curriculum::{Curriculum, OdDraw, OdPair, ShapingTable};
+use super::episode::{Episode, EpisodeInfo, Rules, Termination};
+use super::error::FlightError;
+use super::obs::OBS_DIM;
+use super::path::PathRecord;
+use super::scene::World;
+
+/// One evaluation episode: a field index and an explicit pair.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EvalEpisode {
+    pub field: usize,
+    pub pair: OdPair,
+}
+
+/// Output buffers of a batched step, owned (for Rust callers; the Python
+/// bindings pass numpy memory to [`BatchEnv::step_into`] instead).
+#[derive(Clone, Debug)]
+pub struct StepBuffers {
+    pub obs: Vec<f32>,
+    pub reward: Vec<f32>,
+    pub terminated: Vec<bool>,
+    pub truncated: Vec<bool>,
+}
+
+impl StepBuffers {
+    pub fn new(n: usize) -> Self {
+        StepBuffers {
+            obs: vec![0.0; n * OBS_DIM],
+            reward: vec![0.0; n],
+            terminated: vec![false; n],
+            truncated: vec![false; n],
+        }
+    }
+}
+
+#[derive(Clone, Debug)]
+struct Slot {
+    episode: Episode,
+    rng: ChaCha8Rng,
+    /// Info of the episode that ended most recently.
+    last_info: EpisodeInfo,
+    /// Evaluation mode: the path so far and whether the episode ended.
+    path: Option<PathRecord>,
+    finished: bool,
+}
+
+/// Per-cause episode counters since construction.
+pub type CauseCounts = [u64; Termination::NAMES.len()];
+
+/// N environments over one [`World`].
+#[derive(Clone, Debug)]
+pub struct BatchEnv {
+    world: Arc<World>,
+    config: EnvConfig,
+    rules: Rules,
+    slots: Vec<Slot>,
+    final_obs: Vec<f32>,
+    evaluation: bool,
+    curriculum: Curriculum,
+    shaping: ShapingTable,
+    counts: CauseCounts,
+    seed: u64,
+}
+
+fn env_rng(seed: u64, i: usize) -> ChaCha8Rng {
+    let mut r = ChaCha8Rng::seed_from_u64(seed);
+    r.set_stream(i as u64);
+    r
+}
+
+impl BatchEnv {
+    /// Training mode: `n` envs with auto-reset, pairs from the curriculum,
+    /// fields drawn uniformly. Env `i` uses stream `i` of a ChaCha8
+    /// generator seeded with `seed`.
+    ///
+    /// # Errors
+    /// `n == 0` or empty OD pools.
+    pub fn new(world: Arc<World>, config: &EnvConfig, n: usize, seed: u64) -> Result<Self, FlightError> {
+        if n == 0 {
+            return Err(FlightError::Empty("a batch needs at least one env".into()));
+        }
+        if world.pools.is_empty() {
+            return Err(FlightError::Empty("training mode needs OD pools; none given".into()));
+        }
+        let mut env = Self::empty(world, config, n, seed, false);
+        env.reset(Some(seed), &mut vec![0.0; n * OBS_DIM])?;
+        Ok(env)
+    }
+
+    /// Evaluation mode: one env per episode, no auto-reset, paths recorded.
+    /// After an episode ends its env stays finished (reward 0, flags false).
+    ///
+    /// # Errors
+    /// No episodes, a field index out of range, or a pair cell outside the
+    /// grid or solid.
+    pub fn evaluation(
+        world: Arc<World>,
+        config: &EnvConfig,
+        episodes: &[EvalEpisode],
+    ) -> Result<Self, FlightError> {
+        if episodes.is_empty() {
+            return Err(FlightError::Empty("evaluation needs at least one episode".into()));
+        }
+        for (i, e) in episodes.iter().enumerate() {
+            if e.field >= world.scenes.len() {
+                return Err(FlightError::FieldIndex { found: e.field, n: world.scenes.len() });
+            }
+            world.check_pair(&e.pair, &format!("evaluation episode {i}"))?;
+        }
+        let mut env = Self::empty(world, config, episodes.len(), 0, true);
+        for (slot, e) in env.slots.iter_mut().zip(episodes) {
+            let draw = OdDraw { stage: 0, pair_id: u32::MAX, pair: e.pair };
+            slot.episode = Episode::start(&env.world, e.field as u32, draw);
+            slot.path = Some(PathRecord::starting_at(e.pair.origin));
+        }
+        Ok(env)
+    }
+
+    fn empty(world: Arc<World>, config: &EnvConfig, n: usize, seed: u64, evaluation: bool) -> Self {
+        let rules = Rules::new(config, world.model.config().battery_j);
+        let c = [0usize; 3];
+        let draw = OdDraw { stage: 0, pair_id: u32::MAX, pair: OdPair { origin: c, dest: c } };
+        let proto = Episode::start(&world, 0, draw);
+        let slots = (0..n)
+            .map(|i| Slot {
+                episode: proto.clone(),
+                rng: env_rng(seed, i),
+                last_info: EpisodeInfo::default(),
+                path: None,
+                finished: false,
+            })
+            .collect();
+        BatchEnv {
+            curriculum: Curriculum::new(&config.curriculum, &world.pools),
+            shaping: ShapingTable::new(world.scenes.len(), world.pools.len()),
+            rules,
+            config: config.clone(),
+            slots,
+            final_obs: vec![0.0; n * OBS_DIM],
+            evaluation,
+            counts: [0; Termination::NAMES.len()],
+            seed,
+            world,
+        }
+    }
+
+    pub fn num_envs(&self) -> usize {
+        self.slots.len()
+    }
+
+    pub fn world(&self) -> &Arc<World> {
+        &self.world
+    }
+
+    pub fn config(&self) -> &EnvConfig {
+        &self.config
+    }
+
+    pub fn is_evaluation(&self) -> bool {
+        self.evaluation
+    }
+
+    /// Seed given at construction or at the last seeded reset.
+    pub fn seed(&self) -> u64 {
+        self.seed
+    }
+
+    /// Starts every env afresh (training: new draws; evaluation: the same
+    /// episodes again) and writes the observations into `obs` (`[N, 22]`).
+    /// `seed` reseeds every env's generator.
+    ///
+    /// # Errors
+    /// `obs` of the wrong length.
+    pub fn reset(&mut self, seed: Option<u64>, obs: &mut [f32]) -> Result<(), FlightError> {
+        check_len("obs", obs.len(), self.slots.len() * OBS_DIM)?;
+        if let Some(s) = seed {
+            self.seed = s;
+            for (i, slot) in self.slots.iter_mut().enumerate() {
+                slot.rng = env_rng(s, i);
+            }
+        }
+        let world = &*self.world;
+        let curriculum = &self.curriculum;
+        let evaluation = self.evaluation;
+        self.slots.par_iter_mut().zip(obs.par_chunks_mut(OBS_DIM)).for_each(|(slot, o)| {
+            if evaluation {
+                let draw = slot.episode.draw;
+                slot.episode = Episode::start(world, slot.episode.field, draw);
+                slot.path = Some(PathRecord::starting_at(draw.pair.origin));
+                slot.finished = false;
+            } else {
+                redraw(world, curriculum, slot);
+            }
+            slot.episode.write_obs(world, world.model.config().battery_j, o);
+        });
+        Ok(())
+    }
+
+    /// Convenience: [`BatchEnv::step_into`] with owned buffers.
+    ///
+    /// # Errors
+    /// As [`BatchEnv::step_into`].
+    pub fn step<A: Copy + Into<i64> + Sync>(
+        &mut self,
+        actions: &[A],
+        out: &mut StepBuffers,
+    ) -> Result<usize, FlightError> {
+        self.step_into(actions, &mut out.obs, &mut out.reward, &mut out.terminated, &mut out.truncated)
+    }
+
+    /// Steps every env with its action and writes the new observations,
+    /// rewards and flags. Returns how many episodes ended.
+    ///
+    /// # Errors
+    /// Wrong buffer or action counts, or an action outside 0..27 (checked
+    /// before anything moves).
+    pub fn step_into<A: Copy + Into<i64> + Sync>(
+        &mut self,
+        actions: &[A],
+        obs: &mut [f32],
+        reward: &mut [f32],
+        terminated: &mut [bool],
+        truncated: &mut [bool],
+    ) -> Result<usize, FlightError> {
+        let n = self.slots.len();
+        if actions.len() != n {
+            return Err(FlightError::ActionCount { found: actions.len(), expected: n });
+        }
+        check_len("obs", obs.len(), n * OBS_DIM)?;
+        check_len("reward", reward.len(), n)?;
+        check_len("terminated", terminated.len(), n)?;
+        check_len("truncated", truncated.len(), n)?;
+        if let Some(&bad) = actions.iter().find(|&&a| !(0..N_ACTIONS as i64).contains(&a.into())) {
+            return Err(FlightError::InvalidAction(bad.into()));
+        }
+        let world = &*self.world;
+        let rules = &self.rules;
+        let curriculum = &self.curriculum;
+        let evaluation = self.evaluation;
+        let min_len = (n / (4 * rayon::current_num_threads().max(1))).clamp(64, 4096);
+        self.slots
+            .par_iter_mut()
+            .zip(obs.par_chunks_mut(OBS_DIM))
+            .zip(self.final_obs.par_chunks_mut(OBS_DIM))
+            .zip(reward.par_iter_mut())
+            .zip(terminated.par_iter_mut())
+            .zip(truncated.par_iter_mut())
+            .zip(actions.par_iter())
+            .with_min_len(min_len)
+            .for_each(|((((((slot, o), fo), r), te), tr), &a)| {
+                if slot.finished {
+                    *r = 0.0;
+                    *te = false;
+                    *tr = false;
+                    return;
+                }
+                let res = slot.episode.step(world, rules, a.into() as usize, &mut slot.rng);
+                if let (Some(path), Some(c)) = (slot.path.as_mut(), res.cost.as_ref()) {
+                    path.push(slot.episode.cell.map(|x| x as usize), c.energy_j, c.time_s);
+                }
+                *r = res.reward as f32;
+                *te = res.cause.is_terminal();
+                *tr = res.cause.is_truncation();
+                slot.episode.write_obs(world, rules.battery_j, o);
+                if res.cause != Termination::Running {
+                    slot.last_info = slot.episode.info(res.cause);
+                    fo.copy_from_slice(o);
+                    if evaluation {
+                        slot.finished = true;
+                    } else {
+                        redraw(world, curriculum, slot);
+                        slot.episode.write_obs(world, rules.battery_j, o);
+                    }
+                }
+            });
+        // Shaping and curriculum statistics are shared across envs; applying
+        // them in index order after the parallel phase keeps runs deterministic.
+        let mut n_done = 0;
+        for i in 0..n {
+            if !(terminated[i] || truncated[i]) {
+                continue;
+            }
+            n_done += 1;
+            let info = &mut self.slots[i].last_info;
+            self.counts[info.cause as usize] += 1;
+            if info.pair_id == u32::MAX {
+                continue;
+            }
+            if info.cause == Termination::Success {
+                let cost = self.rules.episode_cost(info.energy_j, info.time_s);
+                let bonus = self.shaping.on_success(
+                    info.field as usize,
+                    info.pair_id as usize,
+                    cost,
+                    self.rules.kappa,
+                );
+                reward[i] += bonus as f32;
+                info.episode_return += bonus;
+            }
+            self.curriculum.record(
+                info.stage as usize,
+                info.cause == Termination::Success,
+                &self.world.pools,
+            );
+        }
+        Ok(n_done)
+    }
+
+    /// Last observations of the envs that ended in the latest step (rows of
+    /// other envs are stale).
+    pub fn final_obs(&self) -> &[f32] {
+        &self.final_obs
+    }
+
+    /// Info of env `i`'s most recently finished episode.
+    pub fn last_info(&self, i: usize) -> &EpisodeInfo {
+        &self.slots[i].last_info
+    }
+
+    /// Evaluation mode: whether env `i`'s episode has ended.
+    pub fn is_finished(&self, i: usize) -> bool {
+        self.slots[i].finished
+    }
+
+    pub fn all_finished(&self) -> bool {
+        self.slots.iter().all(|s| s.finished)
+    }
+
+    /// Evaluation mode: the path of env `i` (None in training mode).
+    pub fn path(&self, i: usize) -> Option<&PathRecord> {
+        self.slots[i].path.as_ref()
+    }
+
+    /// Episodes ended per cause since construction.
+    pub fn cause_counts(&self) -> &CauseCounts {
+        &self.counts
+    }
+
+    pub fn curriculum(&self) -> &Curriculum {
+        &self.curriculum
+    }
+
+    pub fn set_stage(&mut self, stage: usize) {
+        self.curriculum.set_stage(stage, &self.world.pools);
+    }
+
+    pub fn shaping(&self) -> &ShapingTable {
+        &self.shaping
+    }
+}
+
+fn redraw(world: &World, curriculum: &Curriculum, slot: &mut Slot) {
+    let field = slot.rng.random_range(0..world.scenes.len()) as u32;
+    let draw = curriculum.draw(&world.pools, &mut slot.rng).unwrap_or(slot.episode.draw);
+    slot.episode = Episode::start(world, field, draw);
+}
+
+fn check_len(what: &'static str, found: usize, expected: usize) -> Result<(), FlightError> {
+    if found == expected {
+        Ok(())
+    } else {
+        Err(FlightError::BufferLength { what, found, expected })
+    }
+}

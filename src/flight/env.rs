@@ -1,0 +1,191 @@
+//! [`FlightEnv`]: one episode at a time (the Gymnasium single env, tests,
+//! replaying planned paths).
+
+use std::sync::Arc;
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use super::actions::N_ACTIONS;
+use super::config::EnvConfig;
+use super::curriculum::{Curriculum, OdDraw, OdPair, ShapingTable};
+use super::energy::MoveCost;
+use super::episode::{Episode, EpisodeInfo, Rules, Termination};
+use super::error::FlightError;
+use super::obs::OBS_DIM;
+use super::path::PathRecord;
+use super::scene::World;
+
+/// What one step returns.
+#[derive(Clone, Debug)]
+pub struct Transition {
+    pub obs: [f32; OBS_DIM],
+    pub reward: f64,
+    pub terminated: bool,
+    pub truncated: bool,
+    /// Cost of the move (`None` when the step failed before moving).
+    pub cost: Option<MoveCost>,
+    /// Set on the last step of an episode.
+    pub info: Option<EpisodeInfo>,
+}
+
+/// A single eVTOL episode over a [`World`].
+#[derive(Clone, Debug)]
+pub struct FlightEnv {
+    world: Arc<World>,
+    config: EnvConfig,
+    rules: Rules,
+    rng: ChaCha8Rng,
+    episode: Episode,
+    running: bool,
+    curriculum: Curriculum,
+    shaping: ShapingTable,
+    path: PathRecord,
+}
+
+impl FlightEnv {
+    /// The env starts with an episode drawn from the pools (or, with empty
+    /// pools, from origin = dest = the first free cell, until
+    /// [`FlightEnv::reset_to`] is called).
+    pub fn new(world: Arc<World>, config: &EnvConfig, seed: u64) -> Self {
+        let rules = Rules::new(config, world.model.config().battery_j);
+        let curriculum = Curriculum::new(&config.curriculum, &world.pools);
+        let shaping = ShapingTable::new(world.scenes.len(), world.pools.len());
+        let first_free = (0..world.grid().n_cells()).find(|&i| !world.scenes[0].is_solid(i)).unwrap_or(0);
+        let c = world.grid().cell(first_free);
+        let draw = OdDraw { stage: 0, pair_id: u32::MAX, pair: OdPair { origin: c, dest: c } };
+        let episode = Episode::start(&world, 0, draw);
+        let mut env = FlightEnv {
+            world,
+            config: config.clone(),
+            rules,
+            rng: ChaCha8Rng::seed_from_u64(seed),
+            episode,
+            running: false,
+            curriculum,
+            shaping,
+            path: PathRecord::starting_at(c),
+        };
+        env.reset(Some(seed));
+        env
+    }
+
+    pub fn world(&self) -> &Arc<World> {
+        &self.world
+    }
+
+    pub fn config(&self) -> &EnvConfig {
+        &self.config
+    }
+
+    /// Starts an episode on a random field with a pair from the curriculum;
+    /// `seed` reseeds the generator (same seed, same episode).
+    pub fn reset(&mut self, seed: Option<u64>) -> [f32; OBS_DIM] {
+        if let Some(s) = seed {
+            self.rng = ChaCha8Rng::seed_from_u64(s);
+        }
+        let field = self.rng.random_range(0..self.world.scenes.len()) as u32;
+        match self.curriculum.draw(&self.world.pools, &mut self.rng) {
+            Some(draw) => self.start(field, draw),
+            None => self.start(field, self.episode.draw),
+        }
+    }
+
+    /// Starts an episode on `field` between an explicit pair (no shaping).
+    ///
+    /// # Errors
+    /// Field out of range, or a cell outside the grid or solid.
+    pub fn reset_to(&mut self, field: usize, pair: OdPair) -> Result<[f32; OBS_DIM], FlightError> {
+        if field >= self.world.scenes.len() {
+            return Err(FlightError::FieldIndex { found: field, n: self.world.scenes.len() });
+        }
+        self.world.check_pair(&pair, "explicit pair")?;
+        Ok(self.start(field as u32, OdDraw { stage: 0, pair_id: u32::MAX, pair }))
+    }
+
+    fn start(&mut self, field: u32, draw: OdDraw) -> [f32; OBS_DIM] {
+        self.episode = Episode::start(&self.world, field, draw);
+        self.running = true;
+        self.path = PathRecord::starting_at(draw.pair.origin);
+        self.observation()
+    }
+
+    pub fn observation(&self) -> [f32; OBS_DIM] {
+        let mut obs = [0f32; OBS_DIM];
+        self.episode.write_obs(&self.world, self.rules.battery_j, &mut obs);
+        obs
+    }
+
+    /// The current episode's pair and field.
+    pub fn current(&self) -> (usize, OdPair) {
+        (self.episode.field as usize, self.episode.draw.pair)
+    }
+
+    /// Path flown so far in this episode.
+    pub fn path(&self) -> &PathRecord {
+        &self.path
+    }
+
+    /// One step with action index `a`.
+    ///
+    /// # Errors
+    /// `a` outside 0..27, or the episode already ended.
+    pub fn step(&mut self, a: i64) -> Result<Transition, FlightError> {
+        if !(0..N_ACTIONS as i64).contains(&a) {
+            return Err(FlightError::InvalidAction(a));
+        }
+        if !self.running {
+            return Err(FlightError::EpisodeOver);
+        }
+        let r = self.episode.step(&self.world, &self.rules, a as usize, &mut self.rng);
+        let mut reward = r.reward;
+        if let Some(c) = &r.cost {
+            self.path.push(self.episode.cell.map(|x| x as usize), c.energy_j, c.time_s);
+        }
+        let info = if r.cause == Termination::Running {
+            None
+        } else {
+            self.running = false;
+            let pooled = self.episode.draw.pair_id != u32::MAX;
+            if r.cause == Termination::Success && pooled {
+                let cost = self.rules.episode_cost(self.episode.energy_j, self.episode.time_s);
+                let bonus = self.shaping.on_success(
+                    self.episode.field as usize,
+                    self.episode.draw.pair_id as usize,
+                    cost,
+                    self.rules.kappa,
+                );
+                reward += bonus;
+                self.episode.ret += bonus;
+            }
+            if pooled {
+                self.curriculum.record(
+                    self.episode.draw.stage as usize,
+                    r.cause == Termination::Success,
+                    &self.world.pools,
+                );
+            }
+            Some(self.episode.info(r.cause))
+        };
+        Ok(Transition {
+            obs: self.observation(),
+            reward,
+            terminated: r.cause.is_terminal(),
+            truncated: r.cause.is_truncation(),
+            cost: r.cost,
+            info,
+        })
+    }
+
+    pub fn curriculum(&self) -> &Curriculum {
+        &self.curriculum
+    }
+
+    pub fn set_stage(&mut self, stage: usize) {
+        self.curriculum.set_stage(stage, &self.world.pools);
+    }
+
+    pub fn shaping(&self) -> &ShapingTable {
+        &self.shaping
+    }
+}

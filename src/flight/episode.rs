@@ -1,0 +1,254 @@
+//! One episode's state and THE step rule shared by [`super::FlightEnv`] and
+//! [`super::BatchEnv`]: move, cost, reward, termination, observation.
+
+use rand::Rng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::StandardNormal;
+
+use super::actions::ACTION_OFFSETS;
+use super::config::EnvConfig;
+use super::curriculum::OdDraw;
+use super::energy::MoveCost;
+use super::obs::OBS_DIM;
+use super::scene::World;
+
+/// Why an episode ended (`Running` while it has not).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[repr(u8)]
+pub enum Termination {
+    #[default]
+    Running = 0,
+    Success = 1,
+    OutOfBounds = 2,
+    Collision = 3,
+    BatteryDepleted = 4,
+    /// The step limit; reported as `truncated` (not `terminated`), with the
+    /// failure reward.
+    StepLimit = 5,
+}
+
+impl Termination {
+    /// Names by code, for the bindings and reports.
+    pub const NAMES: [&'static str; 6] =
+        ["running", "success", "out_of_bounds", "collision", "battery_depleted", "step_limit"];
+
+    pub fn name(self) -> &'static str {
+        Self::NAMES[self as usize]
+    }
+
+    /// Ended, but by the step limit rather than by the MDP.
+    pub fn is_truncation(self) -> bool {
+        self == Termination::StepLimit
+    }
+
+    pub fn is_terminal(self) -> bool {
+        !matches!(self, Termination::Running | Termination::StepLimit)
+    }
+}
+
+/// Summary of a finished episode.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct EpisodeInfo {
+    pub field: u32,
+    pub stage: u8,
+    /// Flat pool pair id, `u32::MAX` for explicit pairs.
+    pub pair_id: u32,
+    pub origin: [usize; 3],
+    pub dest: [usize; 3],
+    pub energy_j: f64,
+    pub time_s: f64,
+    /// Ground distance flown, m.
+    pub path_m: f64,
+    /// Steps taken (moves and hovers, plus the failing step if any).
+    pub steps: u32,
+    pub cause: Termination,
+    /// Undiscounted sum of rewards including terminal reward and shaping.
+    pub episode_return: f64,
+}
+
+/// The reward/termination rules with the strategy applied.
+#[derive(Clone, Debug)]
+pub(crate) struct Rules {
+    /// (per kJ, per s, per m of distance change).
+    pub weights: [f64; 3],
+    pub success: f64,
+    pub failure: f64,
+    pub kappa: f64,
+    pub max_steps: u32,
+    pub gusts: bool,
+    pub battery_j: f64,
+}
+
+impl Rules {
+    pub fn new(cfg: &EnvConfig, battery_j: f64) -> Self {
+        Rules {
+            weights: cfg.reward.weights(cfg.strategy),
+            success: cfg.reward.success_reward,
+            failure: cfg.reward.failure_reward,
+            kappa: cfg.reward.shaping_kappa,
+            max_steps: cfg.max_steps,
+            gusts: cfg.gusts,
+            battery_j,
+        }
+    }
+
+    /// The strategy's episode cost C = −(α1·E_kJ + α2·T) used by the shaping.
+    pub fn episode_cost(&self, energy_j: f64, time_s: f64) -> f64 {
+        -(self.weights[0] * energy_j * 1e-3 + self.weights[1] * time_s)
+    }
+}
+
+/// The strategy cost of an episode, as the shaping sees it.
+pub fn strategy_cost(cfg: &EnvConfig, energy_j: f64, time_s: f64) -> f64 {
+    Rules::new(cfg, 1.0).episode_cost(energy_j, time_s)
+}
+
+/// Live state of one episode.
+#[derive(Clone, Debug)]
+pub(crate) struct Episode {
+    pub field: u32,
+    pub draw: OdDraw,
+    pub cell: [i32; 3],
+    pub cell_idx: u32,
+    pub dest_idx: u32,
+    pub steps: u32,
+    pub energy_j: f64,
+    pub time_s: f64,
+    pub path_m: f64,
+    pub ret: f64,
+    pub dist_m: f64,
+    /// Energy of the last three moves, kJ, newest first.
+    pub last_e_kj: [f32; 3],
+}
+
+/// Result of one step.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct StepResult {
+    pub reward: f64,
+    pub cause: Termination,
+    /// The move's cost when the aircraft moved (or hovered).
+    pub cost: Option<MoveCost>,
+}
+
+#[inline]
+fn dist_m(a: [i32; 3], b: [usize; 3], spacing: &[f64; 3]) -> f64 {
+    let dx = (a[0] - b[0] as i32) as f64 * spacing[0];
+    let dy = (a[1] - b[1] as i32) as f64 * spacing[1];
+    let dz = (a[2] - b[2] as i32) as f64 * spacing[2];
+    (dx * dx + dy * dy + dz * dz).sqrt()
+}
+
+impl Episode {
+    pub fn start(world: &World, field: u32, draw: OdDraw) -> Self {
+        let grid = world.grid();
+        let o = draw.pair.origin;
+        Episode {
+            field,
+            draw,
+            cell: o.map(|c| c as i32),
+            cell_idx: grid.index(o) as u32,
+            dest_idx: grid.index(draw.pair.dest) as u32,
+            steps: 0,
+            energy_j: 0.0,
+            time_s: 0.0,
+            path_m: 0.0,
+            ret: 0.0,
+            dist_m: dist_m(o.map(|c| c as i32), draw.pair.dest, &grid.spacing),
+            last_e_kj: [0.0; 3],
+        }
+    }
+
+    /// THE step rule. `a` must be < 27 (callers validate).
+    #[inline]
+    pub fn step(&mut self, world: &World, rules: &Rules, a: usize, rng: &mut ChaCha8Rng) -> StepResult {
+        let scene = &world.scenes[self.field as usize];
+        let grid = &scene.grid;
+        let d = ACTION_OFFSETS[a];
+        let nc = [self.cell[0] + d[0] as i32, self.cell[1] + d[1] as i32, self.cell[2] + d[2] as i32];
+        self.steps += 1;
+        let fail = |ep: &mut Episode, cause| {
+            ep.ret += rules.failure;
+            StepResult { reward: rules.failure, cause, cost: None }
+        };
+        if !(0..3).all(|i| nc[i] >= 0 && (nc[i] as usize) < grid.shape[i]) {
+            return fail(self, Termination::OutOfBounds);
+        }
+        let nidx = (nc[2] as usize * grid.shape[1] + nc[1] as usize) * grid.shape[0] + nc[0] as usize;
+        if scene.solid[nidx] != 0 {
+            return fail(self, Termination::Collision);
+        }
+        let wa = scene.wind[self.cell_idx as usize];
+        let wb = scene.wind[nidx];
+        let cost = if rules.gusts {
+            let sigma = 0.5 * (scene.gust_sigma[self.cell_idx as usize] + scene.gust_sigma[nidx]) as f64;
+            let w = [0, 1, 2].map(|i| {
+                let n: f64 = rng.sample(StandardNormal);
+                0.5 * (wa[i] as f64 + wb[i] as f64) + sigma * n
+            });
+            world.model.move_cost_in_wind(a, w)
+        } else {
+            world.model.move_cost(a, wa, wb)
+        };
+        self.energy_j += cost.energy_j;
+        self.time_s += cost.time_s;
+        self.path_m += cost.length_m;
+        let new_dist = dist_m(nc, self.draw.pair.dest, &grid.spacing);
+        let w = &rules.weights;
+        let mut reward = w[0] * cost.energy_j * 1e-3 + w[1] * cost.time_s + w[2] * (new_dist - self.dist_m);
+        self.dist_m = new_dist;
+        self.cell = nc;
+        self.cell_idx = nidx as u32;
+        self.last_e_kj = [(cost.energy_j * 1e-3) as f32, self.last_e_kj[0], self.last_e_kj[1]];
+        let cause = if nidx as u32 == self.dest_idx {
+            reward += rules.success;
+            Termination::Success
+        } else if self.energy_j >= rules.battery_j {
+            reward += rules.failure;
+            Termination::BatteryDepleted
+        } else if self.steps >= rules.max_steps {
+            reward += rules.failure;
+            Termination::StepLimit
+        } else {
+            Termination::Running
+        };
+        self.ret += reward;
+        StepResult { reward, cause, cost: Some(cost) }
+    }
+
+    /// Writes the 22-float observation into `out`.
+    #[inline]
+    pub fn write_obs(&self, world: &World, battery_j: f64, out: &mut [f32]) {
+        let scene = &world.scenes[self.field as usize];
+        let g = &scene.grid;
+        let idx = self.cell_idx as usize;
+        let dest = self.draw.pair.dest;
+        let o = scene.obstacle_m[idx];
+        let w = scene.wind[idx];
+        let out: &mut [f32; OBS_DIM] = (&mut out[..OBS_DIM]).try_into().expect("obs slot of 22 floats");
+        for a in 0..3 {
+            out[a] = self.cell[a] as f32;
+            out[3 + a] = dest[a] as f32;
+            out[12 + a] = (g.origin[a] + (self.cell[a] as f64 + 0.5) * g.spacing[a]) as f32;
+            out[15 + a] = w[a];
+            out[19 + a] = self.last_e_kj[a];
+        }
+        out[6..12].copy_from_slice(&o);
+        out[18] = (1.0 - self.energy_j / battery_j).max(0.0) as f32;
+    }
+
+    pub fn info(&self, cause: Termination) -> EpisodeInfo {
+        EpisodeInfo {
+            field: self.field,
+            stage: self.draw.stage,
+            pair_id: self.draw.pair_id,
+            origin: self.draw.pair.origin,
+            dest: self.draw.pair.dest,
+            energy_j: self.energy_j,
+            time_s: self.time_s,
+            path_m: self.path_m,
+            steps: self.steps,
+            cause,
+            episode_return: self.ret,
+        }
+    }
+}

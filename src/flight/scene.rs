@@ -1,0 +1,153 @@
+//! What an environment flies through: one wind field with its obstacle
+//! distances ([`Scene`]), and a set of scenes on one grid with the energy
+//! model and the OD pools ([`World`]).
+
+use std::sync::Arc;
+
+use crate::wind::WindField;
+use crate::Grid;
+
+use super::curriculum::{OdPair, OdPools};
+use super::energy::{EnergyConfig, EnergyModel};
+use super::error::FlightError;
+
+/// One wind field laid out for the step loop: wind, turbulence σ and the six
+/// obstacle distances interleaved per cell so a step touches few cache lines.
+#[derive(Clone, Debug)]
+pub struct Scene {
+    pub name: String,
+    pub grid: Grid,
+    pub(crate) wind: Vec<[f32; 3]>,
+    /// Gust standard deviation √(2k/3), m/s.
+    pub(crate) gust_sigma: Vec<f32>,
+    pub(crate) solid: Vec<u8>,
+    /// Distances (m) to the nearest solid cell or boundary along
+    /// +x, −x, +y, −y, +z, −z (front, back, left, right, up, down).
+    pub(crate) obstacle_m: Vec<[f32; 6]>,
+}
+
+impl Scene {
+    /// Builds a scene from a field and its obstacle distances in DESIGN order
+    /// (front, back, left, right, up, down), as `city::ObstacleDistances`
+    /// computes them.
+    ///
+    /// # Errors
+    /// An array whose length is not the field's cell count.
+    pub fn from_parts(field: &WindField, obstacle_m: [&[f32]; 6]) -> Result<Scene, FlightError> {
+        let n = field.grid.n_cells();
+        let names = ["u", "v", "w", "k", "solid"];
+        let lens = [field.u.len(), field.v.len(), field.w.len(), field.k.len(), field.solid.len()];
+        for (name, len) in names.iter().zip(lens) {
+            if len != n {
+                return Err(FlightError::ArrayLength {
+                    what: format!("wind `{name}`"),
+                    found: len,
+                    expected: n,
+                });
+            }
+        }
+        let dir = ["front", "back", "left", "right", "up", "down"];
+        for (name, d) in dir.iter().zip(obstacle_m.iter()) {
+            if d.len() != n {
+                return Err(FlightError::ArrayLength {
+                    what: format!("obstacle distance `{name}`"),
+                    found: d.len(),
+                    expected: n,
+                });
+            }
+        }
+        Ok(Scene {
+            name: field.meta.name.clone(),
+            grid: field.grid,
+            wind: (0..n).map(|i| [field.u[i], field.v[i], field.w[i]]).collect(),
+            gust_sigma: field.k.iter().map(|&k| (2.0 * k.max(0.0) / 3.0).sqrt()).collect(),
+            solid: field.solid.clone(),
+            obstacle_m: (0..n).map(|i| obstacle_m.map(|d| d[i])).collect(),
+        })
+    }
+
+    #[inline]
+    pub fn wind_at(&self, idx: usize) -> [f32; 3] {
+        self.wind[idx]
+    }
+
+    #[inline]
+    pub fn is_solid(&self, idx: usize) -> bool {
+        self.solid[idx] != 0
+    }
+
+    pub fn solid(&self) -> &[u8] {
+        &self.solid
+    }
+
+    #[inline]
+    pub fn obstacle_m(&self, idx: usize) -> [f32; 6] {
+        self.obstacle_m[idx]
+    }
+}
+
+/// Scenes sharing one grid, the energy model for that grid's spacing, and
+/// the OD pools; shared read-only by every environment.
+#[derive(Clone, Debug)]
+pub struct World {
+    pub scenes: Vec<Scene>,
+    pub model: EnergyModel,
+    pub pools: OdPools,
+}
+
+impl World {
+    /// # Errors
+    /// No scenes, scenes on different grids, or an OD cell that is outside
+    /// the grid or solid in some scene.
+    pub fn new(scenes: Vec<Scene>, energy: &EnergyConfig, pools: OdPools) -> Result<Arc<World>, FlightError> {
+        let first =
+            scenes.first().ok_or_else(|| FlightError::Empty("a world needs at least one scene".into()))?;
+        let grid = first.grid;
+        for (i, s) in scenes.iter().enumerate() {
+            if s.grid != grid {
+                return Err(FlightError::GridMismatch { index: i, found: s.grid, expected: grid });
+            }
+        }
+        for (stage, pool) in pools.stages.iter().enumerate() {
+            for (i, p) in pool.iter().enumerate() {
+                for (what, cell) in [("origin", p.origin), ("dest", p.dest)] {
+                    check_free(&scenes, &grid, cell, &format!("stage {stage} #{i} {what}"))?;
+                }
+            }
+        }
+        let model = EnergyModel::new(energy, grid.spacing);
+        Ok(Arc::new(World { scenes, model, pools }))
+    }
+
+    pub fn grid(&self) -> &Grid {
+        &self.scenes[0].grid
+    }
+
+    /// Checks an explicit (evaluation) OD pair against every scene.
+    ///
+    /// # Errors
+    /// A cell outside the grid or solid in some scene.
+    pub fn check_pair(&self, p: &OdPair, what: &str) -> Result<(), FlightError> {
+        check_free(&self.scenes, self.grid(), p.origin, &format!("{what} origin"))?;
+        check_free(&self.scenes, self.grid(), p.dest, &format!("{what} dest"))
+    }
+}
+
+fn check_free(scenes: &[Scene], grid: &Grid, cell: [usize; 3], what: &str) -> Result<(), FlightError> {
+    if !(0..3).all(|a| cell[a] < grid.shape[a]) {
+        return Err(FlightError::BadOdCell {
+            what: what.to_owned(),
+            cell,
+            problem: format!("is outside the grid of shape {:?}", grid.shape),
+        });
+    }
+    let idx = grid.index(cell);
+    if let Some(s) = scenes.iter().find(|s| s.is_solid(idx)) {
+        return Err(FlightError::BadOdCell {
+            what: what.to_owned(),
+            cell,
+            problem: format!("is solid in scene `{}`", s.name),
+        });
+    }
+    Ok(())
+}
