@@ -22,6 +22,7 @@ mod error;
 mod obs;
 mod path;
 mod scene;
+pub mod synthetic;
 
 pub use actions::{action_index, action_offset, move_actions, ACTION_OFFSETS, N_ACTIONS, STAY_ACTION};
 pub use batch::{BatchEnv, CauseCounts, EvalEpisode, StepBuffers};

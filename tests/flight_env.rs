@@ -1,0 +1,190 @@
+//! Environment behaviour: every termination cause, seeded determinism,
+//! batched vs single stepping, shaping, evaluation-mode paths.
+
+use std::sync::Arc;
+
+use teevtol::flight::synthetic::{scene_of, synthetic_world, SyntheticSpec};
+use teevtol::flight::{
+    action_index, BatchEnv, EnergyConfig, EnvConfig, EvalEpisode, FlightEnv, OdPair, OdPools, StepBuffers,
+    Termination, Transition, World, OBS_DIM, STAY_ACTION,
+};
+use teevtol::wind::WindField;
+use teevtol::Grid;
+
+/// A 6×4×4 box with one solid cell at (3, 1, 1) and a 2 m/s +x wind.
+fn tiny_world(energy: EnergyConfig) -> Arc<World> {
+    let grid = Grid { origin: [0.0; 3], spacing: [10.0; 3], shape: [6, 4, 4] };
+    let mut solid = vec![0u8; grid.n_cells()];
+    solid[grid.index([3, 1, 1])] = 1;
+    let field = WindField::uniform(grid, solid, [2.0, 0.0, 0.0]);
+    let pools = OdPools { stages: [vec![OdPair { origin: [0, 1, 1], dest: [2, 1, 1] }], vec![], vec![]] };
+    World::new(vec![scene_of(&field)], &energy, pools).unwrap()
+}
+
+fn run(env: &mut FlightEnv, actions: &[[i8; 3]]) -> Vec<Transition> {
+    actions.iter().map(|d| env.step(action_index(*d) as i64).unwrap()).collect()
+}
+
+#[test]
+fn success_reward_and_observation_layout() {
+    let world = tiny_world(EnergyConfig::default());
+    let cfg = EnvConfig::default();
+    let mut env = FlightEnv::new(world.clone(), &cfg, 7);
+    let obs = env.observation();
+    assert_eq!(&obs[0..6], &[0.0, 1.0, 1.0, 2.0, 1.0, 1.0]);
+    // Obstacles: +x: solid at i=3 → (3 − 0.5)·10; −x: the boundary 5 m away.
+    assert_eq!(&obs[6..12], &[25.0, 5.0, 25.0, 15.0, 25.0, 15.0]);
+    assert_eq!(&obs[12..18], &[5.0, 15.0, 15.0, 2.0, 0.0, 0.0]);
+    assert_eq!(&obs[18..22], &[1.0, 0.0, 0.0, 0.0]);
+    let t = run(&mut env, &[[1, 0, 0], [1, 0, 0]]);
+    let c = world.model.move_cost(action_index([1, 0, 0]), [2.0, 0.0, 0.0], [2.0, 0.0, 0.0]);
+    let step_r = -3.5 * c.energy_j * 1e-3 - 1.25 * c.time_s - 0.04 * -10.0;
+    assert!((t[0].reward - step_r).abs() < 1e-9, "{} vs {step_r}", t[0].reward);
+    assert!(!t[0].terminated && t[1].terminated && !t[1].truncated);
+    assert!((t[1].reward - (step_r + 1000.0)).abs() < 1e-9);
+    let info = t[1].info.unwrap();
+    assert_eq!(info.cause, Termination::Success);
+    assert_eq!(info.steps, 2);
+    assert_eq!(info.energy_j, c.energy_j + c.energy_j);
+    assert_eq!(info.path_m, 20.0);
+    assert_eq!(t[1].obs[19], (c.energy_j * 1e-3) as f32);
+    assert_eq!(t[1].obs[20], (c.energy_j * 1e-3) as f32);
+    assert!(env.step(0).is_err(), "stepping a finished episode is an error");
+    assert!(env.step(27).is_err());
+}
+
+#[test]
+fn every_failure_cause() {
+    let world = tiny_world(EnergyConfig::default());
+    let cfg = EnvConfig::default();
+    let mut env = FlightEnv::new(world.clone(), &cfg, 1);
+    let t = run(&mut env, &[[-1, 0, 0]]);
+    assert_eq!(t[0].info.unwrap().cause, Termination::OutOfBounds);
+    assert_eq!(t[0].reward, -100.0);
+    assert!(t[0].terminated);
+
+    env.reset_to(0, OdPair { origin: [2, 1, 1], dest: [0, 1, 1] }).unwrap();
+    let t = run(&mut env, &[[1, 0, 0]]);
+    assert_eq!(t[0].info.unwrap().cause, Termination::Collision);
+    assert_eq!(t[0].obs[0], 2.0, "a failed move leaves the aircraft where it was");
+
+    let short = EnvConfig { max_steps: 3, ..EnvConfig::default() };
+    let mut env = FlightEnv::new(world.clone(), &short, 1);
+    let t = run(&mut env, &[[0, 0, 0], [0, 0, 0], [0, 0, 0]]);
+    let last = t.last().unwrap();
+    assert_eq!(last.info.unwrap().cause, Termination::StepLimit);
+    assert!(last.truncated && !last.terminated);
+
+    let tiny_battery = EnergyConfig { battery_j: 1500.0, ..EnergyConfig::default() };
+    let world = tiny_world(tiny_battery);
+    let mut env = FlightEnv::new(world, &cfg, 1);
+    let t = run(&mut env, &[[0, 0, 1], [0, 0, 1]]);
+    assert_eq!(t[1].info.unwrap().cause, Termination::BatteryDepleted);
+    assert_eq!(t[1].obs[18], 0.0);
+}
+
+#[test]
+fn same_seed_same_episodes_and_batch_matches_single() {
+    let world =
+        synthetic_world(&SyntheticSpec { n_fields: 2, ..Default::default() }, &EnergyConfig::default());
+    let cfg = EnvConfig { gusts: true, max_steps: 40, ..EnvConfig::default() };
+    let n = 8;
+    let roll = |seed: u64| {
+        let mut env = BatchEnv::new(world.clone(), &cfg, n, seed).unwrap();
+        let mut buf = StepBuffers::new(n);
+        env.reset(Some(seed), &mut buf.obs).unwrap();
+        let mut trace = Vec::new();
+        for t in 0..200u32 {
+            let actions: Vec<u32> = (0..n as u32).map(|i| (i * 7 + t * 5) % 27).collect();
+            env.step(&actions, &mut buf).unwrap();
+            trace.push((buf.obs.clone(), buf.reward.clone(), buf.terminated.clone()));
+        }
+        trace
+    };
+    assert_eq!(roll(3), roll(3));
+    assert_ne!(roll(3), roll(4));
+
+    // A batch of one with gusts off replays exactly like the single env on
+    // the pair it drew.
+    let cfg = EnvConfig { max_steps: 40, ..EnvConfig::default() };
+    let mut batch = BatchEnv::new(world.clone(), &cfg, 1, 11).unwrap();
+    let mut buf = StepBuffers::new(1);
+    batch.reset(Some(11), &mut buf.obs).unwrap();
+    let (o, d) = ([buf.obs[0], buf.obs[1], buf.obs[2]], [buf.obs[3], buf.obs[4], buf.obs[5]]);
+    let pair = OdPair { origin: o.map(|x| x as usize), dest: d.map(|x| x as usize) };
+    let field =
+        (0..2).find(|&f| world.scenes[f].wind_at(world.grid().index(pair.origin))[0] == buf.obs[15]).unwrap();
+    let mut single = FlightEnv::new(world.clone(), &cfg, 0);
+    let first = single.reset_to(field, pair).unwrap();
+    assert_eq!(&first[..], &buf.obs[..OBS_DIM]);
+    for t in 0..10u32 {
+        let a = (t * 11 + 4) % 27;
+        let s = single.step(a as i64).unwrap();
+        batch.step(&[a], &mut buf).unwrap();
+        assert_eq!(s.reward as f32, buf.reward[0]);
+        if s.terminated || s.truncated {
+            assert_eq!(&s.obs[..], &batch.final_obs()[..OBS_DIM]);
+            break;
+        }
+        assert_eq!(&s.obs[..], &buf.obs[..]);
+    }
+}
+
+#[test]
+fn shaping_rewards_improvement_from_the_second_success() {
+    let world = tiny_world(EnergyConfig::default());
+    let cfg = EnvConfig::default();
+    let mut env = FlightEnv::new(world.clone(), &cfg, 1);
+    let cost = |t: &[Transition]| {
+        let i = t.last().unwrap().info.unwrap();
+        3.5 * i.energy_j * 1e-3 + 1.25 * i.time_s
+    };
+    let plain = |t: &[Transition]| t.iter().map(|x| x.reward).sum::<f64>();
+    let direct = run(&mut env, &[[1, 0, 0], [1, 0, 0]]);
+    let direct_plain = plain(&direct);
+    env.reset(None);
+    let detour = run(&mut env, &[[1, 0, 1], [1, 0, -1]]);
+    env.reset(None);
+    let direct2 = run(&mut env, &[[1, 0, 0], [1, 0, 0]]);
+    // The first success has no shaping; the detour is penalised by its
+    // extra cost; repeating the best earns exactly zero shaping.
+    let detour_ret = detour.last().unwrap().info.unwrap().episode_return;
+    assert!((plain(&detour) - detour_ret).abs() < 1e-9, "return includes the shaping");
+    let (ca, cb) = (cost(&direct), cost(&detour));
+    assert!(cb > ca);
+    let expected_detour_shaping = ca - cb;
+    let mut env2 = FlightEnv::new(world.clone(), &cfg, 1);
+    let detour_alone = run(&mut env2, &[[1, 0, 1], [1, 0, -1]]);
+    assert!((plain(&detour) - plain(&detour_alone) - expected_detour_shaping).abs() < 1e-9);
+    assert!((plain(&direct2) - direct_plain).abs() < 1e-9);
+    assert_eq!(env.shaping().best(0, 0), Some(ca));
+}
+
+#[test]
+fn evaluation_mode_records_paths_and_freezes_finished_envs() {
+    let world = tiny_world(EnergyConfig::default());
+    let cfg = EnvConfig::default();
+    let cases = [
+        EvalEpisode { field: 0, pair: OdPair { origin: [0, 1, 1], dest: [2, 1, 1] } },
+        EvalEpisode { field: 0, pair: OdPair { origin: [0, 0, 0], dest: [0, 0, 2] } },
+    ];
+    let mut env = BatchEnv::evaluation(world.clone(), &cfg, &cases).unwrap();
+    let mut buf = StepBuffers::new(2);
+    env.reset(None, &mut buf.obs).unwrap();
+    let up = action_index([0, 0, 1]) as u8;
+    let east = action_index([1, 0, 0]) as u8;
+    env.step(&[east, STAY_ACTION as u8], &mut buf).unwrap();
+    env.step(&[east, up], &mut buf).unwrap();
+    assert!(buf.terminated[0] && env.is_finished(0) && !env.is_finished(1));
+    env.step(&[east, up], &mut buf).unwrap();
+    assert_eq!(buf.reward[0], 0.0);
+    assert!(buf.terminated[1] && env.all_finished());
+    let p0 = env.path(0).unwrap();
+    assert_eq!(p0.cells, vec![[0, 1, 1], [1, 1, 1], [2, 1, 1]]);
+    assert_eq!(p0.total_energy_j(), env.last_info(0).energy_j);
+    let p1 = env.path(1).unwrap();
+    assert_eq!(p1.cells, vec![[0, 0, 0], [0, 0, 0], [0, 0, 1], [0, 0, 2]]);
+    assert_eq!(p1.time_s[0], 10.0 / 15.0);
+    let bad = [EvalEpisode { field: 0, pair: OdPair { origin: [3, 1, 1], dest: [0, 0, 0] } }];
+    assert!(BatchEnv::evaluation(world, &cfg, &bad).unwrap_err().to_string().contains("solid"));
+}
