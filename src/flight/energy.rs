@@ -256,6 +256,14 @@ impl EnergyModel {
         self.length_m[a]
     }
 
+    /// Upper bound of any move's energy, J: the longest move at the
+    /// costlier airspeed clamp plus its climb energy.
+    pub fn max_move_energy_j(&self) -> f64 {
+        let p = |v: f64| (self.parasitic_coef * v * v * v + self.induced_coef / v) * self.inv_eta;
+        let pmax = p(self.v_min).max(p(self.v_max));
+        (0..N_ACTIONS).map(|a| self.time_s[a] * pmax + self.climb_j[a]).fold(0.0, f64::max)
+    }
+
     /// THE move cost: action `a` (index into [`ACTION_OFFSETS`]) from a cell
     /// with wind `wind_a` to the adjacent cell with wind `wind_b`. For the
     /// stay action pass the same wind twice: it costs hover at airspeed |w|.

@@ -1,0 +1,65 @@
+"""teevtol: the Rust eVTOL flight environment for Gymnasium.
+
+All physics, rewards and costs are computed in Rust (``teevtol._teevtol``);
+this package only adapts them to the Gymnasium API. See README.md beside
+the crate for the full API.
+"""
+
+import json as _json
+
+import gymnasium as _gym
+
+from ._teevtol import (
+    ACTION_OFFSETS,
+    N_ACTIONS,
+    OBS_DIM,
+    OBS_NAMES,
+    OBS_VERSION,
+    STAGE_NAMES,
+    STAY_ACTION,
+    STRATEGIES,
+    TERMINATION_NAMES,
+    BatchEnv,
+    FlightEnv,
+    World,
+    action_index,
+    default_config_json,
+)
+from .envs import UrbanWindEnv, UrbanWindVectorEnv, config_args
+
+OBS_NAMES = tuple(OBS_NAMES)
+STRATEGIES = tuple(STRATEGIES)
+STAGE_NAMES = tuple(STAGE_NAMES)
+TERMINATION_NAMES = tuple(TERMINATION_NAMES)
+ACTION_OFFSETS.flags.writeable = False
+
+
+def default_config():
+    """The default flight config as a dict (``{"energy": ..., "env": ...}``)."""
+    return _json.loads(default_config_json())
+
+
+ENV_ID = "teevtol/UrbanWind-v0"
+if ENV_ID not in _gym.registry:
+    _gym.register(id=ENV_ID, entry_point="teevtol.envs:UrbanWindEnv")
+
+__all__ = [
+    "ACTION_OFFSETS",
+    "N_ACTIONS",
+    "OBS_DIM",
+    "OBS_NAMES",
+    "OBS_VERSION",
+    "STAGE_NAMES",
+    "STAY_ACTION",
+    "STRATEGIES",
+    "TERMINATION_NAMES",
+    "ENV_ID",
+    "BatchEnv",
+    "FlightEnv",
+    "World",
+    "UrbanWindEnv",
+    "UrbanWindVectorEnv",
+    "action_index",
+    "config_args",
+    "default_config",
+]

@@ -1,0 +1,631 @@
+//! `teevtol._teevtol`: the Rust flight environment for Python. Everything
+//! here is glue: worlds are built, stepped and costed by the `teevtol`
+//! crate; this file converts arguments and results to and from numpy.
+
+use std::path::Path;
+use std::sync::Arc;
+
+use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1};
+use pyo3::exceptions::{PyIndexError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+
+use teevtol::flight::synthetic::{synthetic_world, SyntheticSpec};
+use teevtol::flight::{
+    BatchEnv, EpisodeInfo, EvalEpisode, FlightConfig, FlightEnv, OdPair, PathRecord, Strategy, Termination,
+    World, ACTION_OFFSETS, N_ACTIONS, OBS_DIM, OBS_NAMES, OBS_VERSION, STAGE_NAMES, STAY_ACTION,
+};
+
+
+fn value_err(e: impl std::fmt::Display) -> PyErr {
+    PyValueError::new_err(e.to_string())
+}
+
+/// The effective config: defaults, a JSON string (partial) or a file; then
+/// the strategy override.
+pub(crate) fn parse_config(
+    config_json: Option<&str>,
+    config_path: Option<&str>,
+    strategy: Option<&str>,
+) -> PyResult<FlightConfig> {
+    let mut cfg = match (config_json, config_path) {
+        (Some(j), _) => {
+            let cfg: FlightConfig =
+                serde_json::from_str(j).map_err(|e| value_err(format!("config dict: {e}")))?;
+            cfg.validate(Path::new("<config dict>")).map_err(value_err)?;
+            cfg
+        }
+        (None, Some(p)) => FlightConfig::load(Path::new(p)).map_err(value_err)?,
+        (None, None) => FlightConfig::default(),
+    };
+    if let Some(s) = strategy {
+        cfg.env.strategy = s.parse::<Strategy>().map_err(value_err)?;
+    }
+    Ok(cfg)
+}
+
+/// An evaluation OD pair of a world (from the OD set, or synthetic).
+#[derive(Clone, Debug)]
+pub(crate) struct NamedPair {
+    pub name: String,
+    pub class: String,
+    pub pair: OdPair,
+    pub distance_m: f64,
+}
+
+/// Wind fields + OD pools + energy model, shared by every env built on it.
+#[pyclass(name = "World", module = "teevtol._teevtol", frozen)]
+pub struct PyWorld {
+    pub(crate) world: Arc<World>,
+    pub(crate) config: FlightConfig,
+    pub(crate) eval_pairs: Vec<NamedPair>,
+}
+
+impl PyWorld {
+    fn check_field(&self, field: usize) -> PyResult<()> {
+        if field >= self.world.scenes.len() {
+            return Err(PyIndexError::new_err(format!(
+                "field {field} out of range, the world has {} fields",
+                self.world.scenes.len()
+            )));
+        }
+        Ok(())
+    }
+}
+
+#[pymethods]
+impl PyWorld {
+    /// Seeded synthetic world (box buildings, sheared wind rotated 90° per field).
+    #[staticmethod]
+    #[pyo3(signature = (shape=(24, 16, 6), spacing=10.0, wind=(4.0, 0.0), n_fields=1, n_pairs=16,
+                        building_cover=0.12, seed=0, config_json=None, config_path=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn synthetic(
+        shape: (usize, usize, usize),
+        spacing: f64,
+        wind: (f32, f32),
+        n_fields: usize,
+        n_pairs: usize,
+        building_cover: f64,
+        seed: u64,
+        config_json: Option<&str>,
+        config_path: Option<&str>,
+    ) -> PyResult<Self> {
+        if shape.0 < 2 || shape.1 < 2 || shape.2 < 3 || spacing <= 0.0 || n_fields == 0 {
+            return Err(value_err(format!(
+                "synthetic world needs shape >= (2, 2, 3), spacing > 0 and n_fields >= 1; got {shape:?}, {spacing}, {n_fields}"
+            )));
+        }
+        let config = parse_config(config_json, config_path, None)?;
+        let spec = SyntheticSpec {
+            shape: [shape.0, shape.1, shape.2],
+            spacing_m: spacing,
+            wind_m_s: [wind.0, wind.1],
+            n_fields,
+            n_pairs,
+            building_cover,
+            seed,
+        };
+        let world = synthetic_world(&spec, &config.energy);
+        let eval_pairs = world
+            .pools
+            .stages
+            .iter()
+            .enumerate()
+            .filter_map(|(s, pool)| pool.first().map(|p| (s, *p)))
+            .enumerate()
+            .map(|(i, (s, p))| NamedPair {
+                name: format!("OD{}", i + 1),
+                class: STAGE_NAMES[s].to_owned(),
+                distance_m: distance_m(&world, &p),
+                pair: p,
+            })
+            .collect();
+        Ok(PyWorld { world, config, eval_pairs })
+    }
+
+    /// Worlds are immutable: copies share the Rust object (gym.make deep-copies kwargs).
+    fn __copy__(slf: Py<Self>) -> Py<Self> {
+        slf
+    }
+
+    fn __deepcopy__(slf: Py<Self>, _memo: &Bound<'_, PyAny>) -> Py<Self> {
+        slf
+    }
+
+    #[getter]
+    fn n_fields(&self) -> usize {
+        self.world.scenes.len()
+    }
+
+    #[getter]
+    fn field_names(&self) -> Vec<String> {
+        self.world.scenes.iter().map(|s| s.name.clone()).collect()
+    }
+
+    #[getter]
+    fn grid_shape(&self) -> (usize, usize, usize) {
+        let s = self.world.grid().shape;
+        (s[0], s[1], s[2])
+    }
+
+    #[getter]
+    fn spacing(&self) -> (f64, f64, f64) {
+        let s = self.world.grid().spacing;
+        (s[0], s[1], s[2])
+    }
+
+    #[getter]
+    fn origin(&self) -> (f64, f64, f64) {
+        let s = self.world.grid().origin;
+        (s[0], s[1], s[2])
+    }
+
+    #[getter]
+    fn pool_sizes(&self) -> (usize, usize, usize) {
+        let p = &self.world.pools.stages;
+        (p[0].len(), p[1].len(), p[2].len())
+    }
+
+    /// The effective flight config (energy + env defaults of this world) as JSON.
+    #[getter]
+    fn config_json(&self) -> PyResult<String> {
+        serde_json::to_string(&self.config).map_err(value_err)
+    }
+
+    #[getter]
+    fn eval_pairs<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        let out = PyList::empty(py);
+        for p in &self.eval_pairs {
+            let d = PyDict::new(py);
+            d.set_item("name", &p.name)?;
+            d.set_item("class", &p.class)?;
+            d.set_item("origin", (p.pair.origin[0], p.pair.origin[1], p.pair.origin[2]))?;
+            d.set_item("dest", (p.pair.dest[0], p.pair.dest[1], p.pair.dest[2]))?;
+            d.set_item("distance_m", p.distance_m)?;
+            out.append(d)?;
+        }
+        Ok(out)
+    }
+
+    /// Lower bounds of the 22 observation entries.
+    #[getter]
+    fn obs_low<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f32>> {
+        PyArray1::from_vec(py, obs_bounds(&self.world).0)
+    }
+
+    /// Upper bounds of the 22 observation entries.
+    #[getter]
+    fn obs_high<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f32>> {
+        PyArray1::from_vec(py, obs_bounds(&self.world).1)
+    }
+
+    /// THE Rust move cost of `action` from `cell` on `field` (None when the
+    /// move leaves the grid or enters a solid cell).
+    fn move_cost<'py>(
+        &self,
+        py: Python<'py>,
+        field: usize,
+        cell: (usize, usize, usize),
+        action: usize,
+    ) -> PyResult<Option<Bound<'py, PyDict>>> {
+        self.check_field(field)?;
+        if action >= N_ACTIONS {
+            return Err(value_err(format!("action {action} out of range, expected 0..27")));
+        }
+        let g = self.world.grid();
+        let c = [cell.0, cell.1, cell.2];
+        if !(0..3).all(|a| c[a] < g.shape[a]) {
+            return Err(value_err(format!("cell {c:?} outside the grid of shape {:?}", g.shape)));
+        }
+        let d = ACTION_OFFSETS[action];
+        let n = [0, 1, 2].map(|a| c[a] as i64 + d[a] as i64);
+        if !g.contains(n) {
+            return Ok(None);
+        }
+        let nb = n.map(|x| x as usize);
+        let scene = &self.world.scenes[field];
+        let (ia, ib) = (g.index(c), g.index(nb));
+        if scene.is_solid(ib) {
+            return Ok(None);
+        }
+        let mc = self.world.model.move_cost(action, scene.wind_at(ia), scene.wind_at(ib));
+        let out = PyDict::new(py);
+        out.set_item("energy_j", mc.energy_j)?;
+        out.set_item("time_s", mc.time_s)?;
+        out.set_item("airspeed_m_s", mc.airspeed_m_s)?;
+        out.set_item("power_w", mc.power_w)?;
+        out.set_item("length_m", mc.length_m)?;
+        Ok(Some(out))
+    }
+
+}
+
+fn distance_m(world: &World, p: &OdPair) -> f64 {
+    let s = world.grid().spacing;
+    (0..3).map(|a| ((p.origin[a] as f64 - p.dest[a] as f64) * s[a]).powi(2)).sum::<f64>().sqrt()
+}
+
+fn obs_bounds(world: &World) -> (Vec<f32>, Vec<f32>) {
+    let g = world.grid();
+    let up = g.upper();
+    let extent = (0..3).map(|a| up[a] - g.origin[a]).fold(0.0, f64::max) as f32;
+    let mut lo = vec![0f32; OBS_DIM];
+    let mut hi = vec![f32::INFINITY; OBS_DIM];
+    for a in 0..3 {
+        hi[a] = (g.shape[a] - 1) as f32;
+        hi[3 + a] = (g.shape[a] - 1) as f32;
+        lo[12 + a] = g.origin[a] as f32;
+        hi[12 + a] = up[a] as f32;
+        lo[15 + a] = f32::NEG_INFINITY;
+    }
+    for h in &mut hi[6..12] {
+        *h = extent;
+    }
+    // Wind bounds from the fields themselves (the observation shows the
+    // steady field, never the gusts).
+    for s in &world.scenes {
+        for i in 0..g.n_cells() {
+            let w = s.wind_at(i);
+            for a in 0..3 {
+                lo[15 + a] = if lo[15 + a] == f32::NEG_INFINITY { w[a] } else { lo[15 + a].min(w[a]) };
+                hi[15 + a] = if hi[15 + a] == f32::INFINITY { w[a] } else { hi[15 + a].max(w[a]) };
+            }
+        }
+    }
+    hi[18] = 1.0;
+    let e_max = (world.model.max_move_energy_j() * 1e-3) as f32;
+    for h in &mut hi[19..22] {
+        *h = e_max;
+    }
+    (lo, hi)
+}
+
+fn config_of(world: &PyWorld, json: Option<&str>, path: Option<&str>, strategy: Option<&str>) -> PyResult<FlightConfig> {
+    if json.is_none() && path.is_none() {
+        let mut cfg = world.config.clone();
+        if let Some(s) = strategy {
+            cfg.env.strategy = s.parse::<Strategy>().map_err(value_err)?;
+        }
+        Ok(cfg)
+    } else {
+        let cfg = parse_config(json, path, strategy)?;
+        if cfg.energy != world.config.energy {
+            return Err(value_err(
+                "an env's energy config must equal its world's (the world precomputes the energy model); \
+                 pass the energy part when building the World",
+            ));
+        }
+        Ok(cfg)
+    }
+}
+
+fn cell3(c: (usize, usize, usize)) -> [usize; 3] {
+    [c.0, c.1, c.2]
+}
+
+fn info_dict<'py>(py: Python<'py>, i: &EpisodeInfo) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("cause", i.cause.name())?;
+    d.set_item("energy_j", i.energy_j)?;
+    d.set_item("time_s", i.time_s)?;
+    d.set_item("path_m", i.path_m)?;
+    d.set_item("steps", i.steps)?;
+    d.set_item("return", i.episode_return)?;
+    d.set_item("field", i.field)?;
+    d.set_item("stage", i.stage)?;
+    d.set_item("origin", (i.origin[0], i.origin[1], i.origin[2]))?;
+    d.set_item("dest", (i.dest[0], i.dest[1], i.dest[2]))?;
+    Ok(d)
+}
+
+pub(crate) fn path_dict<'py>(py: Python<'py>, p: &PathRecord) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    let cells: Vec<i64> = p.cells.iter().flat_map(|c| c.map(|x| x as i64)).collect();
+    let cells = PyArray1::from_vec(py, cells).reshape([p.cells.len(), 3])?;
+    d.set_item("cells", cells)?;
+    d.set_item("energy_j", PyArray1::from_slice(py, &p.energy_j))?;
+    d.set_item("time_s", PyArray1::from_slice(py, &p.time_s))?;
+    d.set_item("total_energy_j", p.total_energy_j())?;
+    d.set_item("total_time_s", p.total_time_s())?;
+    Ok(d)
+}
+
+/// One episode at a time (behind `teevtol/UrbanWind-v0`).
+#[pyclass(name = "FlightEnv", module = "teevtol._teevtol")]
+pub struct PyFlightEnv {
+    env: FlightEnv,
+}
+
+#[pymethods]
+impl PyFlightEnv {
+    #[new]
+    #[pyo3(signature = (world, seed=0, strategy=None, config_json=None, config_path=None))]
+    fn new(
+        world: &PyWorld,
+        seed: u64,
+        strategy: Option<&str>,
+        config_json: Option<&str>,
+        config_path: Option<&str>,
+    ) -> PyResult<Self> {
+        let cfg = config_of(world, config_json, config_path, strategy)?;
+        if world.world.pools.is_empty() {
+            return Err(value_err("the world has no OD pools to draw episodes from"));
+        }
+        Ok(PyFlightEnv { env: FlightEnv::new(world.world.clone(), &cfg.env, seed) })
+    }
+
+    #[pyo3(signature = (seed=None))]
+    fn reset<'py>(&mut self, py: Python<'py>, seed: Option<u64>) -> Bound<'py, PyArray1<f32>> {
+        PyArray1::from_slice(py, &self.env.reset(seed))
+    }
+
+    fn reset_to<'py>(
+        &mut self,
+        py: Python<'py>,
+        field: usize,
+        origin: (usize, usize, usize),
+        dest: (usize, usize, usize),
+    ) -> PyResult<Bound<'py, PyArray1<f32>>> {
+        let obs =
+            self.env.reset_to(field, OdPair { origin: cell3(origin), dest: cell3(dest) }).map_err(value_err)?;
+        Ok(PyArray1::from_slice(py, &obs))
+    }
+
+    /// `(obs, reward, terminated, truncated, info)`.
+    #[allow(clippy::type_complexity)]
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        action: i64,
+    ) -> PyResult<(Bound<'py, PyArray1<f32>>, f64, bool, bool, Bound<'py, PyDict>)> {
+        let t = self.env.step(action).map_err(value_err)?;
+        let info = match &t.info {
+            Some(i) => info_dict(py, i)?,
+            None => PyDict::new(py),
+        };
+        info.set_item("move_energy_j", t.cost.map_or(0.0, |c| c.energy_j))?;
+        info.set_item("move_time_s", t.cost.map_or(0.0, |c| c.time_s))?;
+        Ok((PyArray1::from_slice(py, &t.obs), t.reward, t.terminated, t.truncated, info))
+    }
+
+    /// Path flown so far in this episode.
+    fn path<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        path_dict(py, self.env.path())
+    }
+
+    #[getter]
+    fn stage(&self) -> usize {
+        self.env.curriculum().stage()
+    }
+
+    #[setter]
+    fn set_stage(&mut self, stage: usize) {
+        self.env.set_stage(stage)
+    }
+
+    #[getter]
+    fn success_rate(&self) -> Option<f64> {
+        self.env.curriculum().success_rate()
+    }
+}
+
+/// N envs stepped in parallel in Rust (behind `UrbanWindVectorEnv`).
+#[pyclass(name = "BatchEnv", module = "teevtol._teevtol")]
+pub struct PyBatchEnv {
+    env: BatchEnv,
+}
+
+#[pymethods]
+impl PyBatchEnv {
+    #[new]
+    #[pyo3(signature = (world, num_envs, seed=0, strategy=None, config_json=None, config_path=None))]
+    fn new(
+        world: &PyWorld,
+        num_envs: usize,
+        seed: u64,
+        strategy: Option<&str>,
+        config_json: Option<&str>,
+        config_path: Option<&str>,
+    ) -> PyResult<Self> {
+        let cfg = config_of(world, config_json, config_path, strategy)?;
+        let env = BatchEnv::new(world.world.clone(), &cfg.env, num_envs, seed).map_err(value_err)?;
+        Ok(PyBatchEnv { env })
+    }
+
+    /// Evaluation mode over `cases = [(field, origin, dest), ...]`.
+    #[staticmethod]
+    #[pyo3(signature = (world, cases, strategy=None, config_json=None, config_path=None))]
+    #[allow(clippy::type_complexity)]
+    fn evaluation(
+        world: &PyWorld,
+        cases: Vec<(usize, (usize, usize, usize), (usize, usize, usize))>,
+        strategy: Option<&str>,
+        config_json: Option<&str>,
+        config_path: Option<&str>,
+    ) -> PyResult<Self> {
+        let cfg = config_of(world, config_json, config_path, strategy)?;
+        let episodes: Vec<EvalEpisode> = cases
+            .iter()
+            .map(|&(field, o, d)| EvalEpisode { field, pair: OdPair { origin: cell3(o), dest: cell3(d) } })
+            .collect();
+        let env = BatchEnv::evaluation(world.world.clone(), &cfg.env, &episodes).map_err(value_err)?;
+        Ok(PyBatchEnv { env })
+    }
+
+    #[getter]
+    fn num_envs(&self) -> usize {
+        self.env.num_envs()
+    }
+
+    #[getter]
+    fn is_evaluation(&self) -> bool {
+        self.env.is_evaluation()
+    }
+
+    #[pyo3(signature = (seed=None))]
+    fn reset<'py>(&mut self, py: Python<'py>, seed: Option<u64>) -> PyResult<Bound<'py, PyArray2<f32>>> {
+        let n = self.env.num_envs();
+        let obs = PyArray2::<f32>::zeros(py, [n, OBS_DIM], false);
+        {
+            let mut w = obs.readwrite();
+            let o = w.as_slice_mut()?;
+            let env = &mut self.env;
+            py.detach(|| env.reset(seed, o)).map_err(value_err)?;
+        }
+        Ok(obs)
+    }
+
+    /// `(obs [N,22] f32, reward [N] f32, terminated [N] bool, truncated [N] bool, n_done)`;
+    /// Rust writes straight into the new numpy arrays with the GIL released.
+    #[allow(clippy::type_complexity)]
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        actions: PyReadonlyArray1<'py, i64>,
+    ) -> PyResult<(
+        Bound<'py, PyArray2<f32>>,
+        Bound<'py, PyArray1<f32>>,
+        Bound<'py, PyArray1<bool>>,
+        Bound<'py, PyArray1<bool>>,
+        usize,
+    )> {
+        let n = self.env.num_envs();
+        let obs = PyArray2::<f32>::zeros(py, [n, OBS_DIM], false);
+        let rew = PyArray1::<f32>::zeros(py, n, false);
+        let term = PyArray1::<bool>::zeros(py, n, false);
+        let trunc = PyArray1::<bool>::zeros(py, n, false);
+        let n_done = {
+            let a = actions.as_slice()?;
+            let (mut wo, mut wr, mut wte, mut wtr) = (obs.readwrite(), rew.readwrite(), term.readwrite(), trunc.readwrite());
+            let (o, r, te, tr) = (wo.as_slice_mut()?, wr.as_slice_mut()?, wte.as_slice_mut()?, wtr.as_slice_mut()?);
+            let env = &mut self.env;
+            py.detach(|| env.step_into(a, o, r, te, tr)).map_err(value_err)?
+        };
+        Ok((obs, rew, term, trunc, n_done))
+    }
+
+    /// Last observations of the envs that ended in the latest step, [N, 22]
+    /// (rows of other envs are stale).
+    fn final_obs<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f32>>> {
+        Ok(PyArray1::from_slice(py, self.env.final_obs()).reshape([self.env.num_envs(), OBS_DIM])?)
+    }
+
+    /// Most recent finished episode of every env, as arrays [N].
+    fn episode_info<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let n = self.env.num_envs();
+        let infos: Vec<&EpisodeInfo> = (0..n).map(|i| self.env.last_info(i)).collect();
+        let d = PyDict::new(py);
+        let f64s = |f: fn(&EpisodeInfo) -> f64| infos.iter().map(|i| f(i)).collect::<Vec<f64>>();
+        let i64s = |f: fn(&EpisodeInfo) -> i64| infos.iter().map(|i| f(i)).collect::<Vec<i64>>();
+        d.set_item("energy_j", PyArray1::from_vec(py, f64s(|i| i.energy_j)))?;
+        d.set_item("time_s", PyArray1::from_vec(py, f64s(|i| i.time_s)))?;
+        d.set_item("path_m", PyArray1::from_vec(py, f64s(|i| i.path_m)))?;
+        d.set_item("return", PyArray1::from_vec(py, f64s(|i| i.episode_return)))?;
+        d.set_item("steps", PyArray1::from_vec(py, i64s(|i| i.steps as i64)))?;
+        d.set_item("field", PyArray1::from_vec(py, i64s(|i| i.field as i64)))?;
+        d.set_item("stage", PyArray1::from_vec(py, i64s(|i| i.stage as i64)))?;
+        d.set_item("pair_id", PyArray1::from_vec(py, i64s(|i| if i.pair_id == u32::MAX { -1 } else { i.pair_id as i64 })))?;
+        d.set_item("cause", PyArray1::from_vec(py, infos.iter().map(|i| i.cause as u8).collect::<Vec<u8>>()))?;
+        Ok(d)
+    }
+
+    /// Evaluation mode: every env's path (cells, per-move energy and time) and cause.
+    fn paths<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        let out = PyList::empty(py);
+        for i in 0..self.env.num_envs() {
+            let Some(p) = self.env.path(i) else {
+                return Err(value_err("paths are recorded in evaluation mode only"));
+            };
+            let d = path_dict(py, p)?;
+            let cause = if self.env.is_finished(i) { self.env.last_info(i).cause } else { Termination::Running };
+            d.set_item("cause", cause.name())?;
+            out.append(d)?;
+        }
+        Ok(out)
+    }
+
+    #[getter]
+    fn finished<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<bool>> {
+        let v: Vec<bool> = (0..self.env.num_envs()).map(|i| self.env.is_finished(i)).collect();
+        PyArray1::from_vec(py, v)
+    }
+
+    #[getter]
+    fn all_finished(&self) -> bool {
+        self.env.all_finished()
+    }
+
+    #[getter]
+    fn stage(&self) -> usize {
+        self.env.curriculum().stage()
+    }
+
+    #[setter]
+    fn set_stage(&mut self, stage: usize) {
+        self.env.set_stage(stage)
+    }
+
+    #[getter]
+    fn success_rate(&self) -> Option<f64> {
+        self.env.curriculum().success_rate()
+    }
+
+    #[getter]
+    fn promotions(&self) -> u32 {
+        self.env.curriculum().promotions()
+    }
+
+    #[getter]
+    fn cause_counts<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        for (name, c) in Termination::NAMES.iter().zip(self.env.cause_counts()) {
+            d.set_item(*name, *c)?;
+        }
+        Ok(d)
+    }
+
+    fn best_cost(&self, field: usize, pair_id: usize) -> Option<f64> {
+        let n_pairs = self.env.world().pools.len();
+        if field >= self.env.world().scenes.len() || pair_id >= n_pairs {
+            return None;
+        }
+        self.env.shaping().best(field, pair_id)
+    }
+}
+
+/// `(ax+1)*9 + (ay+1)*3 + (az+1)`.
+#[pyfunction]
+fn action_index(ax: i64, ay: i64, az: i64) -> PyResult<usize> {
+    if ![ax, ay, az].iter().all(|v| (-1..=1).contains(v)) {
+        return Err(value_err(format!("action components must be -1, 0 or 1; got ({ax}, {ay}, {az})")));
+    }
+    Ok(teevtol::flight::action_index([ax as i8, ay as i8, az as i8]))
+}
+
+/// The default flight config as JSON (what `teevtol config show` prints, less `derived`).
+#[pyfunction]
+fn default_config_json() -> PyResult<String> {
+    serde_json::to_string(&FlightConfig::default()).map_err(value_err)
+}
+
+#[pymodule]
+fn _teevtol(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add("OBS_DIM", OBS_DIM)?;
+    m.add("N_ACTIONS", N_ACTIONS)?;
+    m.add("OBS_VERSION", OBS_VERSION)?;
+    m.add("STAY_ACTION", STAY_ACTION)?;
+    m.add("OBS_NAMES", OBS_NAMES.to_vec())?;
+    m.add("STRATEGIES", Strategy::ALL.iter().map(|s| s.name()).collect::<Vec<_>>())?;
+    m.add("STAGE_NAMES", STAGE_NAMES.to_vec())?;
+    m.add("TERMINATION_NAMES", Termination::NAMES.to_vec())?;
+    let offsets: Vec<i8> = ACTION_OFFSETS.iter().flatten().copied().collect();
+    m.add("ACTION_OFFSETS", PyArray1::from_vec(py, offsets).reshape([N_ACTIONS, 3])?)?;
+    m.add_function(wrap_pyfunction!(action_index, m)?)?;
+    m.add_function(wrap_pyfunction!(default_config_json, m)?)?;
+    m.add_class::<PyWorld>()?;
+    m.add_class::<PyFlightEnv>()?;
+    m.add_class::<PyBatchEnv>()?;
+    Ok(())
+}
