@@ -1,2 +1,35 @@
-//! Planners over the implicit 26-neighbour graph: Dijkstra and the exact
-//! energy/time Pareto front.
+//! Planners over the implicit 26-neighbour graph of free cells, weighted by
+//! THE move cost of [`crate::flight::EnergyModel`]:
+//!
+//! - [`shortest_path`] / [`dijkstra`]: single objective (energy, time, or a
+//!   weighted sum); the path's in-order cost sums equal what the
+//!   environment adds up when the path is replayed.
+//! - [`pareto_front`]: the exact (energy, time) front, BOA*.
+//!
+//! Invariants: pure, no IO, no edge list (neighbours come from precomputed
+//! offsets), the only cost is the flight stage's move cost.
+//!
+//! ```
+//! use teevtol::flight::synthetic::{synthetic_world, SyntheticSpec};
+//! use teevtol::flight::EnergyConfig;
+//! use teevtol::plan::{pareto_front, shortest_path, CellGraph, Objective};
+//! let world = synthetic_world(&SyntheticSpec::default(), &EnergyConfig::default());
+//! let g = CellGraph::new(&world.scenes[0], &world.model);
+//! let p = world.pools.stages[2][0];
+//! let (o, d) = (world.grid().index(p.origin), world.grid().index(p.dest));
+//! let e = shortest_path(&g, Objective::Energy, o, d).unwrap();
+//! let t = shortest_path(&g, Objective::Time, o, d).unwrap();
+//! let front = pareto_front(&g, o, d);
+//! assert!((front.points.first().unwrap().energy_j - e.energy_j()).abs() < 1e-6);
+//! assert!((front.points.last().unwrap().time_s - t.time_s()).abs() < 1e-9);
+//! ```
+
+mod dijkstra;
+mod graph;
+mod pareto;
+mod path;
+
+pub use dijkstra::{dijkstra, shortest_path, ShortestPaths};
+pub use graph::{CellGraph, Objective};
+pub use pareto::{pareto_front, ParetoFront, ParetoPoint};
+pub use path::PlannedPath;

@@ -1,0 +1,110 @@
+//! The implicit 26-neighbour graph of free cells: no edge list, only the
+//! precomputed action offsets and THE move cost for edge weights.
+
+use crate::flight::{move_actions, EnergyModel, Scene, ACTION_OFFSETS};
+
+/// What a planner minimises.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Objective {
+    Energy,
+    Time,
+    /// `w · energy_j + (1 − w) · time_s` with `w` in [0, 1].
+    Weighted(f64),
+}
+
+impl Objective {
+    pub fn name(&self) -> String {
+        match self {
+            Objective::Energy => "energy".into(),
+            Objective::Time => "time".into(),
+            Objective::Weighted(w) => format!("weighted({w})"),
+        }
+    }
+}
+
+/// One move of the graph: action index, cell offset, flat index delta.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Edge {
+    pub action: u8,
+    pub d: [i8; 3],
+    pub delta: isize,
+}
+
+/// The graph of one scene: grid strides, the 26 edges, and the cost model.
+pub struct CellGraph<'a> {
+    pub scene: &'a Scene,
+    pub model: &'a EnergyModel,
+    pub(crate) edges: [Edge; 26],
+    pub(crate) shape: [usize; 3],
+}
+
+impl<'a> CellGraph<'a> {
+    pub fn new(scene: &'a Scene, model: &'a EnergyModel) -> Self {
+        let shape = scene.grid.shape;
+        let (sx, sy) = (1isize, shape[0] as isize);
+        let sz = (shape[0] * shape[1]) as isize;
+        let mut edges = [Edge { action: 0, d: [0; 3], delta: 0 }; 26];
+        for (e, a) in edges.iter_mut().zip(move_actions()) {
+            let d = ACTION_OFFSETS[a];
+            *e = Edge {
+                action: a as u8,
+                d,
+                delta: d[0] as isize * sx + d[1] as isize * sy + d[2] as isize * sz,
+            };
+        }
+        CellGraph { scene, model, edges, shape }
+    }
+
+    pub fn n_cells(&self) -> usize {
+        self.shape[0] * self.shape[1] * self.shape[2]
+    }
+
+    #[inline]
+    pub fn is_free(&self, idx: usize) -> bool {
+        !self.scene.is_solid(idx)
+    }
+
+    /// Calls `f(action, neighbour)` for every free neighbour of `idx`
+    /// (reverse: every free cell that reaches `idx` in one move, with the
+    /// action that does it).
+    #[inline]
+    pub(crate) fn for_each_neighbour(&self, idx: usize, reverse: bool, mut f: impl FnMut(usize, usize)) {
+        let nx = self.shape[0];
+        let ny = self.shape[1];
+        let c = [idx % nx, (idx / nx) % ny, idx / (nx * ny)];
+        for e in &self.edges {
+            let s: i8 = if reverse { -1 } else { 1 };
+            let mut inside = true;
+            for a in 0..3 {
+                let v = c[a] as isize + (s * e.d[a]) as isize;
+                inside &= v >= 0 && (v as usize) < self.shape[a];
+            }
+            if !inside {
+                continue;
+            }
+            let n = (idx as isize + if reverse { -e.delta } else { e.delta }) as usize;
+            if self.is_free(n) {
+                f(e.action as usize, n);
+            }
+        }
+    }
+
+    /// (energy J, time s) of action `a` from `from` to `to`.
+    #[inline]
+    pub fn edge_cost(&self, a: usize, from: usize, to: usize) -> (f64, f64) {
+        let c = self.model.move_cost(a, self.scene.wind_at(from), self.scene.wind_at(to));
+        (c.energy_j, c.time_s)
+    }
+
+    #[inline]
+    pub fn weight(&self, obj: Objective, a: usize, from: usize, to: usize) -> f64 {
+        match obj {
+            Objective::Time => self.model.time_s(a),
+            Objective::Energy => self.edge_cost(a, from, to).0,
+            Objective::Weighted(w) => {
+                let (e, t) = self.edge_cost(a, from, to);
+                w * e + (1.0 - w) * t
+            }
+        }
+    }
+}
