@@ -1,0 +1,597 @@
+//! The `teevtol-wind/1` HDF5 asset: writer and checking reader.
+//!
+//! Layout (DESIGN.md): datasets `u v w k epsilon` (float32) and `solid`
+//! (uint8) stored (z, y, x), chunked, shuffled and compressed; coordinate
+//! datasets `x y z` (cell centres, metres) marked as HDF5 dimension scales
+//! and attached to every data dataset, so netCDF-aware readers
+//! (`xarray.open_dataset(path, engine="h5netcdf")`) see named dimensions.
+//! Root attributes carry the [`WindMeta`] record plus `schema`, `origin`,
+//! `spacing` and `shape`, the last three in (x, y, z) order like [`Grid`].
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::str::FromStr;
+
+use hdf5::types::VarLenUnicode;
+
+use super::error::WindError;
+use super::h5ds;
+use super::{WindField, WindMeta};
+use crate::Grid;
+
+/// Value of the root attribute `schema`.
+pub const SCHEMA: &str = "teevtol-wind/1";
+
+/// The compressor of the data datasets.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Compression {
+    /// No filter at all (for measurements).
+    None,
+    /// Byte shuffle + deflate at the given level (1..=9): readable by stock
+    /// h5py, xarray and netCDF tools without plugins, hence the default.
+    ShuffleDeflate(u8),
+    /// Blosc with zstd and byte shuffle; smaller and faster, but readers need
+    /// the Blosc filter plugin (`hdf5plugin` in Python).
+    BloscZstd(u8),
+    /// Blosc with its own fast LZ codec and byte shuffle (plugin needed, as for zstd).
+    BloscLz(u8),
+}
+
+impl Default for Compression {
+    fn default() -> Self {
+        Compression::ShuffleDeflate(4)
+    }
+}
+
+impl FromStr for Compression {
+    type Err = String;
+
+    /// Parses `none`, `deflate[:LEVEL]`, `zstd[:LEVEL]` or `blosclz[:LEVEL]`.
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        let (name, level) = match s.split_once(':') {
+            Some((n, l)) => {
+                let l: u8 = l.parse().map_err(|_| format!("compression level `{l}` is not an integer"))?;
+                (n, Some(l))
+            }
+            None => (s, None),
+        };
+        match name {
+            "none" => Ok(Compression::None),
+            "deflate" | "gzip" => Ok(Compression::ShuffleDeflate(level.unwrap_or(4).clamp(1, 9))),
+            "zstd" | "blosc-zstd" => Ok(Compression::BloscZstd(level.unwrap_or(5).clamp(1, 9))),
+            "blosclz" => Ok(Compression::BloscLz(level.unwrap_or(5).clamp(1, 9))),
+            _ => {
+                Err(format!("unknown compression `{s}`, expected none, deflate[:L], zstd[:L] or blosclz[:L]"))
+            }
+        }
+    }
+}
+
+impl std::fmt::Display for Compression {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Compression::None => write!(f, "none"),
+            Compression::ShuffleDeflate(l) => write!(f, "deflate:{l}"),
+            Compression::BloscZstd(l) => write!(f, "zstd:{l}"),
+            Compression::BloscLz(l) => write!(f, "blosclz:{l}"),
+        }
+    }
+}
+
+/// How an asset is written.
+#[derive(Clone, Debug, Default)]
+pub struct WriteOptions {
+    pub compression: Compression,
+    /// Chunk shape (z, y, x); `None` picks whole horizontal slabs of a few
+    /// levels, which matches how the flight stage and plots read the data.
+    pub chunk_zyx: Option<[usize; 3]>,
+    /// Extra string attributes stored at the root (provenance that is not
+    /// part of [`WindMeta`], such as the runner's inputs hash).
+    pub extra_attrs: BTreeMap<String, String>,
+}
+
+const DATA_F32: [&str; 5] = ["u", "v", "w", "k", "epsilon"];
+
+fn h5err(path: &Path, action: impl Into<String>) -> impl FnOnce(hdf5::Error) -> WindError + '_ {
+    let action = action.into();
+    move |cause| WindError::Hdf5 { path: path.to_path_buf(), action, cause }
+}
+
+/// Writes `field` to `path` atomically (temporary sibling + rename).
+///
+/// # Errors
+/// [`WindError::FieldLength`] when an array does not match the grid;
+/// [`WindError::Hdf5`]/[`WindError::Io`] naming the file on write failures.
+pub fn write_asset(path: &Path, field: &WindField, opts: &WriteOptions) -> Result<(), WindError> {
+    let n = field.grid.n_cells();
+    for (name, len) in [
+        ("u", field.u.len()),
+        ("v", field.v.len()),
+        ("w", field.w.len()),
+        ("k", field.k.len()),
+        ("epsilon", field.epsilon.len()),
+        ("solid", field.solid.len()),
+    ] {
+        if len != n {
+            return Err(WindError::FieldLength { field: name.into(), expected: n, found: len });
+        }
+    }
+    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    std::fs::create_dir_all(dir).map_err(|cause| WindError::Io { path: dir.to_path_buf(), cause })?;
+    let tmp = crate::util::tmp_path(path);
+    let result = write_to(&tmp, field, opts);
+    if let Err(e) = result {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(e);
+    }
+    std::fs::rename(&tmp, path).map_err(|cause| WindError::Io { path: path.to_path_buf(), cause })
+}
+
+fn write_to(path: &Path, field: &WindField, opts: &WriteOptions) -> Result<(), WindError> {
+    let g = &field.grid;
+    let [nx, ny, nz] = g.shape;
+    let file = hdf5::File::create(path).map_err(h5err(path, "creating the file"))?;
+
+    // Coordinates first: they become the dimension scales.
+    let mut scales = Vec::with_capacity(3);
+    for (axis, name) in [(0usize, "x"), (1, "y"), (2, "z")] {
+        let c: Vec<f64> =
+            (0..g.shape[axis]).map(|i| g.origin[axis] + (i as f64 + 0.5) * g.spacing[axis]).collect();
+        let ds = file
+            .new_dataset_builder()
+            .with_data(&c)
+            .create(name)
+            .map_err(h5err(path, format!("writing coordinate `{name}`")))?;
+        let long = match name {
+            "x" => "easting of cell centre (local frame)",
+            "y" => "northing of cell centre (local frame)",
+            _ => "height of cell centre above ground",
+        };
+        str_attr(&ds, "units", "m", path)?;
+        str_attr(&ds, "long_name", long, path)?;
+        str_attr(&ds, "axis", &name.to_uppercase(), path)?;
+        h5ds::set_scale(&ds, name).map_err(|reason| WindError::Invalid {
+            path: path.to_path_buf(),
+            field: name.into(),
+            reason,
+        })?;
+        scales.push(ds);
+    }
+
+    let chunk = opts.chunk_zyx.unwrap_or([nz.min(4), ny, nx]);
+    let chunk = [chunk[0].clamp(1, nz.max(1)), chunk[1].clamp(1, ny.max(1)), chunk[2].clamp(1, nx.max(1))];
+    let attrs: [(&str, &str, &str); 5] = [
+        ("u", "m s-1", "wind velocity towards +x (eastward in the local frame)"),
+        ("v", "m s-1", "wind velocity towards +y (northward in the local frame)"),
+        ("w", "m s-1", "upward wind velocity"),
+        ("k", "m2 s-2", "turbulent kinetic energy"),
+        ("epsilon", "m2 s-3", "turbulent kinetic energy dissipation rate"),
+    ];
+    for (name, units, long) in attrs {
+        let data = match name {
+            "u" => &field.u,
+            "v" => &field.v,
+            "w" => &field.w,
+            "k" => &field.k,
+            _ => &field.epsilon,
+        };
+        let view = ndarray::ArrayView3::from_shape((nz, ny, nx), data.as_slice()).map_err(|e| {
+            WindError::Invalid { path: path.to_path_buf(), field: name.into(), reason: e.to_string() }
+        })?;
+        let ds = data_builder(&file, opts.compression, chunk)
+            .with_data(&view)
+            .create(name)
+            .map_err(h5err(path, format!("writing `{name}`")))?;
+        str_attr(&ds, "units", units, path)?;
+        str_attr(&ds, "long_name", long, path)?;
+        attach(&ds, &scales, path, name)?;
+    }
+    let view = ndarray::ArrayView3::from_shape((nz, ny, nx), field.solid.as_slice()).map_err(|e| {
+        WindError::Invalid { path: path.to_path_buf(), field: "solid".into(), reason: e.to_string() }
+    })?;
+    let ds = data_builder(&file, opts.compression, chunk)
+        .with_data(&view)
+        .create("solid")
+        .map_err(h5err(path, "writing `solid`"))?;
+    str_attr(&ds, "long_name", "1 inside a building or below ground, else 0", path)?;
+    str_attr(&ds, "units", "1", path)?;
+    attach(&ds, &scales, path, "solid")?;
+
+    write_root_attrs(&file, field, opts, path)?;
+    file.flush().map_err(h5err(path, "flushing"))?;
+    drop(scales);
+    file.close().map_err(h5err(path, "closing"))?;
+    // Make the bytes durable before the rename publishes them.
+    std::fs::File::open(path)
+        .and_then(|f| f.sync_all())
+        .map_err(|cause| WindError::Io { path: path.to_path_buf(), cause })
+}
+
+fn data_builder(file: &hdf5::File, c: Compression, chunk: [usize; 3]) -> hdf5::DatasetBuilder {
+    let b = file.new_dataset_builder().chunk(chunk);
+    match c {
+        Compression::None => b,
+        Compression::ShuffleDeflate(l) => b.shuffle().deflate(l),
+        Compression::BloscZstd(l) => b.blosc_zstd(l, hdf5::filters::BloscShuffle::Byte),
+        Compression::BloscLz(l) => b.blosc_blosclz(l, hdf5::filters::BloscShuffle::Byte),
+    }
+}
+
+fn attach(ds: &hdf5::Dataset, scales: &[hdf5::Dataset], path: &Path, name: &str) -> Result<(), WindError> {
+    // Dimension order of the data is (z, y, x); scales are stored x, y, z.
+    for (dim, s) in [(0u32, &scales[2]), (1, &scales[1]), (2, &scales[0])] {
+        h5ds::attach_scale(ds, s, dim).map_err(|reason| WindError::Invalid {
+            path: path.to_path_buf(),
+            field: name.into(),
+            reason,
+        })?;
+    }
+    Ok(())
+}
+
+fn str_attr(loc: &hdf5::Location, name: &str, value: &str, path: &Path) -> Result<(), WindError> {
+    let v = VarLenUnicode::from_str(value).map_err(|e| WindError::Invalid {
+        path: path.to_path_buf(),
+        field: name.into(),
+        reason: e.to_string(),
+    })?;
+    loc.new_attr::<VarLenUnicode>()
+        .shape(())
+        .create(name)
+        .and_then(|a| a.as_writer().write_scalar(&v))
+        .map_err(h5err(path, format!("writing attribute `{name}`")))
+}
+
+fn f64_attr(loc: &hdf5::Location, name: &str, value: &[f64], path: &Path) -> Result<(), WindError> {
+    let r = if value.len() == 1 {
+        loc.new_attr::<f64>().shape(()).create(name).and_then(|a| a.as_writer().write_scalar(&value[0]))
+    } else {
+        loc.new_attr_builder().with_data(value).create(name).map(|_| ())
+    };
+    r.map_err(h5err(path, format!("writing attribute `{name}`")))
+}
+
+fn i64_attr(loc: &hdf5::Location, name: &str, value: &[i64], path: &Path) -> Result<(), WindError> {
+    let r = if value.len() == 1 {
+        loc.new_attr::<i64>().shape(()).create(name).and_then(|a| a.as_writer().write_scalar(&value[0]))
+    } else {
+        loc.new_attr_builder().with_data(value).create(name).map(|_| ())
+    };
+    r.map_err(h5err(path, format!("writing attribute `{name}`")))
+}
+
+fn write_root_attrs(
+    file: &hdf5::File,
+    f: &WindField,
+    opts: &WriteOptions,
+    path: &Path,
+) -> Result<(), WindError> {
+    let m = &f.meta;
+    let g = &f.grid;
+    str_attr(file, "schema", SCHEMA, path)?;
+    str_attr(file, "Conventions", "CF-1.8", path)?;
+    str_attr(file, "title", &format!("teevtol RANS wind field {}", m.name), path)?;
+    str_attr(file, "name", &m.name, path)?;
+    f64_attr(file, "speed_ms", &[m.speed_ms], path)?;
+    f64_attr(file, "direction_deg", &[m.direction_deg], path)?;
+    f64_attr(file, "origin", &g.origin, path)?;
+    f64_attr(file, "spacing", &g.spacing, path)?;
+    i64_attr(file, "shape", &g.shape.map(|s| s as i64), path)?;
+    str_attr(file, "axis_order_of_origin_spacing_shape", "x,y,z", path)?;
+    str_attr(file, "geometry_sha256", &m.geometry_sha256, path)?;
+    str_attr(file, "openfoam_version", &m.openfoam_version, path)?;
+    str_attr(file, "solver", &m.solver, path)?;
+    i64_attr(file, "n_cfd_cells", &[m.n_cfd_cells as i64], path)?;
+    i64_attr(file, "iterations", &[m.iterations as i64], path)?;
+    // netCDF has no boolean attribute type; 0/1 is what every reader handles.
+    i64_attr(file, "converged", &[i64::from(m.converged)], path)?;
+    str_attr(file, "convergence_criterion", &m.convergence_criterion, path)?;
+    let json = serde_json::to_string(&m.final_residuals).unwrap_or_else(|_| "{}".into());
+    str_attr(file, "final_residuals", &json, path)?;
+    for (k, v) in &m.final_residuals {
+        f64_attr(file, &format!("final_residual_{k}"), &[*v], path)?;
+    }
+    str_attr(file, "generator_version", &m.generator_version, path)?;
+    str_attr(file, "created", &m.created, path)?;
+    str_attr(file, "compression", &opts.compression.to_string(), path)?;
+    for (k, v) in &opts.extra_attrs {
+        str_attr(file, k, v, path)?;
+    }
+    Ok(())
+}
+
+/// The root attributes of an asset, checked against the schema, without
+/// reading the arrays.
+#[derive(Clone, Debug)]
+pub struct AssetHeader {
+    pub grid: Grid,
+    pub meta: WindMeta,
+    /// Every string attribute at the root (includes `extra_attrs`).
+    pub strings: BTreeMap<String, String>,
+}
+
+fn read_str(file: &hdf5::File, name: &str, path: &Path) -> Result<String, WindError> {
+    let a = file.attr(name).map_err(|_| WindError::Missing {
+        path: path.to_path_buf(),
+        what: "root attribute",
+        name: name.into(),
+    })?;
+    let v: VarLenUnicode = a.read_scalar().map_err(|e| WindError::Invalid {
+        path: path.to_path_buf(),
+        field: name.into(),
+        reason: format!("expected a string attribute: {e}"),
+    })?;
+    Ok(v.as_str().to_string())
+}
+
+fn read_f64s(file: &hdf5::File, name: &str, path: &Path, len: usize) -> Result<Vec<f64>, WindError> {
+    let a = file.attr(name).map_err(|_| WindError::Missing {
+        path: path.to_path_buf(),
+        what: "root attribute",
+        name: name.into(),
+    })?;
+    let v: Vec<f64> = a.read_raw().map_err(|e| WindError::Invalid {
+        path: path.to_path_buf(),
+        field: name.into(),
+        reason: format!("expected numbers: {e}"),
+    })?;
+    if v.len() != len {
+        return Err(WindError::Shape {
+            path: path.to_path_buf(),
+            field: name.into(),
+            expected: vec![len],
+            found: vec![v.len()],
+        });
+    }
+    Ok(v)
+}
+
+/// Opens `path` and reads and checks its root attributes.
+///
+/// # Errors
+/// [`WindError::Schema`] when `schema` is not `teevtol-wind/1`,
+/// [`WindError::Missing`]/[`WindError::Invalid`] naming the attribute.
+pub fn read_header(path: &Path) -> Result<AssetHeader, WindError> {
+    let file = open(path)?;
+    header_of(&file, path)
+}
+
+fn open(path: &Path) -> Result<hdf5::File, WindError> {
+    if !path.exists() {
+        return Err(WindError::Io {
+            path: path.to_path_buf(),
+            cause: std::io::Error::new(std::io::ErrorKind::NotFound, "no such file"),
+        });
+    }
+    hdf5::File::open(path).map_err(h5err(path, "opening (is it an HDF5 file?)"))
+}
+
+fn header_of(file: &hdf5::File, path: &Path) -> Result<AssetHeader, WindError> {
+    let schema = read_str(file, "schema", path)?;
+    if schema != SCHEMA {
+        return Err(WindError::Schema { path: path.to_path_buf(), found: schema, expected: SCHEMA.into() });
+    }
+    let origin = read_f64s(file, "origin", path, 3)?;
+    let spacing = read_f64s(file, "spacing", path, 3)?;
+    let shape = read_f64s(file, "shape", path, 3)?;
+    if spacing.iter().any(|s| !(s.is_finite() && *s > 0.0)) {
+        return Err(WindError::Invalid {
+            path: path.to_path_buf(),
+            field: "spacing".into(),
+            reason: format!("expected three positive numbers, found {spacing:?}"),
+        });
+    }
+    if shape.iter().any(|s| *s < 1.0 || s.fract() != 0.0) {
+        return Err(WindError::Invalid {
+            path: path.to_path_buf(),
+            field: "shape".into(),
+            reason: format!("expected three positive integers, found {shape:?}"),
+        });
+    }
+    let grid = Grid {
+        origin: [origin[0], origin[1], origin[2]],
+        spacing: [spacing[0], spacing[1], spacing[2]],
+        shape: [shape[0] as usize, shape[1] as usize, shape[2] as usize],
+    };
+    let mut strings = BTreeMap::new();
+    for name in file.attr_names().map_err(h5err(path, "listing attributes"))? {
+        if let Ok(a) = file.attr(&name) {
+            if let Ok(v) = a.read_scalar::<VarLenUnicode>() {
+                strings.insert(name, v.as_str().to_string());
+            }
+        }
+    }
+    let num = |name: &str| read_f64s(file, name, path, 1).map(|v| v[0]);
+    let final_residuals: BTreeMap<String, f64> = serde_json::from_str(
+        strings.get("final_residuals").map(String::as_str).unwrap_or("{}"),
+    )
+    .map_err(|e| WindError::Invalid {
+        path: path.to_path_buf(),
+        field: "final_residuals".into(),
+        reason: e.to_string(),
+    })?;
+    let s = |name: &str| strings.get(name).cloned().unwrap_or_default();
+    let meta = WindMeta {
+        name: s("name"),
+        speed_ms: num("speed_ms")?,
+        direction_deg: num("direction_deg")?,
+        geometry_sha256: s("geometry_sha256"),
+        openfoam_version: s("openfoam_version"),
+        solver: s("solver"),
+        n_cfd_cells: num("n_cfd_cells")? as u64,
+        iterations: num("iterations")? as u64,
+        converged: num("converged")? != 0.0,
+        convergence_criterion: s("convergence_criterion"),
+        final_residuals,
+        generator_version: s("generator_version"),
+        created: s("created"),
+    };
+    Ok(AssetHeader { grid, meta, strings })
+}
+
+/// Reads and checks a whole asset.
+///
+/// # Errors
+/// Everything [`read_header`] reports, plus [`WindError::Shape`] naming the
+/// dataset whose shape is not the grid's (z, y, x) and
+/// [`WindError::Missing`] for an absent dataset.
+pub fn read_asset(path: &Path) -> Result<WindField, WindError> {
+    let file = open(path)?;
+    let h = header_of(&file, path)?;
+    let [nx, ny, nz] = h.grid.shape;
+    let expected = vec![nz, ny, nx];
+    let get = |name: &str| -> Result<hdf5::Dataset, WindError> {
+        let ds = file.dataset(name).map_err(|_| WindError::Missing {
+            path: path.to_path_buf(),
+            what: "dataset",
+            name: name.into(),
+        })?;
+        let shape = ds.shape();
+        if shape != expected {
+            return Err(WindError::Shape {
+                path: path.to_path_buf(),
+                field: name.into(),
+                expected: expected.clone(),
+                found: shape,
+            });
+        }
+        Ok(ds)
+    };
+    let mut f32s: Vec<Vec<f32>> = Vec::with_capacity(5);
+    for name in DATA_F32 {
+        let v = get(name)?.read_raw::<f32>().map_err(h5err(path, format!("reading `{name}` as float32")))?;
+        f32s.push(v);
+    }
+    let solid = get("solid")?.read_raw::<u8>().map_err(h5err(path, "reading `solid` as uint8"))?;
+    if let Some(bad) = solid.iter().find(|&&s| s > 1) {
+        return Err(WindError::Invalid {
+            path: path.to_path_buf(),
+            field: "solid".into(),
+            reason: format!("expected 0 or 1, found {bad}"),
+        });
+    }
+    let mut it = f32s.into_iter();
+    let mut next = || it.next().unwrap_or_default();
+    Ok(WindField {
+        grid: h.grid,
+        u: next(),
+        v: next(),
+        w: next(),
+        k: next(),
+        epsilon: next(),
+        solid,
+        meta: h.meta,
+    })
+}
+
+/// Whether the coordinate datasets of `path` are dimension scales (used by
+/// tests and `teevtol info`).
+pub fn has_dimension_scales(path: &Path) -> Result<bool, WindError> {
+    let file = open(path)?;
+    for name in ["x", "y", "z"] {
+        let ds = file.dataset(name).map_err(|_| WindError::Missing {
+            path: PathBuf::from(path),
+            what: "dataset",
+            name: name.into(),
+        })?;
+        if !h5ds::is_scale(&ds) {
+            return Ok(false);
+        }
+    }
+    Ok(true)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample() -> WindField {
+        let grid = Grid { origin: [-50.0, 20.0, 0.0], spacing: [10.0, 10.0, 5.0], shape: [7, 5, 3] };
+        let n = grid.n_cells();
+        let solid: Vec<u8> = (0..n).map(|i| u8::from(i % 11 == 0)).collect();
+        let mut f = WindField::uniform(grid, solid, [3.0, -1.0, 0.25]);
+        f.k = (0..n).map(|i| i as f32 * 0.01).collect();
+        f.epsilon = (0..n).map(|i| (i as f32).sqrt()).collect();
+        f.meta = WindMeta {
+            name: "D090-S08".into(),
+            speed_ms: 8.0,
+            direction_deg: 90.0,
+            geometry_sha256: "ab".repeat(32),
+            openfoam_version: "v1912".into(),
+            solver: "simpleFoam".into(),
+            n_cfd_cells: 12345,
+            iterations: 321,
+            converged: true,
+            convergence_criterion: "residuals<1e-5".into(),
+            final_residuals: [("Ux".to_string(), 9e-6), ("p".to_string(), 8e-6)].into_iter().collect(),
+            generator_version: "teevtol 0.1.0".into(),
+            created: "2026-12-15T15:00:00Z".into(),
+        };
+        f
+    }
+
+    #[test]
+    fn round_trip_keeps_every_value_and_attribute() {
+        let dir = tempfile::tempdir().unwrap();
+        for c in
+            [Compression::default(), Compression::BloscZstd(5), Compression::None, Compression::BloscLz(5)]
+        {
+            let p = dir.path().join(format!("a-{c}.h5"));
+            let f = sample();
+            let mut opts = WriteOptions { compression: c, ..Default::default() };
+            opts.extra_attrs.insert("inputs_sha256".into(), "cafe".into());
+            write_asset(&p, &f, &opts).unwrap();
+            let g = read_asset(&p).unwrap();
+            assert_eq!(g, f, "round trip with {c}");
+            assert!(has_dimension_scales(&p).unwrap());
+            assert_eq!(read_header(&p).unwrap().strings["inputs_sha256"], "cafe");
+        }
+    }
+
+    #[test]
+    fn wrong_lengths_are_refused_before_touching_disk() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("bad.h5");
+        let mut f = sample();
+        f.k.pop();
+        let e = write_asset(&p, &f, &WriteOptions::default()).unwrap_err();
+        assert!(e.to_string().contains("`k`"), "{e}");
+        assert!(!p.exists());
+    }
+
+    #[test]
+    fn reader_names_file_and_field_on_bad_schema_and_shape() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("x.h5");
+        write_asset(&p, &sample(), &WriteOptions::default()).unwrap();
+        {
+            let f = hdf5::File::open_rw(&p).unwrap();
+            f.delete_attr("schema").unwrap();
+            f.new_attr::<VarLenUnicode>()
+                .shape(())
+                .create("schema")
+                .unwrap()
+                .write_scalar(&VarLenUnicode::from_str("other/2").unwrap())
+                .unwrap();
+        }
+        let e = read_asset(&p).unwrap_err().to_string();
+        assert!(e.contains("x.h5") && e.contains("other/2") && e.contains(SCHEMA), "{e}");
+
+        let p2 = dir.path().join("y.h5");
+        write_asset(&p2, &sample(), &WriteOptions::default()).unwrap();
+        {
+            let f = hdf5::File::open_rw(&p2).unwrap();
+            f.unlink("w").unwrap();
+            f.new_dataset::<f32>().shape((1, 2, 3)).create("w").unwrap();
+        }
+        let e = read_asset(&p2).unwrap_err().to_string();
+        assert!(e.contains("y.h5") && e.contains("`w`") && e.contains("[3, 5, 7]"), "{e}");
+    }
+
+    #[test]
+    fn compression_parses_from_cli_strings() {
+        assert_eq!("zstd".parse::<Compression>().unwrap(), Compression::BloscZstd(5));
+        assert_eq!("deflate:9".parse::<Compression>().unwrap(), Compression::ShuffleDeflate(9));
+        assert!("brotli".parse::<Compression>().is_err());
+    }
+}
