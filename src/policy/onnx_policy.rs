@@ -1,0 +1,328 @@
+//! A loaded ONNX policy: one ort call per batch of observations.
+
+use std::path::{Path, PathBuf};
+
+use ndarray::{ArrayView2, Axis};
+use ort::session::Session;
+use ort::value::{TensorElementType, TensorRef};
+use rand::Rng;
+
+use super::contract::{self, Contract, OutputForm, N_ACTIONS, OBS_WIDTH};
+use super::error::PolicyError;
+use super::runtime;
+
+/// How actions are chosen from the logits.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ActionMode {
+    /// argmax of the logits (ties: the lowest action index, like `torch.argmax`).
+    #[default]
+    Greedy,
+    /// A draw from softmax(logits) with the caller's seeded RNG.
+    Sample,
+}
+
+/// Model metadata (`metadata_props`) that the exporter writes.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct PolicyMeta {
+    pub obs_version: Option<String>,
+    pub strategy: Option<String>,
+    pub wind_fields: Option<String>,
+}
+
+/// What one inference call returns for N observations.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Inference {
+    /// Row-major [N, 27] logits (logits form only).
+    pub logits: Option<Vec<f32>>,
+    /// [N] values, if the model has a value head.
+    pub values: Option<Vec<f32>>,
+    /// Greedy action index per row.
+    pub greedy: Vec<usize>,
+}
+
+/// A policy behind the ONNX contract, ready for batched inference.
+pub struct OnnxPolicy {
+    session: Session,
+    contract: Contract,
+    path: PathBuf,
+    meta: PolicyMeta,
+}
+
+impl std::fmt::Debug for OnnxPolicy {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("OnnxPolicy")
+            .field("path", &self.path)
+            .field("contract", &self.contract)
+            .field("meta", &self.meta)
+            .finish()
+    }
+}
+
+impl OnnxPolicy {
+    /// Loads `path` with one intra-op thread (evaluation batches are small
+    /// MLP calls; the rollout itself is parallel elsewhere).
+    ///
+    /// # Errors
+    /// Runtime not found/loadable, model unreadable, or a contract violation.
+    pub fn load(path: &Path) -> Result<Self, PolicyError> {
+        Self::load_with_threads(path, 1)
+    }
+
+    /// As [`OnnxPolicy::load`] with `threads` intra-op threads.
+    ///
+    /// # Errors
+    /// As [`OnnxPolicy::load`].
+    pub fn load_with_threads(path: &Path, threads: usize) -> Result<Self, PolicyError> {
+        let env = runtime::environment()?;
+        let load_err = |e: &dyn std::fmt::Display| PolicyError::ModelLoad {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        };
+        if !path.is_file() {
+            return Err(load_err(&"no such file"));
+        }
+        let session = Session::builder(env)
+            .map_err(|e| load_err(&e))?
+            .with_intra_threads(threads.max(1))
+            .map_err(|e| load_err(&e))?
+            .commit_from_file(path)
+            .map_err(|e| load_err(&e))?;
+        let contract =
+            contract::check(session.inputs(), session.outputs()).map_err(|v| PolicyError::Contract {
+                path: path.to_path_buf(),
+                what: v.what,
+                expected: v.expected,
+                found: v.found,
+            })?;
+        let meta = match session.metadata() {
+            Ok(m) => PolicyMeta {
+                obs_version: m.custom("teevtol.obs_version"),
+                strategy: m.custom("teevtol.strategy"),
+                wind_fields: m.custom("teevtol.wind_fields"),
+            },
+            Err(_) => PolicyMeta::default(),
+        };
+        if let Some(v) = &meta.obs_version {
+            if v != contract::OBS_VERSION {
+                return Err(PolicyError::Contract {
+                    path: path.to_path_buf(),
+                    what: "metadata teevtol.obs_version".into(),
+                    expected: contract::OBS_VERSION.into(),
+                    found: v.clone(),
+                });
+            }
+        }
+        Ok(Self { session, contract, path: path.to_path_buf(), meta })
+    }
+
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    pub fn contract(&self) -> &Contract {
+        &self.contract
+    }
+
+    pub fn form(&self) -> &OutputForm {
+        &self.contract.form
+    }
+
+    pub fn meta(&self) -> &PolicyMeta {
+        &self.meta
+    }
+
+    /// Number of ort calls a batch of `n` observations takes: one, unless
+    /// the graph fixes its batch size (SB3's recipe fixes 1).
+    pub fn calls_for(&self, n: usize) -> usize {
+        match self.contract.fixed_batch {
+            None => usize::from(n > 0),
+            Some(b) => n.div_ceil(b),
+        }
+    }
+
+    /// Runs the model on `obs`, row-major [N, 22].
+    ///
+    /// # Errors
+    /// [`PolicyError::ObsWidth`] if `obs.len()` is not a multiple of 22,
+    /// [`PolicyError::Inference`] / [`PolicyError::BadOutput`] from the run.
+    pub fn infer(&mut self, obs: &[f32]) -> Result<Inference, PolicyError> {
+        if !obs.len().is_multiple_of(OBS_WIDTH) {
+            return Err(PolicyError::ObsWidth { expected: OBS_WIDTH, found: obs.len() % OBS_WIDTH });
+        }
+        let n = obs.len() / OBS_WIDTH;
+        let view = ArrayView2::from_shape((n, OBS_WIDTH), obs)
+            .map_err(|e| PolicyError::Inference { path: self.path.clone(), message: e.to_string() })?;
+        let chunk = self.contract.fixed_batch.unwrap_or(n.max(1));
+        let mut out = Inference {
+            logits: matches!(self.contract.form, OutputForm::Logits { .. }).then(Vec::new),
+            values: None,
+            greedy: Vec::with_capacity(n),
+        };
+        if n == 0 {
+            return Ok(out);
+        }
+        for rows in view.axis_chunks_iter(Axis(0), chunk) {
+            if rows.nrows() == chunk {
+                self.run_chunk(rows, rows.nrows(), &mut out)?;
+            } else {
+                // A graph with a fixed batch gets its last chunk zero-padded;
+                // the padding rows' outputs are dropped.
+                let mut padded = ndarray::Array2::<f32>::zeros((chunk, OBS_WIDTH));
+                padded.slice_mut(ndarray::s![..rows.nrows(), ..]).assign(&rows);
+                self.run_chunk(padded.view(), rows.nrows(), &mut out)?;
+            }
+        }
+        Ok(out)
+    }
+
+    fn run_chunk(
+        &mut self,
+        rows: ArrayView2<f32>,
+        keep: usize,
+        out: &mut Inference,
+    ) -> Result<(), PolicyError> {
+        let n = rows.nrows();
+        let path = self.path.clone();
+        let run_err = |e: ort::Error| PolicyError::Inference { path: path.clone(), message: e.to_string() };
+        let rows = rows.as_standard_layout();
+        let input = TensorRef::from_array_view(rows.view()).map_err(run_err)?;
+        let name = self.contract.input_name.clone();
+        let outputs = self.session.run(ort::inputs![name.as_str() => input]).map_err(run_err)?;
+        let bad = |output: &str, expected: String, found: String| PolicyError::BadOutput {
+            path: self.path.clone(),
+            output: output.to_string(),
+            expected,
+            found,
+        };
+        match self.contract.form {
+            OutputForm::Logits { logits, value } => {
+                let lname = &self.contract.output_names[logits];
+                let (shape, data) = outputs[logits].try_extract_tensor::<f32>().map_err(run_err)?;
+                if data.len() != n * N_ACTIONS {
+                    return Err(bad(lname, format!("[{n}, 27]"), format!("{shape:?}")));
+                }
+                let data = &data[..keep * N_ACTIONS];
+                for row in data.chunks_exact(N_ACTIONS) {
+                    out.greedy.push(argmax(row));
+                }
+                if let Some(l) = out.logits.as_mut() {
+                    l.extend_from_slice(data);
+                }
+                if let Some(vi) = value {
+                    let (shape, v) = outputs[vi].try_extract_tensor::<f32>().map_err(run_err)?;
+                    if v.len() != n {
+                        let vname = &self.contract.output_names[vi];
+                        return Err(bad(vname, format!("[{n}, 1]"), format!("{shape:?}")));
+                    }
+                    out.values.get_or_insert_with(Vec::new).extend_from_slice(&v[..keep]);
+                }
+            }
+            OutputForm::Actions { actions, ty, .. } => {
+                let aname = &self.contract.output_names[actions];
+                let raw: Vec<i64> = match ty {
+                    TensorElementType::Int64 => {
+                        outputs[actions].try_extract_tensor::<i64>().map_err(run_err)?.1.to_vec()
+                    }
+                    TensorElementType::Int32 => outputs[actions]
+                        .try_extract_tensor::<i32>()
+                        .map_err(run_err)?
+                        .1
+                        .iter()
+                        .map(|&a| i64::from(a))
+                        .collect(),
+                    other => return Err(bad(aname, "int64 or int32 actions".into(), format!("{other:?}"))),
+                };
+                if raw.len() != n {
+                    return Err(bad(aname, format!("{n} actions"), format!("{}", raw.len())));
+                }
+                for a in raw.into_iter().take(keep) {
+                    if !(0..N_ACTIONS as i64).contains(&a) {
+                        return Err(bad(aname, "action index in 0..27".into(), a.to_string()));
+                    }
+                    out.greedy.push(a as usize);
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// One action per observation row, chosen by `mode`.
+    ///
+    /// Sampling needs logits; an SB3 action export always yields its own
+    /// (deterministic) actions, which [`OutputForm`]'s `Display` says.
+    ///
+    /// # Errors
+    /// As [`OnnxPolicy::infer`].
+    pub fn act<R: Rng>(
+        &mut self,
+        obs: &[f32],
+        mode: ActionMode,
+        rng: &mut R,
+    ) -> Result<Vec<usize>, PolicyError> {
+        let inf = self.infer(obs)?;
+        match (mode, inf.logits) {
+            (ActionMode::Sample, Some(logits)) => {
+                Ok(logits.chunks_exact(N_ACTIONS).map(|row| sample(row, rng)).collect())
+            }
+            _ => Ok(inf.greedy),
+        }
+    }
+}
+
+/// Index of the largest logit; the first one on ties, NaN never wins.
+pub fn argmax(row: &[f32]) -> usize {
+    let mut best = 0;
+    for (i, &x) in row.iter().enumerate() {
+        if x > row[best] || row[best].is_nan() {
+            best = i;
+        }
+    }
+    best
+}
+
+/// A draw from softmax(row), computed with the max subtracted for stability.
+pub fn sample<R: Rng>(row: &[f32], rng: &mut R) -> usize {
+    let m = row.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+    let weights: Vec<f64> = row.iter().map(|&x| f64::from(x - m).exp()).collect();
+    let total: f64 = weights.iter().sum();
+    if !(total.is_finite() && total > 0.0) {
+        return argmax(row);
+    }
+    let mut u = rng.random::<f64>() * total;
+    for (i, w) in weights.iter().enumerate() {
+        if u < *w {
+            return i;
+        }
+        u -= w;
+    }
+    row.len() - 1
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+
+    #[test]
+    fn argmax_takes_the_first_of_ties() {
+        assert_eq!(argmax(&[1.0, 3.0, 3.0, 2.0]), 1);
+        assert_eq!(argmax(&[f32::NAN, 0.5, 0.2]), 1);
+    }
+
+    #[test]
+    fn sampling_follows_the_softmax() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        // p = softmax([ln 1, ln 3]) = (0.25, 0.75).
+        let row = [0.0f32, 3.0f32.ln()];
+        let ones = (0..20_000).filter(|_| sample(&row, &mut rng) == 1).count();
+        let p = ones as f64 / 20_000.0;
+        assert!((p - 0.75).abs() < 0.015, "p(1) = {p}");
+    }
+
+    #[test]
+    fn sampling_never_picks_a_minus_infinity_logit() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+        let row = [f32::NEG_INFINITY, 0.0, f32::NEG_INFINITY];
+        assert!((0..1000).all(|_| sample(&row, &mut rng) == 1));
+    }
+}
