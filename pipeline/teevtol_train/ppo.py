@@ -1,0 +1,484 @@
+"""PPO for teevtol (paper §III-A), CleanRL-shaped: Args → make_env → Agent → rollout → GAE → update → log.
+
+The environment is the Rust one (``teevtol`` bindings, a batched env stepping
+in Rust); nothing about the physics, rewards, curriculum or shaping is in
+this file. What is here is the learning algorithm and the paper's tweaks:
+tanh MLPs with LayerNorm, BatchNorm and Dropout, observation normalisation
+exported inside the ONNX graph, linear learning-rate decay, reward scaling by
+the running std of the discounted return, GAE, separate actor/critic Adam.
+
+Variants (paper's training figure): ``--variant ours`` (everything),
+``nostage`` (ours without the curriculum), ``vanilla`` (plain PPO: no
+LN/BN/Dropout, no reward scaling, no curriculum).
+
+Deviations from the paper's hyperparameter table, and why:
+
+* rollout: the paper's buffer of 4096 transitions from one env becomes
+  ``num_envs × num_steps`` (1024 × 16 = 16384) because the Rust env is batched;
+  the number of minibatches per epoch is kept at the paper's 4096/256 = 16,
+  so the minibatch is 1024. Smaller minibatches would quadruple the update
+  cost on 2 CPU cores without more data.
+* Adam ε: the paper's table says 0.2, which is the clip coefficient's value;
+  we read it as a transcription slip and use ε = 1e-5 (CleanRL's), keeping
+  clip = 0.2.
+* BatchNorm/Dropout in PPO: rollouts and export use eval mode (running BN
+  statistics, no dropout); the update uses train mode. The small mismatch
+  between behaviour and update log-probs is absorbed by the clip; dropout is
+  kept small (0.02) for that reason.
+
+    python -m teevtol_train.ppo --strategy energy --winds a.h5 b.h5 --od od.json --out runs/energy
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import json
+import os
+import random
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import torch
+from torch import nn, optim
+
+from .agent import Agent, RewardScaler, RunningMeanStd
+from .envs import TrainEnv, EvalSet
+
+
+@dataclass
+class Args:
+    exp_name: str = "teevtol"
+    """name written into the logs and the ONNX metadata"""
+    variant: str = "ours"
+    """ours | nostage | vanilla (see the module docstring)"""
+    strategy: str = "energy"
+    """reward strategy of the env: energy | time | all"""
+    winds: list[str] = field(default_factory=list)
+    """training wind assets (.h5); one scene each, episodes spread over them"""
+    eval_winds: list[str] = field(default_factory=list)
+    """held-out wind assets evaluated (not trained on) during training"""
+    od: str = "assets/od/helsinki.json"
+    """OD set (pools for the curriculum + the evaluation pairs)"""
+    config: str = ""
+    """optional flight config (TOML/JSON) passed to the env; empty: defaults"""
+    out: str = "runs/teevtol"
+    """output folder: progress.csv, eval.csv, checkpoint.pt, policy.onnx, args.json"""
+    seed: int = 1
+    """seed of torch, numpy and the env"""
+    threads: int = 2
+    """torch CPU threads (the machine has 2 cores)"""
+    num_envs: int = 1024
+    """parallel episodes in the Rust batched env"""
+    num_steps: int = 16
+    """steps per env per rollout (rollout = num_envs × num_steps)"""
+    total_timesteps: int = 50_000_000
+    """stop after this many env steps ..."""
+    time_budget_s: float = 900.0
+    """... or after this many seconds of training, whichever comes first"""
+    actor_lr: float = 1e-4
+    """actor Adam learning rate (paper)"""
+    critic_lr: float = 3e-4
+    """critic Adam learning rate (paper)"""
+    anneal_lr: bool = True
+    """linear decay of both learning rates to 0 over the step/time budget"""
+    adam_eps: float = 1e-5
+    """Adam ε (see the module docstring for the paper's 0.2)"""
+    gamma: float = 0.99
+    """discount"""
+    gae_lambda: float = 0.95
+    """GAE λ"""
+    num_minibatches: int = 16
+    """minibatches per epoch (paper: 4096 / 256)"""
+    update_epochs: int = 4
+    """epochs over each rollout"""
+    norm_adv: bool = True
+    """normalise advantages per minibatch"""
+    clip_coef: float = 0.2
+    """PPO clip"""
+    clip_vloss: bool = False
+    """clipped value loss (off: plain MSE, more stable with reward scaling)"""
+    ent_coef: float = 0.01
+    """entropy bonus"""
+    vf_coef: float = 0.5
+    """value loss weight (separate optimisers, so this only scales the critic's gradient)"""
+    max_grad_norm: float = 0.5
+    """gradient clipping per network"""
+    hidden: int = 64
+    """hidden width of actor and critic"""
+    layer_norm: bool = True
+    """LayerNorm in both MLPs"""
+    batch_norm: bool = True
+    """BatchNorm in both MLPs"""
+    dropout: float = 0.02
+    """Dropout probability in both MLPs"""
+    reward_scaling: bool = True
+    """divide rewards by the running std of the discounted return"""
+    curriculum: bool = True
+    """stage training near → mid → far (env-side); off: all stages mixed"""
+    eval_pair_fraction: float = 0.25
+    """fraction of envs whose episodes are the evaluation OD pairs (the paper trains on its 3 ODs)"""
+    eval_every_s: float = 60.0
+    """greedy evaluation on the evaluation pairs every so many seconds"""
+    checkpoint_every_s: float = 120.0
+    """checkpoint (model, optimisers, statistics) every so many seconds"""
+    resume: bool = True
+    """continue from out/checkpoint.pt when it exists"""
+    progress: bool = True
+    """tqdm progress bar"""
+
+    def apply_variant(self) -> "Args":
+        if self.variant == "nostage":
+            self.curriculum = False
+        elif self.variant == "vanilla":
+            self.layer_norm = self.batch_norm = False
+            self.dropout = 0.0
+            self.reward_scaling = False
+            self.curriculum = False
+        elif self.variant != "ours":
+            raise SystemExit(f"--variant: expected ours | nostage | vanilla, found {self.variant!r}")
+        return self
+
+
+def parse_args(argv: list[str] | None = None) -> Args:
+    """A small dataclass → argparse bridge (tyro is not a dependency)."""
+    import argparse
+
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    for f in dataclasses.fields(Args):
+        name = "--" + f.name.replace("_", "-")
+        default = f.default if f.default is not dataclasses.MISSING else f.default_factory()
+        if isinstance(default, bool):
+            p.add_argument(name, type=lambda s: s.lower() in ("1", "true", "yes"), default=default, metavar="BOOL")
+        elif isinstance(default, list):
+            p.add_argument(name, nargs="*", default=default)
+        else:
+            p.add_argument(name, type=type(default), default=default)
+    return Args(**vars(p.parse_args(argv))).apply_variant()
+
+
+# ---------------------------------------------------------------- plumbing --
+
+
+def atomic_torch_save(obj, path: Path) -> None:
+    tmp = path.with_name(f".{path.name}.tmp")
+    torch.save(obj, tmp)
+    os.replace(tmp, path)
+
+
+class CsvLog:
+    """Appends rows to a CSV (header once), flushing each row so a killed run keeps its log."""
+
+    def __init__(self, path: Path, fields: list[str]):
+        new = not path.exists() or path.stat().st_size == 0
+        self.f = open(path, "a", newline="")
+        self.w = csv.DictWriter(self.f, fieldnames=fields, extrasaction="ignore")
+        if new:
+            self.w.writeheader()
+
+    def row(self, **kw) -> None:
+        self.w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in kw.items()})
+        self.f.flush()
+
+
+PROGRESS_FIELDS = [
+    "iteration", "global_step", "elapsed_s", "episodes", "episode_return", "success_rate",
+    "remaining_frac", "stage", "lr_actor", "pg_loss", "v_loss", "entropy", "approx_kl", "clipfrac",
+    "steps_per_s",
+]
+EVAL_FIELDS = [
+    "iteration", "global_step", "elapsed_s", "split", "field", "od", "success", "cause", "energy_kj",
+    "time_s", "dijkstra_energy_kj", "dijkstra_time_s", "gap_pct",
+]
+
+
+def make_agent(args: Args, obs_dim: int, n_actions: int) -> Agent:
+    return Agent(
+        obs_dim, n_actions, args.hidden, layer_norm=args.layer_norm, batch_norm=args.batch_norm, dropout=args.dropout
+    )
+
+
+def load_agent_from_checkpoint(path: str | Path) -> tuple[Agent, dict[str, str]]:
+    ck = torch.load(path, map_location="cpu", weights_only=False)
+    args = Args(**ck["args"])
+    agent = make_agent(args, ck["obs_dim"], ck["n_actions"])
+    agent.load_state_dict(ck["agent"])
+    return agent, export_metadata(args, ck["global_step"])
+
+
+def export_metadata(args: Args, global_step: int) -> dict[str, str]:
+    return {
+        "teevtol.strategy": args.strategy,
+        "teevtol.wind_fields": ",".join(Path(w).stem for w in args.winds),
+        "teevtol.variant": args.variant,
+        "teevtol.seed": str(args.seed),
+        "teevtol.global_step": str(global_step),
+        "teevtol.trainer": "pipeline/teevtol_train/ppo.py",
+    }
+
+
+# --------------------------------------------------------------- evaluation --
+
+
+@torch.no_grad()
+def greedy_actions(agent: Agent, obs: np.ndarray) -> np.ndarray:
+    return agent.logits(torch.as_tensor(obs)).argmax(1).numpy()
+
+
+def evaluate(agent: Agent, evalset: EvalSet) -> list[dict]:
+    """Greedy rollout of every (field, OD) evaluation episode as one batch."""
+    agent.eval()
+    return evalset.rollout(lambda obs: greedy_actions(agent, obs))
+
+
+def gap_summary(rows: list[dict]) -> tuple[float, float]:
+    """(success rate, mean gap % over successful episodes; NaN if none)."""
+    if not rows:
+        return float("nan"), float("nan")
+    succ = [r for r in rows if r["success"]]
+    gaps = [r["gap_pct"] for r in succ if np.isfinite(r["gap_pct"])]
+    return len(succ) / len(rows), (float(np.mean(gaps)) if gaps else float("nan"))
+
+
+# --------------------------------------------------------------------- main --
+
+
+def train(args: Args) -> Path:
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "args.json").write_text(json.dumps(dataclasses.asdict(args), indent=2))
+    torch.set_num_threads(args.threads)
+    random.seed(args.seed)
+    np.random.seed(args.seed)
+    torch.manual_seed(args.seed)
+
+    env = TrainEnv(args)
+    evalset = EvalSet(args)
+    obs_dim, n_actions = env.obs_dim, env.n_actions
+    agent = make_agent(args, obs_dim, n_actions)
+    actor_opt = optim.Adam(agent.actor.parameters(), lr=args.actor_lr, eps=args.adam_eps)
+    critic_opt = optim.Adam(agent.critic.parameters(), lr=args.critic_lr, eps=args.adam_eps)
+    obs_rms = RunningMeanStd((obs_dim,))
+    scaler = RewardScaler(args.num_envs, args.gamma) if args.reward_scaling else None
+
+    batch_size = args.num_envs * args.num_steps
+    minibatch_size = batch_size // args.num_minibatches
+    global_step, iteration, elapsed_before = 0, 0, 0.0
+    ckpt_path = out / "checkpoint.pt"
+    if args.resume and ckpt_path.exists():
+        ck = torch.load(ckpt_path, map_location="cpu", weights_only=False)
+        agent.load_state_dict(ck["agent"])
+        actor_opt.load_state_dict(ck["actor_opt"])
+        critic_opt.load_state_dict(ck["critic_opt"])
+        obs_rms.load_state_dict(ck["obs_rms"])
+        if scaler is not None and ck.get("scaler"):
+            scaler.load_state_dict(ck["scaler"])
+        global_step, iteration, elapsed_before = ck["global_step"], ck["iteration"], ck["elapsed_s"]
+        env.set_stage(ck.get("stage", 0))
+        torch.set_rng_state(ck["torch_rng"])
+        print(f"resumed from {ckpt_path} at step {global_step} (the env restarts its episodes)")
+    progress_log = CsvLog(out / "progress.csv", PROGRESS_FIELDS)
+    eval_log = CsvLog(out / "eval.csv", EVAL_FIELDS)
+
+    # Rollout storage (CleanRL layout: [num_steps, num_envs, ...]).
+    obs_buf = torch.zeros((args.num_steps, args.num_envs, obs_dim))
+    actions_buf = torch.zeros((args.num_steps, args.num_envs), dtype=torch.long)
+    logprobs_buf = torch.zeros((args.num_steps, args.num_envs))
+    rewards_buf = torch.zeros((args.num_steps, args.num_envs))
+    dones_buf = torch.zeros((args.num_steps, args.num_envs))
+    values_buf = torch.zeros((args.num_steps, args.num_envs))
+
+    next_obs_np = env.reset(args.seed + iteration)
+    if obs_rms.count < 1:
+        obs_rms.update(next_obs_np)
+    agent.obs_norm.set_stats(obs_rms)
+    next_obs = torch.as_tensor(next_obs_np)
+    next_done = torch.zeros(args.num_envs)
+
+    start = time.time() - elapsed_before
+    last_eval, last_ckpt = -1e9, time.time()
+    bar = None
+    if args.progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=int(args.time_budget_s), unit="s", desc=f"{args.strategy}/{args.variant}", leave=True)
+        bar.update(int(elapsed_before))
+
+    def progress_frac() -> float:
+        return max(global_step / args.total_timesteps, (time.time() - start) / args.time_budget_s)
+
+    while progress_frac() < 1.0:
+        iteration += 1
+        it_start = time.time()
+        if args.anneal_lr:
+            frac = max(1.0 - progress_frac(), 0.0)
+            actor_opt.param_groups[0]["lr"] = frac * args.actor_lr
+            critic_opt.param_groups[0]["lr"] = frac * args.critic_lr
+
+        # ---- rollout (statistics frozen so behaviour and update see the same normaliser)
+        agent.eval()
+        ep_returns, ep_success, ep_remaining = [], [], []
+        for step in range(args.num_steps):
+            global_step += args.num_envs
+            obs_buf[step] = next_obs
+            dones_buf[step] = next_done
+            with torch.no_grad():
+                action, logprob, _, value = agent.get_action_and_value(next_obs)
+            values_buf[step] = value.flatten()
+            actions_buf[step] = action
+            logprobs_buf[step] = logprob
+            next_obs_np, reward, terminated, truncated, finished = env.step(action.numpy())
+            done = np.logical_or(terminated, truncated)
+            if scaler is not None:
+                reward = scaler(reward, done)
+            # A truncated episode (step limit) is not a terminal state of the
+            # MDP; bootstrapping from its final observation would need a value
+            # call per truncation. Treating it as done is CleanRL's choice too.
+            rewards_buf[step] = torch.as_tensor(reward, dtype=torch.float32)
+            next_obs = torch.as_tensor(next_obs_np)
+            next_done = torch.as_tensor(done, dtype=torch.float32)
+            for ep in finished:
+                ep_returns.append(ep["return"])
+                ep_success.append(ep["success"])
+                ep_remaining.append(ep["remaining_frac"])
+
+        # ---- GAE
+        with torch.no_grad():
+            next_value = agent.get_value(next_obs).reshape(1, -1)
+            advantages = torch.zeros_like(rewards_buf)
+            lastgaelam = 0
+            for t in reversed(range(args.num_steps)):
+                if t == args.num_steps - 1:
+                    nextnonterminal = 1.0 - next_done
+                    nextvalues = next_value
+                else:
+                    nextnonterminal = 1.0 - dones_buf[t + 1]
+                    nextvalues = values_buf[t + 1]
+                delta = rewards_buf[t] + args.gamma * nextvalues * nextnonterminal - values_buf[t]
+                advantages[t] = lastgaelam = delta + args.gamma * args.gae_lambda * nextnonterminal * lastgaelam
+            returns = advantages + values_buf
+
+        # ---- update
+        b_obs = obs_buf.reshape((-1, obs_dim))
+        b_logprobs = logprobs_buf.reshape(-1)
+        b_actions = actions_buf.reshape(-1)
+        b_advantages = advantages.reshape(-1)
+        b_returns = returns.reshape(-1)
+        b_values = values_buf.reshape(-1)
+        agent.train()
+        clipfracs = []
+        b_inds = np.arange(batch_size)
+        for _epoch in range(args.update_epochs):
+            np.random.shuffle(b_inds)
+            for s in range(0, batch_size, minibatch_size):
+                mb_inds = b_inds[s : s + minibatch_size]
+                _, newlogprob, entropy, newvalue = agent.get_action_and_value(b_obs[mb_inds], b_actions[mb_inds])
+                logratio = newlogprob - b_logprobs[mb_inds]
+                ratio = logratio.exp()
+                with torch.no_grad():
+                    approx_kl = ((ratio - 1) - logratio).mean()
+                    clipfracs.append(((ratio - 1.0).abs() > args.clip_coef).float().mean().item())
+                mb_adv = b_advantages[mb_inds]
+                if args.norm_adv:
+                    mb_adv = (mb_adv - mb_adv.mean()) / (mb_adv.std() + 1e-8)
+                pg_loss = torch.max(
+                    -mb_adv * ratio, -mb_adv * torch.clamp(ratio, 1 - args.clip_coef, 1 + args.clip_coef)
+                ).mean()
+                newvalue = newvalue.view(-1)
+                if args.clip_vloss:
+                    v_clipped = b_values[mb_inds] + torch.clamp(
+                        newvalue - b_values[mb_inds], -args.clip_coef, args.clip_coef
+                    )
+                    v_loss = 0.5 * torch.max(
+                        (newvalue - b_returns[mb_inds]) ** 2, (v_clipped - b_returns[mb_inds]) ** 2
+                    ).mean()
+                else:
+                    v_loss = 0.5 * ((newvalue - b_returns[mb_inds]) ** 2).mean()
+                entropy_loss = entropy.mean()
+                loss = pg_loss - args.ent_coef * entropy_loss + v_loss * args.vf_coef
+                actor_opt.zero_grad()
+                critic_opt.zero_grad()
+                loss.backward()
+                nn.utils.clip_grad_norm_(agent.actor.parameters(), args.max_grad_norm)
+                nn.utils.clip_grad_norm_(agent.critic.parameters(), args.max_grad_norm)
+                actor_opt.step()
+                critic_opt.step()
+
+        # Observation statistics move only between iterations.
+        obs_rms.update(b_obs.numpy())
+        agent.obs_norm.set_stats(obs_rms)
+
+        # ---- log
+        now = time.time()
+        elapsed = now - start
+        sps = batch_size / max(now - it_start, 1e-9)
+        progress_log.row(
+            iteration=iteration,
+            global_step=global_step,
+            elapsed_s=elapsed,
+            episodes=len(ep_returns),
+            episode_return=float(np.mean(ep_returns)) if ep_returns else float("nan"),
+            success_rate=float(np.mean(ep_success)) if ep_success else float("nan"),
+            remaining_frac=float(np.mean(ep_remaining)) if ep_remaining else float("nan"),
+            stage=env.stage(),
+            lr_actor=actor_opt.param_groups[0]["lr"],
+            pg_loss=pg_loss.item(),
+            v_loss=v_loss.item(),
+            entropy=entropy_loss.item(),
+            approx_kl=approx_kl.item(),
+            clipfrac=float(np.mean(clipfracs)),
+            steps_per_s=sps,
+        )
+        if now - last_eval >= args.eval_every_s or progress_frac() >= 1.0:
+            last_eval = now
+            rows = evaluate(agent, evalset)
+            for r in rows:
+                eval_log.row(iteration=iteration, global_step=global_step, elapsed_s=elapsed, **r)
+            for split in ("train", "heldout"):
+                sub = [r for r in rows if r["split"] == split]
+                if sub and bar is not None:
+                    s, g = gap_summary(sub)
+                    bar.set_postfix_str(f"{split} succ {s:.0%} gap {g:.1f}%", refresh=False)
+        if now - last_ckpt >= args.checkpoint_every_s or progress_frac() >= 1.0:
+            last_ckpt = now
+            save_checkpoint(ckpt_path, args, agent, actor_opt, critic_opt, obs_rms, scaler, global_step,
+                            iteration, elapsed, env.stage(), obs_dim, n_actions)
+        if bar is not None:
+            bar.update(max(int(elapsed) - bar.n, 0))
+
+    if bar is not None:
+        bar.close()
+    from .export import export_agent
+
+    onnx_path = export_agent(agent, out / "policy.onnx", export_metadata(args, global_step))
+    print(f"wrote {onnx_path} after {global_step} steps in {time.time() - start:.0f} s")
+    return onnx_path
+
+
+def save_checkpoint(path, args, agent, actor_opt, critic_opt, obs_rms, scaler, global_step, iteration, elapsed,
+                    stage, obs_dim, n_actions) -> None:
+    atomic_torch_save(
+        {
+            "args": dataclasses.asdict(args),
+            "agent": agent.state_dict(),
+            "actor_opt": actor_opt.state_dict(),
+            "critic_opt": critic_opt.state_dict(),
+            "obs_rms": obs_rms.state_dict(),
+            "scaler": scaler.state_dict() if scaler is not None else None,
+            "global_step": global_step,
+            "iteration": iteration,
+            "elapsed_s": elapsed,
+            "stage": stage,
+            "torch_rng": torch.get_rng_state(),
+            "obs_dim": obs_dim,
+            "n_actions": n_actions,
+        },
+        path,
+    )
+
+
+if __name__ == "__main__":
+    train(parse_args(sys.argv[1:]))
