@@ -135,10 +135,6 @@ fn sb3_recipe_with_fixed_batch_one_runs_row_by_row() {
     assert_eq!(p.contract().input_name, "input");
     assert_eq!(p.contract().fixed_batch, Some(1));
     assert_eq!(p.calls_for(5), 5);
-    let want = OnnxPolicy::load(&fixture("good.onnx"))
-        .unwrap()
-        .infer(&obs)
-        .unwrap()
-        .greedy;
+    let want = OnnxPolicy::load(&fixture("good.onnx")).unwrap().infer(&obs).unwrap().greedy;
     assert_eq!(p.infer(&obs).unwrap().greedy, want);
 }

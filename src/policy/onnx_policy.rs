@@ -3,6 +3,7 @@
 use std::path::{Path, PathBuf};
 
 use ndarray::{ArrayView2, Axis};
+use ort::session::builder::GraphOptimizationLevel;
 use ort::session::Session;
 use ort::value::{TensorElementType, TensorRef};
 use rand::Rng;
@@ -82,6 +83,8 @@ impl OnnxPolicy {
             return Err(load_err(&"no such file"));
         }
         let session = Session::builder(env)
+            .map_err(|e| load_err(&e))?
+            .with_optimization_level(GraphOptimizationLevel::All)
             .map_err(|e| load_err(&e))?
             .with_intra_threads(threads.max(1))
             .map_err(|e| load_err(&e))?
