@@ -1,0 +1,422 @@
+//! The 18 training areas and the origin-destination (OD) pair sets:
+//! seeded samples of free cells at flight altitude, connected through free
+//! space, classed near / mid / far by straight-line distance.
+
+use std::path::Path;
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use super::error::CityError;
+use crate::util::write_atomic;
+use crate::Grid;
+
+pub const OD_SCHEMA: &str = "teevtol-od/1";
+/// Areas along the longer horizontal axis × along the shorter one.
+pub const AREAS_LONG: usize = 6;
+pub const AREAS_SHORT: usize = 3;
+
+/// A rectangle of columns, half-open cell ranges `[start, end)`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Area {
+    pub id: usize,
+    pub i_range: [usize; 2],
+    pub j_range: [usize; 2],
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum OdClass {
+    Near,
+    Mid,
+    Far,
+}
+
+impl OdClass {
+    pub const ALL: [OdClass; 3] = [OdClass::Near, OdClass::Mid, OdClass::Far];
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct OdPair {
+    pub origin: [usize; 3],
+    pub dest: [usize; 3],
+    pub distance_m: f64,
+    pub origin_area: usize,
+    pub dest_area: usize,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct EvalPair {
+    pub name: String,
+    pub class: OdClass,
+    pub origin: [usize; 3],
+    pub dest: [usize; 3],
+    pub distance_m: f64,
+    pub origin_area: usize,
+    pub dest_area: usize,
+}
+
+/// Straight-line distance bounds of each class, `[lo, hi)` metres between
+/// cell centres.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct DistanceBounds {
+    pub near: [f64; 2],
+    pub mid: [f64; 2],
+    pub far: [f64; 2],
+}
+
+impl DistanceBounds {
+    pub fn of(&self, class: OdClass) -> [f64; 2] {
+        match class {
+            OdClass::Near => self.near,
+            OdClass::Mid => self.mid,
+            OdClass::Far => self.far,
+        }
+    }
+
+    pub fn classify(&self, d: f64) -> Option<OdClass> {
+        OdClass::ALL.into_iter().find(|&c| {
+            let [lo, hi] = self.of(c);
+            d >= lo && d < hi
+        })
+    }
+}
+
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Pools {
+    pub near: Vec<OdPair>,
+    pub mid: Vec<OdPair>,
+    pub far: Vec<OdPair>,
+}
+
+impl Pools {
+    pub fn of(&self, class: OdClass) -> &[OdPair] {
+        match class {
+            OdClass::Near => &self.near,
+            OdClass::Mid => &self.mid,
+            OdClass::Far => &self.far,
+        }
+    }
+}
+
+/// The shipped OD asset (`assets/od/<city>.json`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct OdSet {
+    pub schema: String,
+    pub city: String,
+    pub grid: Grid,
+    pub seed: u64,
+    pub bounds_m: DistanceBounds,
+    /// Origins and destinations have cell-centre heights in `[lo, hi]` m.
+    pub altitude_m: [f64; 2],
+    pub areas: Vec<Area>,
+    pub pools: Pools,
+    pub eval: Vec<EvalPair>,
+}
+
+/// How OD sets are drawn. Defaults: near [150, 400) m, mid [400, 800) m,
+/// far from 800 m to the domain's diagonal; heights 10-60 m (above the
+/// typical 5-7 storey roofs of central Helsinki, under the ceiling); 64
+/// pairs per pool.
+#[derive(Clone, Debug)]
+pub struct OdConfig {
+    pub seed: u64,
+    pub pool_size: usize,
+    pub near_m: [f64; 2],
+    pub mid_m: [f64; 2],
+    pub far_min_m: f64,
+    pub altitude_m: [f64; 2],
+}
+
+impl Default for OdConfig {
+    fn default() -> Self {
+        OdConfig {
+            seed: 20240601,
+            pool_size: 64,
+            near_m: [150.0, 400.0],
+            mid_m: [400.0, 800.0],
+            far_min_m: 800.0,
+            altitude_m: [10.0, 60.0],
+        }
+    }
+}
+
+/// The 6 × 3 areas: 6 slabs along the longer horizontal axis, 3 along the
+/// other, numbered row-major with the x slab fastest
+/// (`id = slab_y * n_slabs_x + slab_x`).
+pub fn areas(grid: &Grid) -> Vec<Area> {
+    let [nx, ny, _] = grid.shape;
+    let (ax, ay) = if nx >= ny { (AREAS_LONG, AREAS_SHORT) } else { (AREAS_SHORT, AREAS_LONG) };
+    let mut out = Vec::with_capacity(ax * ay);
+    for b in 0..ay {
+        for a in 0..ax {
+            out.push(Area {
+                id: b * ax + a,
+                i_range: [a * nx / ax, (a + 1) * nx / ax],
+                j_range: [b * ny / ay, (b + 1) * ny / ay],
+            });
+        }
+    }
+    out
+}
+
+/// The area holding column (i, j).
+pub fn area_of(areas: &[Area], i: usize, j: usize) -> usize {
+    areas
+        .iter()
+        .find(|a| (a.i_range[0]..a.i_range[1]).contains(&i) && (a.j_range[0]..a.j_range[1]).contains(&j))
+        .map_or(0, |a| a.id)
+}
+
+/// Connected components of the free cells (26-neighbour moves); solid cells
+/// get `u32::MAX`.
+pub fn free_components(grid: &Grid, solid: &[u8]) -> Vec<u32> {
+    let mut label = vec![u32::MAX; grid.n_cells()];
+    let mut next = 0u32;
+    let mut stack = Vec::new();
+    for seed in 0..grid.n_cells() {
+        if solid[seed] != 0 || label[seed] != u32::MAX {
+            continue;
+        }
+        label[seed] = next;
+        stack.push(seed);
+        while let Some(c) = stack.pop() {
+            let [i, j, k] = grid.cell(c).map(|v| v as i64);
+            for dz in -1..=1 {
+                for dy in -1..=1 {
+                    for dx in -1..=1 {
+                        let nb = [i + dx, j + dy, k + dz];
+                        if !grid.contains(nb) {
+                            continue;
+                        }
+                        let n = grid.index(nb.map(|v| v as usize));
+                        if solid[n] == 0 && label[n] == u32::MAX {
+                            label[n] = next;
+                            stack.push(n);
+                        }
+                    }
+                }
+            }
+        }
+        next += 1;
+    }
+    label
+}
+
+pub fn cell_distance_m(grid: &Grid, a: [usize; 3], b: [usize; 3]) -> f64 {
+    let (pa, pb) = (grid.centre(a), grid.centre(b));
+    ((pa[0] - pb[0]).powi(2) + (pa[1] - pb[1]).powi(2) + (pa[2] - pb[2]).powi(2)).sqrt()
+}
+
+/// Tries per class before giving up on filling a pool.
+const MAX_TRIES_PER_CLASS: usize = 400_000;
+
+/// Draws the OD set. Each class gets `pool_size` training pairs plus one
+/// evaluation pair (the class's median-distance candidate, kept out of the
+/// pool): OD1 near, OD2 mid, OD3 far. Origins are drawn area by area in
+/// turn so every area contributes; destinations uniformly among the band's
+/// free cells in the origin's connected component.
+///
+/// # Errors
+/// [`CityError::OdSampling`] when the band holds no free cell or a class
+/// gets no pair at all (the domain is too small for its bounds).
+pub fn sample_od_set(city: &str, grid: &Grid, solid: &[u8], cfg: &OdConfig) -> Result<OdSet, CityError> {
+    if solid.len() != grid.n_cells() {
+        return Err(CityError::MaskSize { shape: grid.shape, expected: grid.n_cells(), found: solid.len() });
+    }
+    let areas = areas(grid);
+    let up = grid.upper();
+    let diag = ((up[0] - grid.origin[0]).powi(2)
+        + (up[1] - grid.origin[1]).powi(2)
+        + (up[2] - grid.origin[2]).powi(2))
+    .sqrt();
+    let bounds = DistanceBounds {
+        near: cfg.near_m,
+        mid: cfg.mid_m,
+        far: [cfg.far_min_m, diag.max(cfg.far_min_m) + 1.0],
+    };
+    let comp = free_components(grid, solid);
+    let nz = grid.shape[2];
+    // Flight band: free cells with centre height in the band, above the
+    // ground layer and below the top layer.
+    let band: Vec<usize> = (0..grid.n_cells())
+        .filter(|&c| {
+            let cell = grid.cell(c);
+            let z = grid.centre(cell)[2];
+            solid[c] == 0
+                && cell[2] >= 1
+                && cell[2] + 1 < nz
+                && z >= cfg.altitude_m[0]
+                && z <= cfg.altitude_m[1]
+        })
+        .collect();
+    if band.is_empty() {
+        return Err(CityError::OdSampling(format!(
+            "no free cell with centre height in {:?} m inside grid {:?}",
+            cfg.altitude_m, grid.shape
+        )));
+    }
+    let mut by_area: Vec<Vec<usize>> = vec![Vec::new(); areas.len()];
+    for &c in &band {
+        let [i, j, _] = grid.cell(c);
+        by_area[area_of(&areas, i, j)].push(c);
+    }
+    let nonempty: Vec<usize> = (0..areas.len()).filter(|&a| !by_area[a].is_empty()).collect();
+
+    let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
+    let mut pools = Pools::default();
+    let mut eval = Vec::new();
+    for (n, class) in OdClass::ALL.into_iter().enumerate() {
+        let [lo, hi] = bounds.of(class);
+        let want = cfg.pool_size + 1;
+        let mut found: Vec<OdPair> = Vec::with_capacity(want);
+        let mut tries = 0;
+        let mut turn = 0;
+        while found.len() < want && tries < MAX_TRIES_PER_CLASS {
+            tries += 1;
+            let area = nonempty[turn % nonempty.len()];
+            let o = by_area[area][rng.random_range(0..by_area[area].len())];
+            let d = band[rng.random_range(0..band.len())];
+            if o == d || comp[o] != comp[d] {
+                continue;
+            }
+            let (oc, dc) = (grid.cell(o), grid.cell(d));
+            let dist = cell_distance_m(grid, oc, dc);
+            if dist < lo || dist >= hi || found.iter().any(|p| p.origin == oc && p.dest == dc) {
+                continue;
+            }
+            turn += 1;
+            found.push(OdPair {
+                origin: oc,
+                dest: dc,
+                distance_m: dist,
+                origin_area: area_of(&areas, oc[0], oc[1]),
+                dest_area: area_of(&areas, dc[0], dc[1]),
+            });
+        }
+        if found.is_empty() {
+            return Err(CityError::OdSampling(format!(
+                "no {class:?} pair ({lo}..{hi} m) found among {} flight-band cells in {tries} tries",
+                band.len()
+            )));
+        }
+        let mut order: Vec<usize> = (0..found.len()).collect();
+        order.sort_by(|&a, &b| found[a].distance_m.total_cmp(&found[b].distance_m));
+        let median = order[order.len() / 2];
+        let e = found.remove(median);
+        eval.push(EvalPair {
+            name: format!("OD{}", n + 1),
+            class,
+            origin: e.origin,
+            dest: e.dest,
+            distance_m: e.distance_m,
+            origin_area: e.origin_area,
+            dest_area: e.dest_area,
+        });
+        found.truncate(cfg.pool_size);
+        match class {
+            OdClass::Near => pools.near = found,
+            OdClass::Mid => pools.mid = found,
+            OdClass::Far => pools.far = found,
+        }
+    }
+    Ok(OdSet {
+        schema: OD_SCHEMA.to_string(),
+        city: city.to_string(),
+        grid: *grid,
+        seed: cfg.seed,
+        bounds_m: bounds,
+        altitude_m: cfg.altitude_m,
+        areas,
+        pools,
+        eval,
+    })
+}
+
+impl OdSet {
+    /// Reads and checks an OD set: schema, 18 areas, cells inside the grid.
+    ///
+    /// # Errors
+    /// [`CityError::Io`], [`CityError::Json`] or [`CityError::Schema`].
+    pub fn load(path: impl AsRef<Path>) -> Result<OdSet, CityError> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|e| CityError::io(path, e))?;
+        let set: OdSet = serde_json::from_str(&text).map_err(|e| CityError::Json {
+            path: path.to_owned(),
+            message: format!("line {}, column {}: {e}", e.line(), e.column()),
+        })?;
+        if set.schema != OD_SCHEMA {
+            return Err(CityError::Schema { path: path.to_owned(), expected: OD_SCHEMA, found: set.schema });
+        }
+        let bad = |message: String| CityError::Json { path: path.to_owned(), message };
+        if set.areas.len() != AREAS_LONG * AREAS_SHORT {
+            return Err(bad(format!(
+                "expected {} areas, found {}",
+                AREAS_LONG * AREAS_SHORT,
+                set.areas.len()
+            )));
+        }
+        let all = OdClass::ALL.iter().flat_map(|&c| set.pools.of(c).iter().map(|p| (p.origin, p.dest)));
+        for (o, d) in all.chain(set.eval.iter().map(|e| (e.origin, e.dest))) {
+            for c in [o, d] {
+                if !set.grid.contains(c.map(|v| v as i64)) {
+                    return Err(bad(format!("cell {c:?} lies outside grid shape {:?}", set.grid.shape)));
+                }
+            }
+        }
+        Ok(set)
+    }
+
+    /// Writes the set atomically as pretty JSON.
+    ///
+    /// # Errors
+    /// [`CityError::Io`].
+    pub fn save(&self, path: impl AsRef<Path>) -> Result<(), CityError> {
+        let path = path.as_ref();
+        let text = serde_json::to_string_pretty(self).expect("OdSet serialises");
+        write_atomic(path, text.as_bytes()).map_err(|e| CityError::io(path, e))
+    }
+
+    pub fn eval_pair(&self, name: &str) -> Option<&EvalPair> {
+        self.eval.iter().find(|e| e.name == name)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn eighteen_areas_partition_the_columns() {
+        let g = Grid { origin: [0.0; 3], spacing: [10.0; 3], shape: [23, 50, 5] };
+        let a = areas(&g);
+        assert_eq!(a.len(), 18);
+        let mut count = vec![0; g.shape[0] * g.shape[1]];
+        for ar in &a {
+            for j in ar.j_range[0]..ar.j_range[1] {
+                for i in ar.i_range[0]..ar.i_range[1] {
+                    count[j * 23 + i] += 1;
+                }
+            }
+        }
+        assert!(count.iter().all(|&c| c == 1));
+        // y is longer here: 3 slabs along x, 6 along y.
+        assert_eq!(a[2].i_range[1], 23);
+        assert_eq!(a[17].j_range[1], 50);
+    }
+
+    #[test]
+    fn a_wall_splits_components() {
+        let g = Grid { origin: [0.0; 3], spacing: [1.0; 3], shape: [5, 3, 3] };
+        let mut solid = vec![0u8; g.n_cells()];
+        for k in 0..3 {
+            for j in 0..3 {
+                solid[g.index([2, j, k])] = 1;
+            }
+        }
+        let c = free_components(&g, &solid);
+        assert_ne!(c[g.index([0, 0, 0])], c[g.index([4, 0, 0])]);
+        assert_eq!(c[g.index([0, 0, 0])], c[g.index([1, 2, 2])]);
+    }
+}
