@@ -12,24 +12,33 @@ use teevtol::city::{
 };
 use teevtol::util::sha256_file;
 
-/// Build the city model: closed building solids (OBJ), its voxel grid and
-/// the OD-pair set.
-///
-/// From OpenStreetMap: `teevtol city --osm build/osm/Helsinki.osm.pbf --out
-/// assets/city/helsinki.obj --od assets/od/helsinki.json`. Buildings come
-/// from closed ways and multipolygon relations tagged building or
-/// building:part; height from `height`, else building:levels × 3 m, else
-/// 9 m; projected to a local equirectangular frame about the buildings'
-/// centre (x east, y north, z up, metres).
-///
-/// From a user OBJ: `teevtol city --obj user.obj --out assets/city/user.obj`
-/// checks it (watertight, consistent outward winding, no degenerate faces,
-/// plausible extent in metres), repairs what is safe and writes the result.
-///
-/// Next to the output OBJ it writes `<name>.grid.json` (the voxel grid, its
-/// parameters and the OBJ's sha256) and `<name>.summary.json`.
+const LONG_ABOUT: &str = "\
+Build the city model: closed building solids (OBJ), its voxel grid and the OD-pair set.
+
+From OpenStreetMap:
+  teevtol city --osm build/osm/Helsinki.osm.pbf --out assets/city/helsinki.obj --od assets/od/helsinki.json
+Buildings come from closed ways and multipolygon relations (outer + inner rings) tagged building or
+building:part. Height: `height` (m, ft, commas tolerated), else building:levels x 3 m, else 9 m.
+An outline whose building:parts cover >= 50 % of it is dropped in favour of the parts. Coordinates:
+local equirectangular frame about the centre of the buildings' lon/lat box; x east, y north, z up,
+metres, ground at z = 0.
+
+From a user OBJ:
+  teevtol city --obj user.obj --out assets/city/user.obj
+checks it (every edge shared by exactly two faces, consistent outward winding, no degenerate faces,
+extent plausible in metres), repairs what is safe (welds identical vertices, drops degenerate faces,
+flips faces/inside-out shells) and refuses the rest, naming the object and the problem.
+
+Grid: cubic cells of --spacing m, buildings' bounding box + 20 m per side (corners on multiples of
+the spacing), ground z = 0 up to 30 m above the tallest building (whole cells). OD set: 18 areas
+(6 along the longer horizontal axis x 3), pairs of free cells 10-60 m above ground, connected
+through free space (26-neighbour moves), classed near [150, 400) m, mid [400, 800) m, far >= 800 m;
+OD1/OD2/OD3 are the median pairs of each class.
+
+Writes next to the OBJ: <name>.grid.json (grid, parameters, OBJ sha256) and <name>.summary.json.";
+
 #[derive(clap::Args, Debug)]
-#[command(verbatim_doc_comment)]
+#[command(after_long_help = LONG_ABOUT)]
 pub struct Args {
     /// OpenStreetMap PBF to read buildings from.
     #[arg(long, value_name = "FILE.osm.pbf", conflicts_with = "obj", required_unless_present = "obj")]
