@@ -316,6 +316,15 @@ impl CaseSet {
         let tri = mesh_dir.join("constant/triSurface/buildings.stl");
         surface.write_stl(&tri, "buildings", 0.05, -1.0)?;
         for c in conditions {
+            self.write_case(root, c)?;
+        }
+        Ok(())
+    }
+
+    /// Writes one condition's case (the mesh case and its STL must exist or
+    /// follow; the STL is linked, not copied).
+    pub fn write_case(&self, root: &Path, c: &Condition) -> Result<(), FoamError> {
+        {
             let dir = root.join(c.name());
             write_files(&dir, &self.case_files(c))?;
             let link = dir.join("constant/triSurface");

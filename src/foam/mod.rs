@@ -2,15 +2,21 @@
 //!
 //! [`Condition`] names a wind condition; [`CaseSet`] sizes the domain from
 //! the city [`Surface`] and writes the shared mesh case plus one case per
-//! condition; the runner (`run`) meshes once, solves and gates convergence;
-//! the reader (`read`) parses polyMesh and fields (ASCII/binary, gzip,
-//! decomposed) and [`resample`] puts them on the voxel grid.
+//! condition; [`run`] meshes once and solves with the convergence [`gate`];
+//! [`read`] parses polyMesh and fields (ASCII/binary, gzip, decomposed) and
+//! [`resample`] puts them on the voxel grid. Reading is separate from running.
 
 mod case;
 mod condition;
 mod dicts;
 mod error;
+pub mod foamfile;
+pub mod gate;
 mod geometry;
+pub mod read;
+pub mod resample;
+pub mod run;
+pub mod winds;
 
 pub use case::{inflow_turbulence, roles, CaseSet, Domain, Preset, PresetParams, Role, MESH_CASE};
 pub use condition::{Condition, DIRECTIONS_DEG, SPEEDS_MS};
