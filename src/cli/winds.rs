@@ -98,18 +98,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let results = run_winds(&job, &mp).context("running the wind stage")?;
     let mut failed = 0;
     for (c, r) in &results {
-        match r {
-            ConditionResult::Skipped { asset } => println!("{c}: up to date ({})", asset.display()),
-            ConditionResult::Written { asset, iterations, criterion, wall_s, warm_from } => println!(
-                "{c}: {iterations} iterations, {criterion}, {wall_s:.0} s{} -> {}",
-                warm_from.as_ref().map(|w| format!(", warm start from {w}")).unwrap_or_default(),
-                asset.display()
-            ),
-            ConditionResult::Failed { reason } => {
-                failed += 1;
-                println!("{c}: FAILED ({reason}); no asset written");
-            }
+        if matches!(r, ConditionResult::Failed { .. }) {
+            failed += 1;
         }
+        println!("{c}: {}", teevtol::foam::winds::describe(r));
     }
     if failed > 0 {
         anyhow::bail!(

@@ -142,6 +142,23 @@ pub fn run_winds(
     Ok(job.conditions.iter().filter_map(|c| done.get(c).map(|r| (*c, r.clone()))).collect())
 }
 
+fn now() -> String {
+    chrono::Utc::now().format("%H:%M:%S").to_string()
+}
+
+/// One-line summary of a condition's result.
+pub fn describe(r: &ConditionResult) -> String {
+    match r {
+        ConditionResult::Skipped { asset } => format!("up to date ({})", asset.display()),
+        ConditionResult::Written { asset, iterations, criterion, wall_s, warm_from } => format!(
+            "{iterations} iterations, {criterion}, {wall_s:.0} s{} -> {}",
+            warm_from.as_ref().map(|w| format!(", warm start from {w}")).unwrap_or_default(),
+            asset.display()
+        ),
+        ConditionResult::Failed { reason } => format!("FAILED ({reason}); no asset written"),
+    }
+}
+
 fn next_condition(queue: &Mutex<Vec<Condition>>) -> Option<Condition> {
     let mut q = queue.lock().unwrap_or_else(|e| e.into_inner());
     (!q.is_empty()).then(|| q.remove(0))
@@ -207,6 +224,13 @@ fn run_condition(
                 },
                 None => None,
             };
+            mp.suspend(|| {
+                eprintln!(
+                    "{} {name}: solving{}",
+                    now(),
+                    warm_from.as_ref().map(|w| format!(" (warm start from {w})")).unwrap_or_default()
+                )
+            });
             let p = &job.cases.params;
             let cfg = GateConfig::new(p.window, p.max_iterations, c.speed_ms as f64);
             let bar = mp.add(ProgressBar::new(p.max_iterations as u64));
