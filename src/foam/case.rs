@@ -50,13 +50,13 @@ impl Preset {
                 region_level: 1,
                 margin_h: 2.0,
                 top_h: 3.0,
-                max_iterations: 500,
+                max_iterations: 1000,
                 window: 30,
                 write_binary: false,
             },
             Preset::Coarse => PresetParams {
                 background_cells: 30_000,
-                surface_level: 1,
+                surface_level: 2,
                 region_level: 1,
                 margin_h: 3.0,
                 top_h: 4.0,
@@ -316,6 +316,15 @@ impl CaseSet {
         let tri = mesh_dir.join("constant/triSurface/buildings.stl");
         surface.write_stl(&tri, "buildings", 0.05, -1.0)?;
         for c in conditions {
+            self.write_case(root, c)?;
+        }
+        Ok(())
+    }
+
+    /// Writes one condition's case (the mesh case and its STL must exist or
+    /// follow; the STL is linked, not copied).
+    pub fn write_case(&self, root: &Path, c: &Condition) -> Result<(), FoamError> {
+        {
             let dir = root.join(c.name());
             write_files(&dir, &self.case_files(c))?;
             let link = dir.join("constant/triSurface");
