@@ -1,1 +1,25 @@
 # train stage targets (owned by the train stage).
+#
+# make train            energy, time, all on the training fields -> assets/policies/{energy,time,all}.onnx
+#                       (+ assets/policies/<strategy>/{args.json,progress.csv,eval.csv,curves.png,summary.json})
+# make train-ablations  ours w/o stage training and vanilla PPO (energy), for the paper's training figure
+# TRAIN_BUDGET_S / ABLATION_BUDGET_S: seconds of training per run (time-boxed; 2 cores).
+
+TRAIN_BUDGET_S ?= 600
+ABLATION_BUDGET_S ?= 300
+TRAIN_PY := cd pipeline && ../$(PY)
+
+.PHONY: train train-ablations train-figure
+
+train: build/.venv-stamp pyext
+	$(TRAIN_PY) -m teevtol_train.train_shipped --budget-s $(TRAIN_BUDGET_S) \
+		--winds-dir ../assets/winds --od ../assets/od/helsinki.json --runs ../runs/train --dest ../assets/policies
+
+train-ablations: build/.venv-stamp pyext
+	$(TRAIN_PY) -m teevtol_train.train_shipped --only-ablations --ablation-budget-s $(ABLATION_BUDGET_S) \
+		--winds-dir ../assets/winds --od ../assets/od/helsinki.json --runs ../runs/train
+
+# The paper's training figure from the shipped energy run and the two ablations.
+train-figure:
+	$(PY) pipeline/plots/train_curves.py --paper results/figures/training.png \
+		assets/policies/energy assets/policies/ablations/energy-nostage assets/policies/ablations/energy-vanilla

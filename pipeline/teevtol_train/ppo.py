@@ -127,6 +127,8 @@ class Args:
     """checkpoint (model, optimisers, statistics) every so many seconds"""
     resume: bool = True
     """continue from out/checkpoint.pt when it exists"""
+    init_from: str = ""
+    """warm start: take the weights and observation statistics of this checkpoint (a new run otherwise)"""
     progress: bool = True
     """tqdm progress bar"""
 
@@ -280,6 +282,11 @@ def train(args: Args) -> Path:
         env.set_stage(ck.get("stage", 0))
         torch.set_rng_state(ck["torch_rng"])
         print(f"resumed from {ckpt_path} at step {global_step} (the env restarts its episodes)")
+    elif args.init_from:
+        ck = torch.load(args.init_from, map_location="cpu", weights_only=False)
+        agent.load_state_dict(ck["agent"])
+        obs_rms.load_state_dict(ck["obs_rms"])
+        print(f"warm start from {args.init_from} (trained {ck['global_step']} steps)")
     progress_log = CsvLog(out / "progress.csv", PROGRESS_FIELDS)
     eval_log = CsvLog(out / "eval.csv", EVAL_FIELDS)
 
