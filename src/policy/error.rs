@@ -35,4 +35,10 @@ pub enum PolicyError {
     /// (shape or action index), which the static check cannot always see.
     #[error("{path}: output `{output}`: expected {expected}, found {found}")]
     BadOutput { path: PathBuf, output: String, expected: String, found: String },
+    /// The environment refused the rollout (bad case, buffer sizes).
+    #[error("evaluation env: {0}")]
+    Flight(#[from] crate::flight::FlightError),
+    /// A rollout case is inconsistent with the given policies.
+    #[error("rollout: {0}")]
+    Case(String),
 }

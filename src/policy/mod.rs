@@ -5,7 +5,8 @@
 //! checks it against the contract of DESIGN.md ([`contract::check`]: `obs`
 //! float32 [N, 22] → `logits` float32 [N, 27] + optional `value`, or an SB3
 //! action export) and answers a whole batch of observations with one ort call
-//! ([`OnnxPolicy::infer`], [`OnnxPolicy::act`]).
+//! ([`OnnxPolicy::infer`], [`OnnxPolicy::act`]). [`rollout`] flies many
+//! (policy × field × OD) cases as one evaluation [`crate::flight::BatchEnv`].
 //!
 //! ```no_run
 //! use teevtol::policy::{ActionMode, OnnxPolicy};
@@ -21,8 +22,10 @@
 pub mod contract;
 mod error;
 mod onnx_policy;
+mod rollout;
 pub mod runtime;
 
 pub use contract::{Contract, OutputForm, N_ACTIONS, OBS_VERSION, OBS_WIDTH};
 pub use error::PolicyError;
 pub use onnx_policy::{argmax, sample, ActionMode, Inference, OnnxPolicy, PolicyMeta};
+pub use rollout::{rollout, Case, Outcome, RolloutConfig};
