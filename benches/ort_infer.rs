@@ -12,10 +12,7 @@ use std::time::Instant;
 use teevtol::policy::{OnnxPolicy, OBS_WIDTH};
 
 fn main() {
-    let args: Vec<String> = std::env::args()
-        .skip(1)
-        .filter(|a| !a.starts_with("--"))
-        .collect();
+    let args: Vec<String> = std::env::args().skip(1).filter(|a| !a.starts_with("--")).collect();
     let Some(model) = args.first() else {
         eprintln!("usage: ort_infer MODEL.onnx [BATCH ...]");
         std::process::exit(2);
@@ -38,9 +35,7 @@ fn main() {
         let mut state = 0x2545_f491_4f6c_dd1du64;
         let obs: Vec<f32> = (0..n * OBS_WIDTH)
             .map(|_| {
-                state = state
-                    .wrapping_mul(6_364_136_223_846_793_005)
-                    .wrapping_add(1_442_695_040_888_963_407);
+                state = state.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
                 ((state >> 40) as f32 / (1u64 << 24) as f32) * 50.0
             })
             .collect();
