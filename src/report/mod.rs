@@ -2,9 +2,13 @@
 //!
 //! [`stats`]: Student's t distribution (CDF via the regularised incomplete
 //! beta function, quantile) and the unpaired Student/Welch t-tests.
+//! [`eval_table`]: rows of `teevtol eval` next to Dijkstra and the Pareto
+//! front (CSV, Markdown with the policy × field matrix, JSON).
 
 mod error;
+pub mod eval_table;
 pub mod stats;
 
 pub use error::ReportError;
+pub use eval_table::{EvalRow, EvalRun, Reference, EVAL_SCHEMA};
 pub use stats::{t_cdf, t_quantile, t_test, TTest, TTestKind};
