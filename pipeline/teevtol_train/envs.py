@@ -58,13 +58,27 @@ def training_od(od_path: str, eval_pair_fraction: float, out_dir: Path) -> str:
     return str(path)
 
 
+def make_world(winds: list[str], od: str, cfg: dict, synthetic: str, heldout: bool = False):
+    """World of wind assets, or (``synthetic`` = "NX,NY,NZ") a seeded synthetic world.
+
+    The synthetic world is for smoke tests of the learning code only; its
+    held-out variant doubles the wind on the same buildings.
+    """
+    if synthetic:
+        shape = tuple(int(v) for v in synthetic.split(","))
+        wind = (8.0, 0.0) if heldout else (4.0, 0.0)
+        return teevtol.World.synthetic(shape=shape, wind=wind, n_fields=1 if heldout else 2, n_pairs=16, seed=0,
+                                       config_json=json.dumps(cfg))
+    return teevtol.World.from_assets(list(winds), od=od, config=cfg)
+
+
 class TrainEnv:
     """The batched Rust env in training mode (auto-reset, curriculum, shaping)."""
 
     def __init__(self, args):
-        od = training_od(args.od, args.eval_pair_fraction, Path(args.out))
+        od = "" if args.synthetic else training_od(args.od, args.eval_pair_fraction, Path(args.out))
         cfg = env_config(args)
-        self.world = teevtol.World.from_assets(list(args.winds), od=od, config=cfg)
+        self.world = make_world(args.winds, od, cfg, args.synthetic)
         self.venv = teevtol.UrbanWindVectorEnv(
             self.world, num_envs=args.num_envs, strategy=args.strategy, seed=args.seed, config=cfg
         )
@@ -123,9 +137,9 @@ class EvalSet:
         self.strategy = args.strategy
         self.groups = []
         for split, winds in (("train", args.winds), ("heldout", args.eval_winds)):
-            if not winds:
+            if not winds and not args.synthetic:
                 continue
-            world = teevtol.World.from_assets(list(winds), od=args.od, config=env_config(args))
+            world = make_world(winds, args.od, env_config(args), args.synthetic, heldout=split == "heldout")
             cases, meta = [], []
             for f in range(world.n_fields):
                 for pair in world.eval_pairs:
@@ -137,8 +151,10 @@ class EvalSet:
     @staticmethod
     def _reference(world, f: int, pair: dict) -> dict:
         ref = {}
+        dijkstra = getattr(world, "dijkstra", None)  # the bindings' planner is landing; NaN until then
         for objective in ("energy", "time"):
-            r = world.dijkstra(f, tuple(pair["origin"]), tuple(pair["dest"]), objective=objective)
+            r = None if dijkstra is None else dijkstra(f, tuple(pair["origin"]), tuple(pair["dest"]),
+                                                       objective=objective)
             ref[objective] = (r["total_energy_j"], r["total_time_s"]) if r is not None else (math.nan, math.nan)
         return ref
 

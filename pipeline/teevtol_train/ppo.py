@@ -14,10 +14,11 @@ LN/BN/Dropout, no reward scaling, no curriculum).
 Deviations from the paper's hyperparameter table, and why:
 
 * rollout: the paper's buffer of 4096 transitions from one env becomes
-  ``num_envs × num_steps`` (1024 × 16 = 16384) because the Rust env is batched;
-  the number of minibatches per epoch is kept at the paper's 4096/256 = 16,
-  so the minibatch is 1024. Smaller minibatches would quadruple the update
-  cost on 2 CPU cores without more data.
+  ``num_envs × num_steps`` (1024 × 16 = 16384) because the Rust env is batched.
+* minibatch: 4096 instead of 256. On this CPU a PPO minibatch costs
+  35 µs/sample at 256 rows and 8.5 µs/sample at 4096 (measured, 1 thread);
+  the update dominates the wall time (the Rust env steps 1024 envs in
+  ~0.2 ms), so the larger minibatch is what makes a 10-minute budget learn.
 * Adam ε: the paper's table says 0.2, which is the clip coefficient's value;
   we read it as a transcription slip and use ε = 1e-5 (CleanRL's), keeping
   clip = 0.2.
@@ -61,6 +62,8 @@ class Args:
     """training wind assets (.h5); one scene each, episodes spread over them"""
     eval_winds: list[str] = field(default_factory=list)
     """held-out wind assets evaluated (not trained on) during training"""
+    synthetic: str = ""
+    """"NX,NY,NZ": train on a seeded synthetic world instead of --winds (smoke tests only)"""
     od: str = "assets/od/helsinki.json"
     """OD set (pools for the curriculum + the evaluation pairs)"""
     config: str = ""
@@ -69,8 +72,10 @@ class Args:
     """output folder: progress.csv, eval.csv, checkpoint.pt, policy.onnx, args.json"""
     seed: int = 1
     """seed of torch, numpy and the env"""
-    threads: int = 2
-    """torch CPU threads (the machine has 2 cores)"""
+    threads: int = 1
+    """torch CPU threads. 1, not 2: on the shared 2-core machine, 2 OpenMP threads made a 1024-row
+    forward pass 70x slower (256 ms vs 3.8 ms, measured) because the second thread spins against
+    the Rust env's and other jobs' threads"""
     num_envs: int = 1024
     """parallel episodes in the Rust batched env"""
     num_steps: int = 16
@@ -91,8 +96,8 @@ class Args:
     """discount"""
     gae_lambda: float = 0.95
     """GAE λ"""
-    num_minibatches: int = 16
-    """minibatches per epoch (paper: 4096 / 256)"""
+    num_minibatches: int = 4
+    """minibatches per epoch (4 x 4096; see the module docstring for the paper's 256)"""
     update_epochs: int = 4
     """epochs over each rollout"""
     norm_adv: bool = True
@@ -214,7 +219,7 @@ def load_agent_from_checkpoint(path: str | Path) -> tuple[Agent, dict[str, str]]
 def export_metadata(args: Args, global_step: int) -> dict[str, str]:
     return {
         "teevtol.strategy": args.strategy,
-        "teevtol.wind_fields": ",".join(Path(w).stem for w in args.winds),
+        "teevtol.wind_fields": ",".join(Path(w).stem for w in args.winds) or f"synthetic:{args.synthetic}",
         "teevtol.variant": args.variant,
         "teevtol.seed": str(args.seed),
         "teevtol.global_step": str(global_step),

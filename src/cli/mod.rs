@@ -13,6 +13,7 @@ mod import;
 mod info;
 mod report;
 mod winds;
+mod world_io;
 
 /// teevtol: city model → OpenFOAM wind fields → eVTOL flight planning.
 #[derive(Parser, Debug)]

@@ -1,0 +1,74 @@
+"""A few PPO updates against the Rust env change the parameters, keep the losses finite, log, checkpoint and resume."""
+
+from __future__ import annotations
+
+import csv
+import math
+import sys
+from pathlib import Path
+
+import pytest
+import torch
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+teevtol = pytest.importorskip("teevtol")
+
+from teevtol_train import testing  # noqa: E402
+from teevtol_train.ppo import Args, load_agent_from_checkpoint, make_agent, train  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def inputs(tmp_path_factory):
+    d = tmp_path_factory.mktemp("train")
+    return testing.write_sample_asset(d / "D000-S08.h5"), testing.write_sample_od(d / "od.json")
+
+
+def small_args(inputs, out, **kw) -> Args:
+    wind, od = inputs
+    base = dict(winds=[str(wind)], eval_winds=[str(wind)], od=str(od), out=str(out), num_envs=64, num_steps=16,
+                total_timesteps=64 * 16 * 3, time_budget_s=120, eval_every_s=0, checkpoint_every_s=0,
+                progress=False, threads=1, seed=3)
+    base.update(kw)
+    return Args(**base).apply_variant()
+
+
+@pytest.mark.parametrize("variant", ["ours", "vanilla"])
+def test_updates_change_parameters_and_losses_stay_finite(inputs, tmp_path, variant):
+    args = small_args(inputs, tmp_path / variant, variant=variant)
+    torch.manual_seed(args.seed)
+    before = make_agent(args, teevtol.OBS_DIM, teevtol.N_ACTIONS).state_dict()
+    onnx_path = train(args)
+    assert onnx_path.exists()
+    after, meta = load_agent_from_checkpoint(tmp_path / variant / "checkpoint.pt")
+    changed = [k for k, v in after.state_dict().items() if v.dtype.is_floating_point and k in before
+               and not torch.equal(v, before[k])]
+    assert any(k.startswith("actor.") for k in changed) and any(k.startswith("critic.") for k in changed)
+    assert "obs_norm.mean" in changed, "observation statistics must be learned"
+    rows = list(csv.DictReader(open(tmp_path / variant / "progress.csv")))
+    assert len(rows) == 3
+    for r in rows:
+        for key in ("pg_loss", "v_loss", "entropy", "approx_kl"):
+            assert math.isfinite(float(r[key])), (key, r)
+    assert meta["teevtol.strategy"] == "energy"
+    evals = list(csv.DictReader(open(tmp_path / variant / "eval.csv")))
+    assert {r["od"] for r in evals} == {"OD1", "OD2", "OD3"}
+    assert all(float(r["dijkstra_energy_kj"]) > 0 for r in evals)
+
+
+def test_resume_continues_the_step_count(inputs, tmp_path):
+    args = small_args(inputs, tmp_path / "r", total_timesteps=64 * 16 * 2)
+    train(args)
+    args2 = small_args(inputs, tmp_path / "r", total_timesteps=64 * 16 * 4)
+    train(args2)
+    rows = list(csv.DictReader(open(tmp_path / "r" / "progress.csv")))
+    steps = [int(r["global_step"]) for r in rows]
+    assert steps == sorted(steps) and steps[-1] == 64 * 16 * 4 and len(rows) == 4
+
+
+def test_variant_presets():
+    v = Args(variant="vanilla").apply_variant()
+    assert (v.layer_norm, v.batch_norm, v.dropout, v.reward_scaling, v.curriculum) == (False, False, 0.0, False, False)
+    n = Args(variant="nostage").apply_variant()
+    assert n.curriculum is False and n.layer_norm and n.reward_scaling
+    with pytest.raises(SystemExit):
+        Args(variant="nope").apply_variant()

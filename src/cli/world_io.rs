@@ -1,0 +1,111 @@
+//! Loading what `teevtol eval` flies through: wind assets (by path or by
+//! condition name), the evaluation pairs of an OD set, and the World.
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use anyhow::{bail, Context};
+use serde::Deserialize;
+use teevtol::city::ObstacleDistances;
+use teevtol::flight::{EnergyConfig, OdPools, Scene, World};
+use teevtol::foam::Condition;
+use teevtol::plan::{pareto_front, shortest_path, CellGraph, Objective, PlannedPath};
+use teevtol::report::Reference;
+
+/// An evaluation pair as the OD set (`teevtol-od/1`, `eval` list) stores it.
+#[derive(Debug, Clone, Deserialize)]
+pub struct EvalPairSpec {
+    pub name: String,
+    #[serde(default)]
+    pub class: String,
+    pub origin: [usize; 3],
+    pub dest: [usize; 3],
+}
+
+#[derive(Deserialize)]
+struct OdFile {
+    #[serde(default)]
+    schema: String,
+    #[serde(default)]
+    eval: Vec<EvalPairSpec>,
+}
+
+/// The `eval` pairs of an OD set.
+pub fn read_eval_pairs(path: &Path) -> anyhow::Result<Vec<EvalPairSpec>> {
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("reading OD set {} (make city writes it)", path.display()))?;
+    let od: OdFile =
+        serde_json::from_str(&text).with_context(|| format!("parsing OD set {}", path.display()))?;
+    if !od.schema.is_empty() && od.schema != "teevtol-od/1" {
+        bail!("{}: schema: expected teevtol-od/1, found {:?}", path.display(), od.schema);
+    }
+    Ok(od.eval)
+}
+
+/// Paths for `--wind` arguments: an existing file, or a condition name
+/// (`D090-S08`, `D90-8`) looked up as `<dir>/<canonical name>.h5`.
+pub fn resolve_winds(args: &[String], dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
+    args.iter()
+        .map(|a| {
+            let p = PathBuf::from(a);
+            if p.is_file() {
+                return Ok(p);
+            }
+            match Condition::parse(a) {
+                Ok(c) => {
+                    let p = dir.join(format!("{}.h5", c.name()));
+                    if p.is_file() {
+                        Ok(p)
+                    } else {
+                        bail!("--wind {a}: {} does not exist (make winds writes it)", p.display())
+                    }
+                }
+                Err(_) => bail!("--wind {a}: no such file, and not a condition name like D090-S08 or D90-8"),
+            }
+        })
+        .collect()
+}
+
+/// One scene per asset on a shared grid; returns the world and the field names.
+pub fn load_world(
+    paths: &[PathBuf],
+    energy: &EnergyConfig,
+    pools: OdPools,
+) -> anyhow::Result<(Arc<World>, Vec<String>)> {
+    let mut scenes = Vec::new();
+    let mut names = Vec::new();
+    for p in paths {
+        let field =
+            teevtol::wind::read_asset(p).with_context(|| format!("reading wind asset {}", p.display()))?;
+        let d = ObstacleDistances::compute(&field.grid, &field.solid);
+        let scene = Scene::from_parts(&field, [&d.front, &d.back, &d.left, &d.right, &d.up, &d.down])
+            .with_context(|| format!("building the scene of {}", p.display()))?;
+        let name = if field.meta.name.is_empty() {
+            p.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default()
+        } else {
+            field.meta.name.clone()
+        };
+        names.push(name);
+        scenes.push(scene);
+    }
+    let world = World::new(scenes, energy, pools).context("building the world from the wind assets")?;
+    Ok((world, names))
+}
+
+/// Dijkstra-energy, Dijkstra-time and (optionally) the exact Pareto front of
+/// one (field, pair), in kJ and s.
+pub fn reference(world: &World, field: usize, pair: &EvalPairSpec, with_pareto: bool) -> Reference {
+    let graph = CellGraph::new(&world.scenes[field], &world.model);
+    let grid = world.grid();
+    let (o, d) = (grid.index(pair.origin), grid.index(pair.dest));
+    let costs = |p: PlannedPath| (p.energy_j() / 1e3, p.time_s());
+    Reference {
+        dijkstra_energy: shortest_path(&graph, Objective::Energy, o, d).map(costs),
+        dijkstra_time: shortest_path(&graph, Objective::Time, o, d).map(costs),
+        pareto: if with_pareto {
+            pareto_front(&graph, o, d).points.iter().map(|p| (p.energy_j / 1e3, p.time_s)).collect()
+        } else {
+            Vec::new()
+        },
+    }
+}
