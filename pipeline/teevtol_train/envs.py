@@ -34,27 +34,71 @@ def env_config(args) -> dict:
     return cfg
 
 
-def training_od(od_path: str, eval_pair_fraction: float, out_dir: Path) -> str:
-    """The OD set with the evaluation pairs added to their class's pool.
+def training_od(od_path: str, eval_pair_fraction: float, out_dir: Path, near_m: tuple[float, float] = (20.0, 150.0),
+                max_near: int = 256) -> str:
+    """The training OD set: a short first stage, the city's pools after it, the evaluation pairs mixed in.
 
-    The paper trains on its evaluation ODs (its stages are "three ODs" near /
-    mid / far); we keep the city's pools for generalisation and add each
-    evaluation pair to the pool of its class often enough that it is drawn
-    with probability ``eval_pair_fraction`` within that stage.
+    Stage training only works if the first stage can be solved by exploring:
+    the city's "near" pairs (150-400 m, 15-40 cells) are almost never reached
+    by a random policy, while pairs of 2-15 cells are (measured on the
+    synthetic smoke world). So the training stages are
+
+    * near: pairs of the OD set's own endpoints (free cells at flight altitude)
+      that lie ``near_m`` apart, at most ``max_near`` of them (seeded choice);
+    * mid: the city's near and mid pools (150-800 m);
+    * far: the city's far pool (800 m+);
+
+    and each evaluation pair joins the stage of its distance often enough to
+    be drawn with probability ``eval_pair_fraction`` there (the paper trains
+    on its evaluation ODs). Only OD data is rearranged here; the env still
+    checks every cell and decides promotions.
     """
-    if eval_pair_fraction <= 0:
-        return od_path
     od = json.loads(Path(od_path).read_text())
-    pools = od.get("pools", {})
-    for pair in od.get("eval", []):
-        pool = pools.setdefault(pair["class"], [])
-        base = len(pool)
-        reps = max(1, round(eval_pair_fraction / (1 - eval_pair_fraction) * max(base, 1)))
-        entry = {k: pair[k] for k in ("origin", "dest", "distance_m", "origin_area", "dest_area") if k in pair}
-        pool.extend([dict(entry) for _ in range(reps)])
+    pools = od["pools"]
+    spacing = np.asarray(od["grid"]["spacing"], float)
+
+    def entry(o, d, oa=0, da=0):
+        dist = float(np.linalg.norm((np.asarray(o) - np.asarray(d)) * spacing))
+        return {"origin": list(o), "dest": list(d), "distance_m": dist, "origin_area": oa, "dest_area": da}
+
+    ends = {}
+    for p in pools["near"] + pools["mid"] + pools["far"]:
+        ends.setdefault(tuple(p["origin"]), p["origin_area"])
+        ends.setdefault(tuple(p["dest"]), p["dest_area"])
+    cells = sorted(ends)
+    near = []
+    for i, a in enumerate(cells):
+        for b in cells[i + 1:]:
+            d = float(np.linalg.norm((np.asarray(a) - np.asarray(b)) * spacing))
+            if near_m[0] <= d < near_m[1]:
+                near.append(entry(a, b, ends[a], ends[b]))
+                near.append(entry(b, a, ends[b], ends[a]))
+    rng = np.random.default_rng(0)
+    if len(near) > max_near:
+        near = [near[i] for i in sorted(rng.choice(len(near), max_near, replace=False))]
+    stages = {"near": near, "mid": pools["near"] + pools["mid"], "far": list(pools["far"])}
+    bounds = {"near": list(near_m), "mid": [near_m[1], od["bounds_m"]["far"][0]], "far": od["bounds_m"]["far"]}
+    def class_of(pair):
+        d = pair["distance_m"]
+        return "near" if d < bounds["near"][1] else "mid" if d < bounds["mid"][1] else "far"
+
+    evals = od.get("eval", [])
+    per_class = {c: sum(class_of(p) == c for p in evals) for c in stages}
+    base = {c: len(v) for c, v in stages.items()}
+    for pair in evals:
+        cls = class_of(pair)
+        # Together the evaluation pairs of a stage are `eval_pair_fraction` of its draws.
+        reps = 0 if eval_pair_fraction <= 0 else max(
+            1, round(eval_pair_fraction / (1 - eval_pair_fraction) * max(base[cls], 1) / per_class[cls]))
+        stages[cls].extend(entry(pair["origin"], pair["dest"], pair["origin_area"], pair["dest_area"])
+                           for _ in range(reps))
+    od["pools"] = stages
+    od["bounds_m"] = bounds
     out_dir.mkdir(parents=True, exist_ok=True)
     path = out_dir / "train_od.json"
     path.write_text(json.dumps(od))
+    sizes = {k: len(v) for k, v in stages.items()}
+    print(f"training OD set {path}: pools {sizes} (near {near_m[0]:.0f}-{near_m[1]:.0f} m from the OD endpoints)")
     return str(path)
 
 

@@ -3,10 +3,12 @@
 //! [`stats`]: Student's t distribution (CDF via the regularised incomplete
 //! beta function, quantile) and the unpaired Student/Welch t-tests.
 //! [`eval_table`]: rows of `teevtol eval` next to Dijkstra and the Pareto
-//! front (CSV, Markdown with the policy × field matrix, JSON).
+//! front (CSV, Markdown with the policy × field matrix, JSON). [`paper`]:
+//! Table I, Table II, the four t-tests and the Pareto summary.
 
 mod error;
 pub mod eval_table;
+pub mod paper;
 pub mod stats;
 
 pub use error::ReportError;
