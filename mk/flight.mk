@@ -17,3 +17,11 @@ build/.pyext-stamp: build/.venv-stamp $(PYEXT_SRC)
 	@touch $@
 
 PY_TEST_DEPS += pyext
+
+# Dijkstra energy/time baselines and exact Pareto fronts over the shipped
+# winds × evaluation OD pairs, then the PNGs (≈ 1 minute on 2 cores).
+baselines: build build/.venv-stamp
+	$(TEEVTOL) baselines --winds assets/winds --od assets/od/helsinki.json --out results/baselines
+	$(PY) pipeline/plots/baselines_plots.py --out results/baselines
+
+DEMO_TARGETS += baselines

@@ -19,6 +19,12 @@ pub enum FlightError {
     BadOdCell { what: String, cell: [usize; 3], problem: String },
     #[error("{0}")]
     Empty(String),
+    #[error(transparent)]
+    Wind(#[from] crate::wind::WindError),
+    #[error(transparent)]
+    City(#[from] crate::city::CityError),
+    #[error("OD set {path}: grid {found:?} differs from the wind fields' grid {expected:?}")]
+    OdGridMismatch { path: PathBuf, found: crate::Grid, expected: crate::Grid },
     #[error("action {0} is out of range, expected 0..27")]
     InvalidAction(i64),
     #[error("got {found} actions for {expected} environments")]

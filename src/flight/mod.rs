@@ -8,10 +8,12 @@
 //! - [`FlightEnv`] (one episode) and [`BatchEnv`] (N in parallel, training
 //!   or evaluation mode), both on the step rule in `episode.rs`.
 //!
-//! Invariants: pure (no IO besides [`FlightConfig::load`]), deterministic for
+//! Invariants: pure (no IO besides [`FlightConfig::load`] and [`load_world`],
+//! which call the `wind` and `city` readers), deterministic for
 //! a seed, no allocation per step in training mode.
 
 mod actions;
+mod assets;
 mod batch;
 mod config;
 mod curriculum;
@@ -25,6 +27,7 @@ mod scene;
 pub mod synthetic;
 
 pub use actions::{action_index, action_offset, move_actions, ACTION_OFFSETS, N_ACTIONS, STAY_ACTION};
+pub use assets::{load_world, pools_of, AssetWorld};
 pub use batch::{BatchEnv, CauseCounts, EvalEpisode, StepBuffers};
 pub use config::{CurriculumConfig, EnvConfig, FlightConfig, RewardConfig, Strategy};
 pub use curriculum::{Curriculum, OdDraw, OdPair, OdPools, ShapingTable, STAGE_NAMES};

@@ -6,7 +6,6 @@ use std::sync::Arc;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use crate::city::ObstacleDistances;
 use crate::wind::{WindField, WindMeta};
 use crate::Grid;
 
@@ -133,11 +132,9 @@ pub fn synthetic_pools(grid: &Grid, solid: &[u8], n: usize, seed: u64) -> OdPool
     pools
 }
 
-/// Scene from a field, computing its obstacle distances.
+/// Scene from a field, computing its obstacle distances ([`Scene::new`]).
 pub fn scene_of(field: &WindField) -> Scene {
-    let d = ObstacleDistances::compute(&field.grid, &field.solid);
-    Scene::from_parts(field, [&d.front, &d.back, &d.left, &d.right, &d.up, &d.down])
-        .expect("arrays computed from the field's own grid")
+    Scene::new(field)
 }
 
 /// A whole synthetic world: `n_fields` scenes on one city, wind rotated by

@@ -25,11 +25,13 @@
 //! ```
 
 mod dijkstra;
+mod export;
 mod graph;
 mod pareto;
 mod path;
 
 pub use dijkstra::{dijkstra, shortest_path, ShortestPaths};
+pub use export::{path_json, path_vtk, PATH_SCHEMA};
 pub use graph::{CellGraph, Objective};
 pub use pareto::{pareto_front, ParetoFront, ParetoPoint};
 pub use path::PlannedPath;

@@ -17,6 +17,9 @@ use teevtol::flight::{
 };
 
 
+mod assets;
+mod plan;
+
 fn value_err(e: impl std::fmt::Display) -> PyErr {
     PyValueError::new_err(e.to_string())
 }
@@ -133,6 +136,19 @@ impl PyWorld {
         slf
     }
 
+    /// Wind assets (teevtol-wind/1 HDF5) on one grid plus an OD set JSON.
+    #[staticmethod]
+    #[pyo3(signature = (wind_paths, od, config_json=None, config_path=None))]
+    fn from_assets(
+        wind_paths: Vec<String>,
+        od: String,
+        config_json: Option<&str>,
+        config_path: Option<&str>,
+    ) -> PyResult<Self> {
+        let config = parse_config(config_json, config_path, None)?;
+        assets::load(&wind_paths, &od, config)
+    }
+
     #[getter]
     fn n_fields(&self) -> usize {
         self.world.scenes.len()
@@ -239,6 +255,33 @@ impl PyWorld {
         Ok(Some(out))
     }
 
+    /// Single-objective optimum (Dijkstra) from `origin` to `dest`; `objective`
+    /// "energy", "time" or "weighted" (energy_j·w + time_s·(1−w) with `weight`=w).
+    #[pyo3(signature = (field, origin, dest, objective="energy", weight=None))]
+    fn dijkstra<'py>(
+        &self,
+        py: Python<'py>,
+        field: usize,
+        origin: (usize, usize, usize),
+        dest: (usize, usize, usize),
+        objective: &str,
+        weight: Option<f64>,
+    ) -> PyResult<Option<Bound<'py, PyDict>>> {
+        self.check_field(field)?;
+        plan::dijkstra(py, &self.world, field, origin, dest, objective, weight)
+    }
+
+    /// Exact (energy_j, time_s) Pareto front, float64 [P, 2] sorted by energy.
+    fn pareto<'py>(
+        &self,
+        py: Python<'py>,
+        field: usize,
+        origin: (usize, usize, usize),
+        dest: (usize, usize, usize),
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        self.check_field(field)?;
+        plan::pareto(py, &self.world, field, origin, dest)
+    }
 }
 
 fn distance_m(world: &World, p: &OdPair) -> f64 {
