@@ -31,6 +31,7 @@ def env_config(args) -> dict:
         else:
             cfg = json.loads(path.read_text())
     cfg.setdefault("env", {}).setdefault("curriculum", {})["enabled"] = bool(args.curriculum)
+    cfg["env"].setdefault("reward", {})["alpha_distance"] = float(args.alpha_distance)
     return cfg
 
 
@@ -113,7 +114,7 @@ def make_world(winds: list[str], od: str, cfg: dict, synthetic: str, heldout: bo
         wind = (8.0, 0.0) if heldout else (4.0, 0.0)
         return teevtol.World.synthetic(shape=shape, wind=wind, n_fields=1 if heldout else 2, n_pairs=16, seed=0,
                                        config_json=json.dumps(cfg))
-    return teevtol.World.from_assets(list(winds), od=od, config=cfg)
+    return teevtol.World.from_assets(list(winds), od=od, **teevtol.config_args(cfg))
 
 
 class TrainEnv:

@@ -19,6 +19,23 @@ Deviations from the paper's hyperparameter table, and why:
   35 µs/sample at 256 rows and 8.5 µs/sample at 4096 (measured, 1 thread);
   the update dominates the wall time (the Rust env steps 1024 envs in
   ~0.2 ms), so the larger minibatch is what makes a 10-minute budget learn.
+* learning rates: actor 1e-3 and critic 1e-3 instead of the paper's 1e-4 /
+  3e-4. With the paper's rates the smoke world (24×16×6 synthetic city) was
+  at 1.5 % success after 1.2 M steps (60 s); with 5e-4 / 1e-3 at 15 %; with
+  1e-3 / 1e-3 at 59 % after 0.5 M steps and promoted to the mid stage
+  (measured, same seed). A 10-minute budget per policy on 2 shared cores
+  leaves no room for the paper's slower rates; the linear decay to 0 still
+  applies.
+* progress weight α3: −0.5 per metre instead of the paper's −0.04. With
+  10 m cells a move costs ≈ 3.5 × 1.1 kJ ≈ 3.9 reward while a cell of
+  progress paid only 0.4, so on the real city grid the policy learned to
+  crash at once (−100) rather than fly (measured: 0.5 % success, 3.5 steps
+  per episode after 2.5 M steps). The distance term is a telescoping sum,
+  Σ α3·ΔD = α3·(D_end − D_start), i.e. potential-based shaping: for
+  episodes that reach the goal it adds the same amount whatever the path,
+  so a larger weight makes progress visible without changing which
+  successful path is best (up to the γ < 1 discount). The env's α1, α2,
+  terminal rewards and shaping are the paper's.
 * Adam ε: the paper's table says 0.2, which is the clip coefficient's value;
   we read it as a transcription slip and use ε = 1e-5 (CleanRL's), keeping
   clip = 0.2.
@@ -84,10 +101,10 @@ class Args:
     """stop after this many env steps ..."""
     time_budget_s: float = 900.0
     """... or after this many seconds of training, whichever comes first"""
-    actor_lr: float = 1e-4
-    """actor Adam learning rate (paper)"""
-    critic_lr: float = 3e-4
-    """critic Adam learning rate (paper)"""
+    actor_lr: float = 1e-3
+    """actor Adam learning rate (paper: 1e-4; see the module docstring)"""
+    critic_lr: float = 1e-3
+    """critic Adam learning rate (paper: 3e-4; see the module docstring)"""
     anneal_lr: bool = True
     """linear decay of both learning rates to 0 over the step/time budget"""
     adam_eps: float = 1e-5
@@ -122,6 +139,8 @@ class Args:
     """Dropout probability in both MLPs"""
     reward_scaling: bool = True
     """divide rewards by the running std of the discounted return"""
+    alpha_distance: float = -0.5
+    """reward per metre of change in distance to the goal (paper: -0.04; see the module docstring)"""
     curriculum: bool = True
     """stage training near → mid → far (env-side); off: all stages mixed"""
     eval_pair_fraction: float = 0.25
