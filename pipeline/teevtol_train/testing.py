@@ -33,6 +33,13 @@ def _pair(o, d):
     return {"origin": list(o), "dest": list(d), "distance_m": dist, "origin_area": 0, "dest_area": 0}
 
 
+def areas(nx: int, ny: int) -> list[dict]:
+    """The 6 x 3 areas of the OD schema (6 slabs along the longer axis, as the city stage numbers them)."""
+    ax, ay = (6, 3) if nx >= ny else (3, 6)
+    return [{"id": b * ax + a, "i_range": [a * nx // ax, (a + 1) * nx // ax], "j_range": [b * ny // ay, (b + 1) * ny // ay]}
+            for b in range(ay) for a in range(ax)]
+
+
 def write_sample_od(path: Path) -> Path:
     """Pools and three evaluation pairs around the block, all in free cells."""
     near = [_pair((1, 1, 1), (3, 2, 1)), _pair((8, 6, 2), (10, 7, 2)), _pair((2, 7, 1), (4, 7, 2))]
@@ -46,7 +53,7 @@ def write_sample_od(path: Path) -> Path:
     od = {
         "schema": "teevtol-od/1", "city": "sample", "grid": SAMPLE_GRID, "seed": 0,
         "bounds_m": {"near": [0.0, 40.0], "mid": [40.0, 80.0], "far": [80.0, 1000.0]},
-        "altitude_m": [0.0, 50.0], "areas": [{"id": 0, "i_range": [0, 12], "j_range": [0, 9]}],
+        "altitude_m": [0.0, 50.0], "areas": areas(12, 9),
         "pools": {"near": near, "mid": mid, "far": far}, "eval": evals,
     }
     path.write_text(json.dumps(od, indent=1))
