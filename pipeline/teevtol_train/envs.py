@@ -47,12 +47,17 @@ def training_od(od_path: str, eval_pair_fraction: float, out_dir: Path, near_m: 
     * near: pairs of the OD set's own endpoints (free cells at flight altitude)
       that lie ``near_m`` apart, at most ``max_near`` of them (seeded choice);
     * mid: the city's near and mid pools (150-800 m);
-    * far: the city's far pool (800 m+);
+    * far: the city's far pool (800 m+) together with its mid pool: the env
+      draws only from the current stage, and the final stage is where most of
+      the training happens, so it must keep the shorter pairs (measured: a
+      policy promoted to a far-only stage at 100 % success looped for 250 s on
+      the 290 m pair it had solved before);
 
-    and each evaluation pair joins the stage of its distance often enough to
-    be drawn with probability ``eval_pair_fraction`` there (the paper trains
-    on its evaluation ODs). Only OD data is rearranged here; the env still
-    checks every cell and decides promotions.
+    and the evaluation pairs join the stage of their distance, and all of them
+    the final stage, often enough to be drawn with probability
+    ``eval_pair_fraction`` there (the paper trains on its evaluation ODs).
+    Only OD data is rearranged here; the env still checks every cell and
+    decides promotions.
     """
     od = json.loads(Path(od_path).read_text())
     pools = od["pools"]
@@ -77,17 +82,17 @@ def training_od(od_path: str, eval_pair_fraction: float, out_dir: Path, near_m: 
     rng = np.random.default_rng(0)
     if len(near) > max_near:
         near = [near[i] for i in sorted(rng.choice(len(near), max_near, replace=False))]
-    stages = {"near": near, "mid": pools["near"] + pools["mid"], "far": list(pools["far"])}
+    stages = {"near": near, "mid": pools["near"] + pools["mid"], "far": pools["far"] + pools["mid"]}
     bounds = {"near": list(near_m), "mid": [near_m[1], od["bounds_m"]["far"][0]], "far": od["bounds_m"]["far"]}
     def class_of(pair):
         d = pair["distance_m"]
         return "near" if d < bounds["near"][1] else "mid" if d < bounds["mid"][1] else "far"
 
     evals = od.get("eval", [])
-    per_class = {c: sum(class_of(p) == c for p in evals) for c in stages}
+    targets = [(class_of(p), p) for p in evals] + [("far", p) for p in evals if class_of(p) != "far"]
+    per_class = {c: sum(t == c for t, _ in targets) for c in stages}
     base = {c: len(v) for c, v in stages.items()}
-    for pair in evals:
-        cls = class_of(pair)
+    for cls, pair in targets:
         # Together the evaluation pairs of a stage are `eval_pair_fraction` of its draws.
         reps = 0 if eval_pair_fraction <= 0 else max(
             1, round(eval_pair_fraction / (1 - eval_pair_fraction) * max(base[cls], 1) / per_class[cls]))
