@@ -33,7 +33,11 @@ fn d_t() -> Vec<f64> {
     [82.93, 80.53, 64.56].repeat(6)
 }
 
-/// (a, b, kind, t, df, p, mean diff, ci low, ci high) from scipy.
+/// One case: sample A (empty: the Dijkstra-time column), sample B,
+/// scipy's (t, df, p, mean diff, ci low, ci high, unused), the paper's p.
+type Case<'a> = (&'a [f64], Vec<f64>, [f64; 7], f64);
+
+/// Checks (t, df, p, mean diff, ci low, ci high) against scipy.
 fn check(a: &[f64], b: &[f64], kind: TTestKind, want: [f64; 7]) {
     let r = t_test(a, b, kind).expect("defined");
     let got = [r.t, r.df, r.p, r.mean_diff, r.ci95.0, r.ci95.1];
@@ -46,7 +50,7 @@ fn check(a: &[f64], b: &[f64], kind: TTestKind, want: [f64; 7]) {
 #[test]
 fn student_matches_scipy_and_the_paper() {
     let s = TTestKind::Student;
-    let cases: [(&[f64], Vec<f64>, [f64; 7], f64); 4] = [
+    let cases: [Case; 4] = [
         (
             &D_E,
             O_E.to_vec(),

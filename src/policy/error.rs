@@ -37,8 +37,15 @@ pub enum PolicyError {
     BadOutput { path: PathBuf, output: String, expected: String, found: String },
     /// The environment refused the rollout (bad case, buffer sizes).
     #[error("evaluation env: {0}")]
-    Flight(#[from] crate::flight::FlightError),
+    Flight(Box<crate::flight::FlightError>),
     /// A rollout case is inconsistent with the given policies.
     #[error("rollout: {0}")]
     Case(String),
+}
+
+impl From<crate::flight::FlightError> for PolicyError {
+    fn from(e: crate::flight::FlightError) -> Self {
+        // Boxed: the flight error is large and would bloat every Result here.
+        PolicyError::Flight(Box::new(e))
+    }
 }

@@ -180,7 +180,7 @@ pub fn t_test(a: &[f64], b: &[f64], kind: TTestKind) -> Option<TTest> {
             ((qa + qb).sqrt(), df)
         }
     };
-    if !(se > 0.0) {
+    if se.is_nan() || se <= 0.0 {
         return None;
     }
     let diff = ma - mb;
