@@ -55,6 +55,7 @@ def export_agent(agent: Agent, path: str | Path, metadata: dict[str, str], obs_d
     try:
         with os.fdopen(fd, "wb") as f:
             f.write(model.SerializeToString())
+        os.chmod(tmp, 0o644)  # mkstemp creates 0600; the policy is a shipped, readable asset
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)

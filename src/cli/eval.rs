@@ -166,16 +166,21 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let t_ref = Instant::now();
     let mut references: BTreeMap<(usize, usize), Reference> = BTreeMap::new();
     if !args.no_baselines {
+        use rayon::prelude::*;
         let bar = ProgressBar::new((field_names.len() * pairs.len()) as u64);
-        bar.set_style(
-            ProgressStyle::with_template("baselines {bar:40} {pos}/{len}").expect("static template"),
-        );
-        for f in 0..field_names.len() {
-            for (k, pair) in pairs.iter().enumerate() {
-                references.insert((f, k), world_io::reference(&world, f, pair, !args.no_pareto));
+        bar.set_style(ProgressStyle::with_template("baselines {bar:40} {pos}/{len}").expect("static template"));
+        let keys: Vec<(usize, usize)> =
+            (0..field_names.len()).flat_map(|f| (0..pairs.len()).map(move |k| (f, k))).collect();
+        // Planner runs are independent and pure: one per (field, pair), in parallel.
+        let found: Vec<((usize, usize), Reference)> = keys
+            .into_par_iter()
+            .map(|(f, k)| {
+                let r = world_io::reference(&world, f, &pairs[k], !args.no_pareto);
                 bar.inc(1);
-            }
-        }
+                ((f, k), r)
+            })
+            .collect();
+        references.extend(found);
         bar.finish_and_clear();
     }
     let baselines_s = t_ref.elapsed().as_secs_f64();
