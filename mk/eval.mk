@@ -22,6 +22,7 @@ paper-figures: build/.venv-stamp
 	else echo "no ablation logs (make train-ablations); training figure skipped"; fi
 
 paper: eval paper-figures
+	cd pipeline && ../$(PY) -m teevtol_train.policy_card --eval ../results/eval/eval.json --policies ../assets/policies
 	$(TEEVTOL) report --eval results/eval/eval.json --policies assets/policies --figures results/figures \
 		--out results/report.md
 
