@@ -47,15 +47,24 @@ impl StepBuffers {
     }
 }
 
+/// Per-env state. What every step touches stays inline; what only resets,
+/// gusts and evaluation touch is boxed, so the hot array stays small
+/// (≈ 2 cache lines per env) at large batch sizes.
 #[derive(Clone, Debug)]
 struct Slot {
     episode: Episode,
+    /// Evaluation mode: the episode ended and the env is frozen.
+    finished: bool,
+    cold: Box<ColdSlot>,
+}
+
+#[derive(Clone, Debug)]
+struct ColdSlot {
     rng: ChaCha8Rng,
     /// Info of the episode that ended most recently.
     last_info: EpisodeInfo,
-    /// Evaluation mode: the path so far and whether the episode ended.
+    /// Evaluation mode: the path so far.
     path: Option<PathRecord>,
-    finished: bool,
 }
 
 /// Per-cause episode counters since construction.
@@ -125,7 +134,7 @@ impl BatchEnv {
         for (slot, e) in env.slots.iter_mut().zip(episodes) {
             let draw = OdDraw { stage: 0, pair_id: u32::MAX, pair: e.pair };
             slot.episode = Episode::start(&env.world, e.field as u32, draw);
-            slot.path = Some(PathRecord::starting_at(e.pair.origin));
+            slot.cold.path = Some(PathRecord::starting_at(e.pair.origin));
         }
         Ok(env)
     }
@@ -138,10 +147,12 @@ impl BatchEnv {
         let slots = (0..n)
             .map(|i| Slot {
                 episode: proto.clone(),
-                rng: env_rng(seed, i),
-                last_info: EpisodeInfo::default(),
-                path: None,
                 finished: false,
+                cold: Box::new(ColdSlot {
+                    rng: env_rng(seed, i),
+                    last_info: EpisodeInfo::default(),
+                    path: None,
+                }),
             })
             .collect();
         BatchEnv {
@@ -190,7 +201,7 @@ impl BatchEnv {
         if let Some(s) = seed {
             self.seed = s;
             for (i, slot) in self.slots.iter_mut().enumerate() {
-                slot.rng = env_rng(s, i);
+                slot.cold.rng = env_rng(s, i);
             }
         }
         let world = &*self.world;
@@ -200,7 +211,7 @@ impl BatchEnv {
             if evaluation {
                 let draw = slot.episode.draw;
                 slot.episode = Episode::start(world, slot.episode.field, draw);
-                slot.path = Some(PathRecord::starting_at(draw.pair.origin));
+                slot.cold.path = Some(PathRecord::starting_at(draw.pair.origin));
                 slot.finished = false;
             } else {
                 redraw(world, curriculum, slot);
@@ -251,40 +262,41 @@ impl BatchEnv {
         let rules = &self.rules;
         let curriculum = &self.curriculum;
         let evaluation = self.evaluation;
-        let min_len = (n / (4 * rayon::current_num_threads().max(1))).clamp(64, 4096);
+        // Chunks of CHUNK envs: first every env's target record is
+        // prefetched, then the envs are stepped, so their cache misses overlap.
+        const CHUNK: usize = 32;
+        let min_chunks = (n / CHUNK / (4 * rayon::current_num_threads().max(1))).clamp(1, 64);
         self.slots
-            .par_iter_mut()
-            .zip(obs.par_chunks_mut(OBS_DIM))
-            .zip(self.final_obs.par_chunks_mut(OBS_DIM))
-            .zip(reward.par_iter_mut())
-            .zip(terminated.par_iter_mut())
-            .zip(truncated.par_iter_mut())
-            .zip(actions.par_iter())
-            .with_min_len(min_len)
-            .for_each(|((((((slot, o), fo), r), te), tr), &a)| {
-                if slot.finished {
-                    *r = 0.0;
-                    *te = false;
-                    *tr = false;
-                    return;
-                }
-                let res = slot.episode.step(world, rules, a.into() as usize, &mut slot.rng);
-                if let (Some(path), Some(c)) = (slot.path.as_mut(), res.cost.as_ref()) {
-                    path.push(slot.episode.cell.map(|x| x as usize), c.energy_j, c.time_s);
-                }
-                *r = res.reward as f32;
-                *te = res.cause.is_terminal();
-                *tr = res.cause.is_truncation();
-                slot.episode.write_obs(world, rules.battery_j, o);
-                if res.cause != Termination::Running {
-                    slot.last_info = slot.episode.info(res.cause);
-                    fo.copy_from_slice(o);
-                    if evaluation {
-                        slot.finished = true;
-                    } else {
-                        redraw(world, curriculum, slot);
-                        slot.episode.write_obs(world, rules.battery_j, o);
+            .par_chunks_mut(CHUNK)
+            .zip(obs.par_chunks_mut(CHUNK * OBS_DIM))
+            .zip(self.final_obs.par_chunks_mut(CHUNK * OBS_DIM))
+            .zip(reward.par_chunks_mut(CHUNK))
+            .zip(terminated.par_chunks_mut(CHUNK))
+            .zip(truncated.par_chunks_mut(CHUNK))
+            .zip(actions.par_chunks(CHUNK))
+            .with_min_len(min_chunks)
+            .for_each(|((((((slots, obs), fobs), rew), term), trunc), acts)| {
+                for (slot, &a) in slots.iter().zip(acts) {
+                    if let Some(t) = slot.episode.target(world, a.into() as usize) {
+                        world.scenes[slot.episode.field as usize].prefetch(t);
                     }
+                }
+                for (j, (slot, &a)) in slots.iter_mut().zip(acts).enumerate() {
+                    let o = &mut obs[j * OBS_DIM..(j + 1) * OBS_DIM];
+                    let fo = &mut fobs[j * OBS_DIM..(j + 1) * OBS_DIM];
+                    step_one(
+                        world,
+                        rules,
+                        curriculum,
+                        evaluation,
+                        slot,
+                        a.into() as usize,
+                        o,
+                        fo,
+                        &mut rew[j],
+                        &mut term[j],
+                        &mut trunc[j],
+                    );
                 }
             });
         // Shaping and curriculum statistics are shared across envs; applying
@@ -295,7 +307,7 @@ impl BatchEnv {
                 continue;
             }
             n_done += 1;
-            let info = &mut self.slots[i].last_info;
+            let info = &mut self.slots[i].cold.last_info;
             self.counts[info.cause as usize] += 1;
             if info.pair_id == u32::MAX {
                 continue;
@@ -328,7 +340,7 @@ impl BatchEnv {
 
     /// Info of env `i`'s most recently finished episode.
     pub fn last_info(&self, i: usize) -> &EpisodeInfo {
-        &self.slots[i].last_info
+        &self.slots[i].cold.last_info
     }
 
     /// Evaluation mode: whether env `i`'s episode has ended.
@@ -342,7 +354,7 @@ impl BatchEnv {
 
     /// Evaluation mode: the path of env `i` (None in training mode).
     pub fn path(&self, i: usize) -> Option<&PathRecord> {
-        self.slots[i].path.as_ref()
+        self.slots[i].cold.path.as_ref()
     }
 
     /// Episodes ended per cause since construction.
@@ -363,9 +375,52 @@ impl BatchEnv {
     }
 }
 
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn step_one(
+    world: &World,
+    rules: &Rules,
+    curriculum: &Curriculum,
+    evaluation: bool,
+    slot: &mut Slot,
+    a: usize,
+    o: &mut [f32],
+    fo: &mut [f32],
+    r: &mut f32,
+    te: &mut bool,
+    tr: &mut bool,
+) {
+    if slot.finished {
+        *r = 0.0;
+        *te = false;
+        *tr = false;
+        return;
+    }
+    let res = slot.episode.step(world, rules, a, &mut slot.cold.rng);
+    if evaluation {
+        if let (Some(path), Some(c)) = (slot.cold.path.as_mut(), res.cost.as_ref()) {
+            path.push(slot.episode.cell.map(|x| x as usize), c.energy_j, c.time_s);
+        }
+    }
+    *r = res.reward as f32;
+    *te = res.cause.is_terminal();
+    *tr = res.cause.is_truncation();
+    slot.episode.write_obs(world, rules.battery_j, o);
+    if res.cause != Termination::Running {
+        slot.cold.last_info = slot.episode.info(res.cause);
+        fo.copy_from_slice(o);
+        if evaluation {
+            slot.finished = true;
+        } else {
+            redraw(world, curriculum, slot);
+            slot.episode.write_obs(world, rules.battery_j, o);
+        }
+    }
+}
+
 fn redraw(world: &World, curriculum: &Curriculum, slot: &mut Slot) {
-    let field = slot.rng.random_range(0..world.scenes.len()) as u32;
-    let draw = curriculum.draw(&world.pools, &mut slot.rng).unwrap_or(slot.episode.draw);
+    let field = slot.cold.rng.random_range(0..world.scenes.len()) as u32;
+    let draw = curriculum.draw(&world.pools, &mut slot.cold.rng).unwrap_or(slot.episode.draw);
     slot.episode = Episode::start(world, field, draw);
 }
 

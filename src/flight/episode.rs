@@ -158,29 +158,40 @@ impl Episode {
         }
     }
 
+    /// Flat index of the cell action `a` leads to, or `None` outside the grid.
+    #[inline]
+    pub fn target(&self, world: &World, a: usize) -> Option<usize> {
+        let shape = &world.scenes[self.field as usize].grid.shape;
+        let d = ACTION_OFFSETS[a];
+        let nc = [self.cell[0] + d[0] as i32, self.cell[1] + d[1] as i32, self.cell[2] + d[2] as i32];
+        if (0..3).all(|i| nc[i] >= 0 && (nc[i] as usize) < shape[i]) {
+            Some((nc[2] as usize * shape[1] + nc[1] as usize) * shape[0] + nc[0] as usize)
+        } else {
+            None
+        }
+    }
+
     /// THE step rule. `a` must be < 27 (callers validate).
     #[inline]
     pub fn step(&mut self, world: &World, rules: &Rules, a: usize, rng: &mut ChaCha8Rng) -> StepResult {
         let scene = &world.scenes[self.field as usize];
         let grid = &scene.grid;
-        let d = ACTION_OFFSETS[a];
-        let nc = [self.cell[0] + d[0] as i32, self.cell[1] + d[1] as i32, self.cell[2] + d[2] as i32];
         self.steps += 1;
         let fail = |ep: &mut Episode, cause| {
             ep.ret += rules.failure;
             StepResult { reward: rules.failure, cause, cost: None }
         };
-        if !(0..3).all(|i| nc[i] >= 0 && (nc[i] as usize) < grid.shape[i]) {
+        let Some(nidx) = self.target(world, a) else {
             return fail(self, Termination::OutOfBounds);
-        }
-        let nidx = (nc[2] as usize * grid.shape[1] + nc[1] as usize) * grid.shape[0] + nc[0] as usize;
-        if scene.solid[nidx] != 0 {
+        };
+        let to = &scene.cells[nidx];
+        if to.solid != 0 {
             return fail(self, Termination::Collision);
         }
-        let wa = scene.wind[self.cell_idx as usize];
-        let wb = scene.wind[nidx];
+        let from = &scene.cells[self.cell_idx as usize];
+        let (wa, wb) = (from.wind, to.wind);
         let cost = if rules.gusts {
-            let sigma = 0.5 * (scene.gust_sigma[self.cell_idx as usize] + scene.gust_sigma[nidx]) as f64;
+            let sigma = 0.5 * (from.gust_sigma + to.gust_sigma) as f64;
             let w = [0, 1, 2].map(|i| {
                 let n: f64 = rng.sample(StandardNormal);
                 0.5 * (wa[i] as f64 + wb[i] as f64) + sigma * n
@@ -189,6 +200,8 @@ impl Episode {
         } else {
             world.model.move_cost(a, wa, wb)
         };
+        let d = ACTION_OFFSETS[a];
+        let nc = [self.cell[0] + d[0] as i32, self.cell[1] + d[1] as i32, self.cell[2] + d[2] as i32];
         self.energy_j += cost.energy_j;
         self.time_s += cost.time_s;
         self.path_m += cost.length_m;
@@ -220,10 +233,9 @@ impl Episode {
     pub fn write_obs(&self, world: &World, battery_j: f64, out: &mut [f32]) {
         let scene = &world.scenes[self.field as usize];
         let g = &scene.grid;
-        let idx = self.cell_idx as usize;
+        let rec = &scene.cells[self.cell_idx as usize];
         let dest = self.draw.pair.dest;
-        let o = scene.obstacle_m[idx];
-        let w = scene.wind[idx];
+        let (o, w) = (rec.obstacle_m, rec.wind);
         let out: &mut [f32; OBS_DIM] = (&mut out[..OBS_DIM]).try_into().expect("obs slot of 22 floats");
         for a in 0..3 {
             out[a] = self.cell[a] as f32;

@@ -11,19 +11,29 @@ use super::curriculum::{OdPair, OdPools};
 use super::energy::{EnergyConfig, EnergyModel};
 use super::error::FlightError;
 
-/// One wind field laid out for the step loop: wind, turbulence σ and the six
-/// obstacle distances interleaved per cell so a step touches few cache lines.
+/// Everything the step loop reads about one cell, in one cache line: a
+/// step's only likely cache miss is the record of the cell it moves into.
+#[derive(Clone, Copy, Debug, Default)]
+#[repr(C, align(64))]
+pub(crate) struct CellRecord {
+    pub wind: [f32; 3],
+    /// Gust standard deviation √(2k/3), m/s.
+    pub gust_sigma: f32,
+    /// Distances (m) to the nearest solid cell or boundary along
+    /// +x, −x, +y, −y, +z, −z (front, back, left, right, up, down).
+    pub obstacle_m: [f32; 6],
+    pub solid: u8,
+}
+
+/// One wind field laid out for the step loop (per-cell records) and for the
+/// planners (compact wind and solid arrays, fewer bytes per neighbour).
 #[derive(Clone, Debug)]
 pub struct Scene {
     pub name: String,
     pub grid: Grid,
     pub(crate) wind: Vec<[f32; 3]>,
-    /// Gust standard deviation √(2k/3), m/s.
-    pub(crate) gust_sigma: Vec<f32>,
     pub(crate) solid: Vec<u8>,
-    /// Distances (m) to the nearest solid cell or boundary along
-    /// +x, −x, +y, −y, +z, −z (front, back, left, right, up, down).
-    pub(crate) obstacle_m: Vec<[f32; 6]>,
+    pub(crate) cells: Vec<CellRecord>,
 }
 
 impl Scene {
@@ -56,14 +66,16 @@ impl Scene {
                 });
             }
         }
-        Ok(Scene {
-            name: field.meta.name.clone(),
-            grid: field.grid,
-            wind: (0..n).map(|i| [field.u[i], field.v[i], field.w[i]]).collect(),
-            gust_sigma: field.k.iter().map(|&k| (2.0 * k.max(0.0) / 3.0).sqrt()).collect(),
-            solid: field.solid.clone(),
-            obstacle_m: (0..n).map(|i| obstacle_m.map(|d| d[i])).collect(),
-        })
+        let wind: Vec<[f32; 3]> = (0..n).map(|i| [field.u[i], field.v[i], field.w[i]]).collect();
+        let cells = (0..n)
+            .map(|i| CellRecord {
+                wind: wind[i],
+                gust_sigma: (2.0 * field.k[i].max(0.0) / 3.0).sqrt(),
+                obstacle_m: obstacle_m.map(|d| d[i]),
+                solid: field.solid[i],
+            })
+            .collect();
+        Ok(Scene { name: field.meta.name.clone(), grid: field.grid, wind, solid: field.solid.clone(), cells })
     }
 
     #[inline]
@@ -82,7 +94,26 @@ impl Scene {
 
     #[inline]
     pub fn obstacle_m(&self, idx: usize) -> [f32; 6] {
-        self.obstacle_m[idx]
+        self.cells[idx].obstacle_m
+    }
+
+    /// Hints the CPU to fetch cell `idx`'s record (the batched step issues
+    /// these for a chunk of envs before stepping them, overlapping misses).
+    #[inline]
+    pub(crate) fn prefetch(&self, idx: usize) {
+        #[cfg(target_arch = "x86_64")]
+        if let Some(r) = self.cells.get(idx) {
+            // SAFETY: prefetching is a hint with no memory effects; the pointer is valid.
+            #[allow(unused_unsafe)]
+            unsafe {
+                std::arch::x86_64::_mm_prefetch(
+                    r as *const CellRecord as *const i8,
+                    std::arch::x86_64::_MM_HINT_T0,
+                )
+            };
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        let _ = idx;
     }
 }
 

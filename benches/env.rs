@@ -1,0 +1,89 @@
+//! `make bench-env`: env steps per second, single (`FlightEnv`) and batched
+//! (`BatchEnv`, 1 and 2 threads, several batch sizes) on a seeded synthetic
+//! city of the shipped grid's size. The reference figures (Gymnasium's
+//! SyncVectorEnv over the single env, and the vector env through Python) are
+//! printed by pipeline/bench/bench_env.py in the same make target.
+
+use std::time::Instant;
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use teevtol::flight::synthetic::{synthetic_world, SyntheticSpec};
+use teevtol::flight::{BatchEnv, EnergyConfig, EnvConfig, FlightEnv, StepBuffers};
+
+/// CPU seconds this process has used (user + system, from /proc; 0 where
+/// unavailable). The machine is shared, so wall-clock throughput under load
+/// understates the code; steps per CPU-second shows what it costs.
+fn cpu_s() -> f64 {
+    let Ok(stat) = std::fs::read_to_string("/proc/self/stat") else { return 0.0 };
+    let after = stat.rsplit(')').next().unwrap_or("");
+    let f: Vec<&str> = after.split_whitespace().collect();
+    let ticks = |i: usize| f.get(i).and_then(|v| v.parse::<f64>().ok()).unwrap_or(0.0);
+    (ticks(11) + ticks(12)) / 100.0
+}
+
+fn main() {
+    // The shipped Helsinki grid is 106 × 170 × 10 cells at 10 m.
+    let spec = SyntheticSpec {
+        shape: [106, 170, 10],
+        wind_m_s: [8.0, 2.0],
+        n_fields: 4,
+        n_pairs: 64,
+        ..Default::default()
+    };
+    let world = synthetic_world(&spec, &EnergyConfig::default());
+    let cfg = EnvConfig::default();
+    let mut rng = ChaCha8Rng::seed_from_u64(0);
+    // Actions biased towards "forward" moves so episodes last tens of steps,
+    // like a partly trained policy, instead of colliding at once.
+    let mut actions = |n: usize| -> Vec<u8> {
+        (0..n).map(|_| if rng.random_bool(0.7) { 22 } else { rng.random_range(0..27) }).collect()
+    };
+
+    let steps = 5_000_000;
+    let acts = actions(steps);
+    let mut env = FlightEnv::new(world.clone(), &cfg, 1);
+    let (mut episodes, t0, c0) = (0u64, Instant::now(), cpu_s());
+    for &a in &acts {
+        let t = env.step(a as i64).expect("valid action");
+        if t.terminated || t.truncated {
+            env.reset(None);
+            episodes += 1;
+        }
+    }
+    let (dt, dc) = (t0.elapsed().as_secs_f64(), cpu_s() - c0);
+    println!(
+        "env single   FlightEnv                      {:>7.2} M steps/s wall, {:>7.2} M steps per CPU-s  ({:.1} steps/episode)",
+        steps as f64 / dt / 1e6,
+        steps as f64 / dc.max(1e-9) / 1e6,
+        steps as f64 / episodes.max(1) as f64
+    );
+
+    for threads in [1, 2] {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("thread pool");
+        for n in [1024, 4096, 16384] {
+            let rounds = (40_000_000 / n).max(50);
+            let table: Vec<Vec<u8>> = (0..64).map(|_| actions(n)).collect();
+            pool.install(|| {
+                let mut env = BatchEnv::new(world.clone(), &cfg, n, 7).expect("batch env");
+                let mut buf = StepBuffers::new(n);
+                for r in 0..20 {
+                    env.step(&table[r % 64], &mut buf).expect("step");
+                }
+                let (t0, c0) = (Instant::now(), cpu_s());
+                let mut done = 0usize;
+                for r in 0..rounds {
+                    done += env.step(&table[r % 64], &mut buf).expect("step");
+                }
+                let (dt, dc) = (t0.elapsed().as_secs_f64(), cpu_s() - c0);
+                let total = (rounds * n) as f64;
+                println!(
+                    "env batched  BatchEnv n={n:<6} threads={threads}  {:>7.2} M steps/s wall, {:>7.2} M steps per CPU-s  ({:.1} steps/episode)",
+                    total / dt / 1e6,
+                    total / dc.max(1e-9) / 1e6,
+                    total / done.max(1) as f64
+                );
+            });
+        }
+    }
+}
