@@ -21,6 +21,16 @@ fn write_raw<T: Copy>(path: &PathBuf, data: &[T]) {
     f.write_all(bytes).expect("write export file");
 }
 
+/// CPU seconds of this process (user + system) from /proc; the machine is
+/// shared, so CPU time is the steadier measure of what the code costs.
+fn cpu_s() -> f64 {
+    let Ok(stat) = std::fs::read_to_string("/proc/self/stat") else { return 0.0 };
+    let after = stat.rsplit(')').next().unwrap_or("");
+    let f: Vec<&str> = after.split_whitespace().collect();
+    let ticks = |i: usize| f.get(i).and_then(|v| v.parse::<f64>().ok()).unwrap_or(0.0);
+    (ticks(11) + ticks(12)) / 100.0
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let export = args.iter().position(|a| a == "--export").map(|i| PathBuf::from(&args[i + 1]));
@@ -39,19 +49,22 @@ fn main() {
     let source = world.grid().index(world.pools.stages.iter().flatten().next().expect("a pair").origin);
     println!("dijkstra grid {:?} = {} cells ({} free), source {source}", spec.shape, n, n_free);
     let mut times = Vec::new();
+    let mut cpu = Vec::new();
     let mut result = None;
-    for _ in 0..3 {
-        let t0 = Instant::now();
+    for _ in 0..5 {
+        let (t0, c0) = (Instant::now(), cpu_s());
         let sp = dijkstra(&g, Objective::Energy, source, None, false);
         times.push(t0.elapsed().as_secs_f64());
+        cpu.push(cpu_s() - c0);
         result = Some(sp);
     }
     times.sort_by(f64::total_cmp);
+    cpu.sort_by(f64::total_cmp);
     let sp = result.expect("three runs");
     let reached = sp.dist.iter().filter(|d| d.is_finite()).count();
     println!(
-        "dijkstra teevtol implicit graph: build 0 s (none), full solve {:.3} s (best of 3; median {:.3} s), {} cells reached",
-        times[0], times[1], reached
+        "dijkstra teevtol implicit graph: build 0 s (none), full solve {:.3} s wall (best of 5; median {:.3} s), {:.2} CPU-s (median), {} cells reached",
+        times[0], times[2], cpu[2], reached
     );
     if let Some(dir) = export {
         std::fs::create_dir_all(&dir).expect("create export dir");
@@ -86,7 +99,7 @@ fn main() {
         write_raw(&dir.join("dist.f64"), &sp.dist);
         let meta = serde_json::json!({
             "n": n, "n_edges": indices.len(), "source": source, "shape": spec.shape,
-            "teevtol_solve_s_best": times[0], "teevtol_solve_s_median": times[1],
+            "teevtol_solve_s_best": times[0], "teevtol_solve_s_median": times[2], "teevtol_solve_cpu_s_median": cpu[2],
             "export_csr_build_s": build,
         });
         std::fs::write(dir.join("meta.json"), serde_json::to_string_pretty(&meta).expect("json"))

@@ -7,12 +7,13 @@ PYEXT_SRC := $(wildcard $(PYEXT_DIR)/src/*.rs $(PYEXT_DIR)/python/teevtol/*.py) 
 .PHONY: pyext baselines bench-env bench-dijkstra
 
 # The Python bindings: an abi3 wheel built by maturin, installed into the venv
-# (a wheel rather than `maturin develop` so the venv never points into a worktree).
+# (a wheel rather than `maturin develop` so the venv never points into a worktree;
+# --auditwheel skip: it links the system libhdf5 from apt, which is not bundled).
 pyext: build/.pyext-stamp
 build/.pyext-stamp: build/.venv-stamp $(PYEXT_SRC)
 	@mkdir -p build/wheels
 	rm -f build/wheels/teevtol-*.whl
-	cd $(PYEXT_DIR) && ../../$(VENV)/bin/maturin build --release --quiet -o ../../build/wheels
+	cd $(PYEXT_DIR) && ../../$(VENV)/bin/maturin build --release --quiet --auditwheel skip -o ../../build/wheels
 	$(VENV)/bin/pip install -q --force-reinstall --no-deps build/wheels/teevtol-*.whl
 	@touch $@
 
@@ -25,3 +26,18 @@ baselines: build build/.venv-stamp
 	$(PY) pipeline/plots/baselines_plots.py --out results/baselines
 
 DEMO_TARGETS += baselines
+
+# Env steps/s: Rust single and batched (1 and 2 threads), then through Python
+# next to Gymnasium's SyncVectorEnv reference.
+bench-env: build pyext
+	$(CARGO) bench --bench env
+	$(PY) pipeline/bench/bench_env.py --envs 1024
+
+# Single-source Dijkstra on a ~1M-voxel grid vs scipy.sparse.csgraph.dijkstra
+# on the same exported graph and costs (≈ 300 MB of CSR under build/bench/).
+bench-dijkstra: build build/.venv-stamp
+	$(CARGO) bench --bench dijkstra -- --export build/bench/dijkstra
+	$(PY) pipeline/bench/bench_dijkstra.py build/bench/dijkstra
+	rm -f build/bench/dijkstra/*.i64 build/bench/dijkstra/*.i32 build/bench/dijkstra/*.f64
+
+BENCH_TARGETS += bench-env bench-dijkstra

@@ -267,7 +267,7 @@ impl EnergyModel {
     /// THE move cost: action `a` (index into [`ACTION_OFFSETS`]) from a cell
     /// with wind `wind_a` to the adjacent cell with wind `wind_b`. For the
     /// stay action pass the same wind twice: it costs hover at airspeed |w|.
-    #[inline]
+    #[inline(always)]
     pub fn move_cost(&self, a: usize, wind_a: [f32; 3], wind_b: [f32; 3]) -> MoveCost {
         let w = [0, 1, 2].map(|i| 0.5 * (wind_a[i] as f64 + wind_b[i] as f64));
         self.move_cost_in_wind(a, w)
@@ -275,7 +275,7 @@ impl EnergyModel {
 
     /// The move cost in an already averaged (possibly gust-perturbed) wind
     /// `w`; [`EnergyModel::move_cost`] is this with the mean of both cells.
-    #[inline]
+    #[inline(always)]
     pub fn move_cost_in_wind(&self, a: usize, w: [f64; 3]) -> MoveCost {
         let vg = &self.ground_velocity[a];
         let rx = vg[0] - w[0];

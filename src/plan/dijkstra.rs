@@ -1,32 +1,9 @@
-//! Single-objective Dijkstra over the implicit graph (binary heap, lazy
-//! deletion, flat `f64` distance and `u32` parent arrays).
-
-use std::cmp::Ordering;
-use std::collections::BinaryHeap;
+//! Single-objective Dijkstra over the implicit graph (monotone radix heap,
+//! lazy deletion, flat `f64` distance and `u32` parent arrays).
 
 use super::graph::{CellGraph, Objective};
 use super::path::PlannedPath;
-
-/// Min-heap entry ordered by cost (total order on f64; costs are finite).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) struct Entry {
-    pub cost: f64,
-    pub node: u32,
-}
-
-impl Eq for Entry {}
-
-impl Ord for Entry {
-    fn cmp(&self, other: &Self) -> Ordering {
-        other.cost.total_cmp(&self.cost).then_with(|| other.node.cmp(&self.node))
-    }
-}
-
-impl PartialOrd for Entry {
-    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
-        Some(self.cmp(other))
-    }
-}
+use super::radix_heap::RadixHeap;
 
 /// Distances and parents of a (possibly early-stopped) search.
 #[derive(Clone, Debug)]
@@ -58,6 +35,30 @@ impl ShortestPaths {
     }
 }
 
+/// Per-node search state and the node's wind in one 24-byte record, so
+/// looking at a neighbour costs one cache miss, not three. Solid cells hold
+/// `dist = -inf`, which the "cannot improve" test skips for free.
+#[derive(Clone, Copy)]
+#[repr(C)]
+struct Node {
+    dist: f64,
+    wind: [f32; 3],
+    parent: u32,
+}
+
+#[inline(always)]
+fn prefetch<T>(p: *const T) {
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: a prefetch is a hint without memory effects; callers pass
+    // pointers into a live slice.
+    #[allow(unused_unsafe)]
+    unsafe {
+        std::arch::x86_64::_mm_prefetch(p as *const i8, std::arch::x86_64::_MM_HINT_T0)
+    };
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = p;
+}
+
 /// Dijkstra from `source` (reverse: costs *to* `source` over incoming
 /// edges), stopping once `stop_at` is settled when given.
 pub fn dijkstra(
@@ -68,33 +69,77 @@ pub fn dijkstra(
     reverse: bool,
 ) -> ShortestPaths {
     let n = graph.n_cells();
-    let mut dist = vec![f64::INFINITY; n];
-    let mut parent = vec![u32::MAX; n];
-    let mut heap = BinaryHeap::with_capacity(1024);
+    let solid = graph.scene.solid();
+    let mut nodes: Vec<Node> = (0..n)
+        .map(|i| Node {
+            dist: if solid[i] != 0 { f64::NEG_INFINITY } else { f64::INFINITY },
+            wind: graph.scene.wind_at(i),
+            parent: u32::MAX,
+        })
+        .collect();
+    let [nx, ny, nz] = graph.shape;
+    let sign: isize = if reverse { -1 } else { 1 };
+    let deltas: [isize; 26] = graph.edges.map(|e| sign * e.delta);
+    let mut heap = RadixHeap::new();
     let mut settled = 0;
-    if graph.is_free(source) {
-        dist[source] = 0.0;
-        heap.push(Entry { cost: 0.0, node: source as u32 });
+    if solid[source] == 0 {
+        nodes[source].dist = 0.0;
+        heap.push(0.0, source as u32);
     }
-    while let Some(Entry { cost, node }) = heap.pop() {
+    while let Some((cost, node)) = heap.pop() {
         let u = node as usize;
-        if cost > dist[u] {
+        if let Some(next) = heap.peek_value() {
+            prefetch(nodes.as_ptr().wrapping_add(next as usize));
+        }
+        let me = nodes[u];
+        if cost > me.dist {
             continue;
         }
         settled += 1;
         if stop_at == Some(u) {
             break;
         }
-        graph.for_each_neighbour(u, reverse, |a, v| {
-            let w = if reverse { graph.weight(objective, a, v, u) } else { graph.weight(objective, a, u, v) };
-            let nd = cost + w;
-            if nd < dist[v] {
-                dist[v] = nd;
-                parent[v] = node;
-                heap.push(Entry { cost: nd, node: v as u32 });
+        let c = [u % nx, (u / nx) % ny, u / (nx * ny)];
+        let interior = c[0] >= 1 && c[0] + 1 < nx && c[1] >= 1 && c[1] + 1 < ny && c[2] >= 1 && c[2] + 1 < nz;
+        if interior {
+            for d in &deltas {
+                prefetch(nodes.as_ptr().wrapping_offset(u as isize + d));
             }
-        });
+        }
+        for (e, d) in graph.edges.iter().zip(&deltas) {
+            if !interior {
+                let inside = (0..3).all(|a| {
+                    let v = c[a] as isize + sign * e.d[a] as isize;
+                    v >= 0 && (v as usize) < graph.shape[a]
+                });
+                if !inside {
+                    continue;
+                }
+            }
+            let v = u.wrapping_add_signed(*d);
+            let nv = &mut nodes[v];
+            // Weights are >= 0: a neighbour already at or below `cost`
+            // (settled, as good, or solid at -inf) cannot improve.
+            if nv.dist <= cost {
+                continue;
+            }
+            let a = e.action as usize;
+            let w = if reverse {
+                graph.weight_in(objective, a, nv.wind, me.wind)
+            } else {
+                graph.weight_in(objective, a, me.wind, nv.wind)
+            };
+            let nd = cost + w;
+            if nd < nv.dist {
+                nv.dist = nd;
+                nv.parent = node;
+                heap.push(nd, v as u32);
+            }
+        }
     }
+    let dist =
+        nodes.iter().map(|x| if x.dist == f64::NEG_INFINITY { f64::INFINITY } else { x.dist }).collect();
+    let parent = nodes.iter().map(|x| x.parent).collect();
     ShortestPaths { dist, parent, source, settled }
 }
 

@@ -67,43 +67,52 @@ impl<'a> CellGraph<'a> {
     /// Calls `f(action, neighbour)` for every free neighbour of `idx`
     /// (reverse: every free cell that reaches `idx` in one move, with the
     /// action that does it).
-    #[inline]
+    #[inline(always)]
     pub(crate) fn for_each_neighbour(&self, idx: usize, reverse: bool, mut f: impl FnMut(usize, usize)) {
         let nx = self.shape[0];
         let ny = self.shape[1];
         let c = [idx % nx, (idx / nx) % ny, idx / (nx * ny)];
+        let interior = (0..3).all(|a| c[a] >= 1 && c[a] + 1 < self.shape[a]);
+        let solid = self.scene.solid();
         for e in &self.edges {
-            let s: i8 = if reverse { -1 } else { 1 };
-            let mut inside = true;
-            for a in 0..3 {
-                let v = c[a] as isize + (s * e.d[a]) as isize;
-                inside &= v >= 0 && (v as usize) < self.shape[a];
+            if !interior {
+                let s: i8 = if reverse { -1 } else { 1 };
+                let inside = (0..3).all(|a| {
+                    let v = c[a] as isize + (s * e.d[a]) as isize;
+                    v >= 0 && (v as usize) < self.shape[a]
+                });
+                if !inside {
+                    continue;
+                }
             }
-            if !inside {
-                continue;
-            }
-            let n = (idx as isize + if reverse { -e.delta } else { e.delta }) as usize;
-            if self.is_free(n) {
+            let n = idx.wrapping_add_signed(if reverse { -e.delta } else { e.delta });
+            if solid[n] == 0 {
                 f(e.action as usize, n);
             }
         }
     }
 
     /// (energy J, time s) of action `a` from `from` to `to`.
-    #[inline]
+    #[inline(always)]
     pub fn edge_cost(&self, a: usize, from: usize, to: usize) -> (f64, f64) {
         let c = self.model.move_cost(a, self.scene.wind_at(from), self.scene.wind_at(to));
         (c.energy_j, c.time_s)
     }
 
-    #[inline]
+    #[inline(always)]
     pub fn weight(&self, obj: Objective, a: usize, from: usize, to: usize) -> f64 {
+        self.weight_in(obj, a, self.scene.wind_at(from), self.scene.wind_at(to))
+    }
+
+    /// [`CellGraph::weight`] from the winds of both cells.
+    #[inline(always)]
+    pub fn weight_in(&self, obj: Objective, a: usize, wind_from: [f32; 3], wind_to: [f32; 3]) -> f64 {
         match obj {
             Objective::Time => self.model.time_s(a),
-            Objective::Energy => self.edge_cost(a, from, to).0,
+            Objective::Energy => self.model.move_cost(a, wind_from, wind_to).energy_j,
             Objective::Weighted(w) => {
-                let (e, t) = self.edge_cost(a, from, to);
-                w * e + (1.0 - w) * t
+                let c = self.model.move_cost(a, wind_from, wind_to);
+                w * c.energy_j + (1.0 - w) * c.time_s
             }
         }
     }

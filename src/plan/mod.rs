@@ -29,6 +29,7 @@ mod export;
 mod graph;
 mod pareto;
 mod path;
+mod radix_heap;
 
 pub use dijkstra::{dijkstra, shortest_path, ShortestPaths};
 pub use export::{path_json, path_vtk, PATH_SCHEMA};
