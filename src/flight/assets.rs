@@ -65,8 +65,8 @@ pub fn load_world(
     if scenes[0].grid != od.grid {
         return Err(FlightError::OdGridMismatch {
             path: od_path.to_owned(),
-            found: od.grid,
-            expected: scenes[0].grid,
+            found: Box::new(od.grid),
+            expected: Box::new(scenes[0].grid),
         });
     }
     let world = World::new(scenes, energy, pools_of(&od))?;

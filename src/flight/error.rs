@@ -14,17 +14,17 @@ pub enum FlightError {
     #[error("scene: {what} has length {found}, expected {expected} (one value per grid cell)")]
     ArrayLength { what: String, found: usize, expected: usize },
     #[error("scene {index}: grid {found:?} differs from the first scene's grid {expected:?}")]
-    GridMismatch { index: usize, found: crate::Grid, expected: crate::Grid },
+    GridMismatch { index: usize, found: Box<crate::Grid>, expected: Box<crate::Grid> },
     #[error("OD pair {what}: cell {cell:?} {problem}")]
     BadOdCell { what: String, cell: [usize; 3], problem: String },
     #[error("{0}")]
     Empty(String),
     #[error(transparent)]
-    Wind(#[from] crate::wind::WindError),
+    Wind(Box<crate::wind::WindError>),
     #[error(transparent)]
-    City(#[from] crate::city::CityError),
+    City(Box<crate::city::CityError>),
     #[error("OD set {path}: grid {found:?} differs from the wind fields' grid {expected:?}")]
-    OdGridMismatch { path: PathBuf, found: crate::Grid, expected: crate::Grid },
+    OdGridMismatch { path: PathBuf, found: Box<crate::Grid>, expected: Box<crate::Grid> },
     #[error("action {0} is out of range, expected 0..27")]
     InvalidAction(i64),
     #[error("got {found} actions for {expected} environments")]
@@ -35,4 +35,16 @@ pub enum FlightError {
     EpisodeOver,
     #[error("field index {found} out of range, the world has {n} scenes")]
     FieldIndex { found: usize, n: usize },
+}
+
+impl From<crate::wind::WindError> for FlightError {
+    fn from(e: crate::wind::WindError) -> Self {
+        FlightError::Wind(Box::new(e))
+    }
+}
+
+impl From<crate::city::CityError> for FlightError {
+    fn from(e: crate::city::CityError) -> Self {
+        FlightError::City(Box::new(e))
+    }
 }

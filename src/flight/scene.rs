@@ -136,7 +136,11 @@ impl World {
         let grid = first.grid;
         for (i, s) in scenes.iter().enumerate() {
             if s.grid != grid {
-                return Err(FlightError::GridMismatch { index: i, found: s.grid, expected: grid });
+                return Err(FlightError::GridMismatch {
+                    index: i,
+                    found: Box::new(s.grid),
+                    expected: Box::new(grid),
+                });
             }
         }
         for (stage, pool) in pools.stages.iter().enumerate() {

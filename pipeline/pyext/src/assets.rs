@@ -16,7 +16,10 @@ pub(crate) fn load(wind_paths: &[String], od: &str, config: FlightConfig) -> PyR
         .iter()
         .map(|e| NamedPair {
             name: e.name.clone(),
-            class: serde_json::to_value(e.class).ok().and_then(|v| v.as_str().map(str::to_owned)).unwrap_or_default(),
+            class: serde_json::to_value(e.class)
+                .ok()
+                .and_then(|v| v.as_str().map(str::to_owned))
+                .unwrap_or_default(),
             pair: OdPair { origin: e.origin, dest: e.dest },
             distance_m: e.distance_m,
         })

@@ -16,7 +16,6 @@ use teevtol::flight::{
     World, ACTION_OFFSETS, N_ACTIONS, OBS_DIM, OBS_NAMES, OBS_VERSION, STAGE_NAMES, STAY_ACTION,
 };
 
-
 mod assets;
 mod plan;
 
@@ -324,7 +323,12 @@ fn obs_bounds(world: &World) -> (Vec<f32>, Vec<f32>) {
     (lo, hi)
 }
 
-fn config_of(world: &PyWorld, json: Option<&str>, path: Option<&str>, strategy: Option<&str>) -> PyResult<FlightConfig> {
+fn config_of(
+    world: &PyWorld,
+    json: Option<&str>,
+    path: Option<&str>,
+    strategy: Option<&str>,
+) -> PyResult<FlightConfig> {
     if json.is_none() && path.is_none() {
         let mut cfg = world.config.clone();
         if let Some(s) = strategy {
@@ -410,8 +414,10 @@ impl PyFlightEnv {
         origin: (usize, usize, usize),
         dest: (usize, usize, usize),
     ) -> PyResult<Bound<'py, PyArray1<f32>>> {
-        let obs =
-            self.env.reset_to(field, OdPair { origin: cell3(origin), dest: cell3(dest) }).map_err(value_err)?;
+        let obs = self
+            .env
+            .reset_to(field, OdPair { origin: cell3(origin), dest: cell3(dest) })
+            .map_err(value_err)?;
         Ok(PyArray1::from_slice(py, &obs))
     }
 
@@ -540,8 +546,10 @@ impl PyBatchEnv {
         let trunc = PyArray1::<bool>::zeros(py, n, false);
         let n_done = {
             let a = actions.as_slice()?;
-            let (mut wo, mut wr, mut wte, mut wtr) = (obs.readwrite(), rew.readwrite(), term.readwrite(), trunc.readwrite());
-            let (o, r, te, tr) = (wo.as_slice_mut()?, wr.as_slice_mut()?, wte.as_slice_mut()?, wtr.as_slice_mut()?);
+            let (mut wo, mut wr, mut wte, mut wtr) =
+                (obs.readwrite(), rew.readwrite(), term.readwrite(), trunc.readwrite());
+            let (o, r, te, tr) =
+                (wo.as_slice_mut()?, wr.as_slice_mut()?, wte.as_slice_mut()?, wtr.as_slice_mut()?);
             let env = &mut self.env;
             py.detach(|| env.step_into(a, o, r, te, tr)).map_err(value_err)?
         };
@@ -551,7 +559,7 @@ impl PyBatchEnv {
     /// Last observations of the envs that ended in the latest step, [N, 22]
     /// (rows of other envs are stale).
     fn final_obs<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f32>>> {
-        Ok(PyArray1::from_slice(py, self.env.final_obs()).reshape([self.env.num_envs(), OBS_DIM])?)
+        PyArray1::from_slice(py, self.env.final_obs()).reshape([self.env.num_envs(), OBS_DIM])
     }
 
     /// Most recent finished episode of every env, as arrays [N].
@@ -568,8 +576,14 @@ impl PyBatchEnv {
         d.set_item("steps", PyArray1::from_vec(py, i64s(|i| i.steps as i64)))?;
         d.set_item("field", PyArray1::from_vec(py, i64s(|i| i.field as i64)))?;
         d.set_item("stage", PyArray1::from_vec(py, i64s(|i| i.stage as i64)))?;
-        d.set_item("pair_id", PyArray1::from_vec(py, i64s(|i| if i.pair_id == u32::MAX { -1 } else { i.pair_id as i64 })))?;
-        d.set_item("cause", PyArray1::from_vec(py, infos.iter().map(|i| i.cause as u8).collect::<Vec<u8>>()))?;
+        d.set_item(
+            "pair_id",
+            PyArray1::from_vec(py, i64s(|i| if i.pair_id == u32::MAX { -1 } else { i.pair_id as i64 })),
+        )?;
+        d.set_item(
+            "cause",
+            PyArray1::from_vec(py, infos.iter().map(|i| i.cause as u8).collect::<Vec<u8>>()),
+        )?;
         Ok(d)
     }
 
@@ -581,7 +595,8 @@ impl PyBatchEnv {
                 return Err(value_err("paths are recorded in evaluation mode only"));
             };
             let d = path_dict(py, p)?;
-            let cause = if self.env.is_finished(i) { self.env.last_info(i).cause } else { Termination::Running };
+            let cause =
+                if self.env.is_finished(i) { self.env.last_info(i).cause } else { Termination::Running };
             d.set_item("cause", cause.name())?;
             out.append(d)?;
         }

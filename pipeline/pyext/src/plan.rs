@@ -59,5 +59,5 @@ pub(crate) fn pareto<'py>(
         pareto_front(&g, o, d)
     });
     let flat: Vec<f64> = front.points.iter().flat_map(|p| [p.energy_j, p.time_s]).collect();
-    Ok(PyArray1::from_vec(py, flat).reshape([front.points.len(), 2])?)
+    PyArray1::from_vec(py, flat).reshape([front.points.len(), 2])
 }
