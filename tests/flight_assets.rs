@@ -1,0 +1,123 @@
+//! From files to results: wind assets written by the wind stage's writer and
+//! an OD set from the city stage's sampler load into a world whose planned
+//! paths replay exactly; `teevtol baselines` writes every promised output.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use teevtol::city::{sample_od_set, OdConfig};
+use teevtol::flight::synthetic::{synthetic_field, synthetic_solid};
+use teevtol::flight::{load_world, EnergyConfig, EnvConfig, FlightEnv, OdPair, Termination};
+use teevtol::plan::{shortest_path, CellGraph, Objective};
+use teevtol::wind::{write_asset, WriteOptions};
+use teevtol::Grid;
+
+/// HDF5 opens files without O_CLOEXEC: a CLI child spawned by one test
+/// inherits another test's half-written file and its lock, so these tests
+/// take turns.
+static SERIAL: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+fn write_fixture(dir: &Path) -> (Vec<PathBuf>, PathBuf) {
+    let grid = Grid { origin: [-300.0, -200.0, 0.0], spacing: [10.0; 3], shape: [60, 40, 8] };
+    let solid = synthetic_solid(&grid, 0.1, 5);
+    let winds: Vec<PathBuf> = [("T000-S08", [8.0f32, 0.0]), ("T090-S12", [0.0, 12.0])]
+        .iter()
+        .map(|(name, w)| {
+            let field = synthetic_field(grid, solid.clone(), *w, name);
+            let p = dir.join(format!("{name}.h5"));
+            write_asset(&p, &field, &WriteOptions::default()).unwrap();
+            p
+        })
+        .collect();
+    let cfg = OdConfig {
+        pool_size: 8,
+        near_m: [60.0, 150.0],
+        mid_m: [150.0, 300.0],
+        far_min_m: 300.0,
+        altitude_m: [10.0, 40.0],
+        ..Default::default()
+    };
+    let od = sample_od_set("testcity", &grid, &solid, &cfg).unwrap();
+    let od_path = dir.join("od.json");
+    od.save(&od_path).unwrap();
+    (winds, od_path)
+}
+
+#[test]
+fn assets_load_into_a_world_whose_paths_replay_exactly() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = tempfile::tempdir().unwrap();
+    let (winds, od_path) = write_fixture(dir.path());
+    let aw = load_world(&winds, &od_path, &EnergyConfig::default()).unwrap();
+    assert_eq!(aw.world.scenes.len(), 2);
+    assert_eq!(aw.world.scenes[1].name, "T090-S12");
+    assert!(aw.world.pools.stages.iter().all(|s| s.len() == 8));
+    let e = &aw.od.eval[2];
+    let g = CellGraph::new(&aw.world.scenes[1], &aw.world.model);
+    let grid = aw.world.grid();
+    let path = shortest_path(&g, Objective::Energy, grid.index(e.origin), grid.index(e.dest)).unwrap();
+    let mut env = FlightEnv::new(aw.world.clone(), &EnvConfig { max_steps: 10_000, ..Default::default() }, 0);
+    env.reset_to(1, OdPair { origin: e.origin, dest: e.dest }).unwrap();
+    let mut info = None;
+    for &a in &path.actions {
+        info = env.step(a as i64).unwrap().info;
+    }
+    let info = info.unwrap();
+    assert_eq!(info.cause, Termination::Success);
+    assert_eq!(info.energy_j, path.energy_j());
+
+    // An OD set on another grid is refused with both grids named.
+    let mut od = aw.od.clone();
+    od.grid.shape = [61, 40, 8];
+    let other = dir.path().join("other.json");
+    od.save(&other).unwrap();
+    let err = load_world(&winds, &other, &EnergyConfig::default()).unwrap_err().to_string();
+    assert!(err.contains("other.json") && err.contains("61"), "{err}");
+}
+
+#[test]
+fn baselines_cli_writes_tables_paths_vtk_and_fronts() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = tempfile::tempdir().unwrap();
+    let (winds, od_path) = write_fixture(dir.path());
+    let out = dir.path().join("out");
+    let status = Command::new(env!("CARGO_BIN_EXE_teevtol"))
+        .args(["baselines", "--winds"])
+        .arg(dir.path())
+        .arg("--od")
+        .arg(&od_path)
+        .arg("--out")
+        .arg(&out)
+        .arg("--slices")
+        .arg(dir.path().join("slices"))
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let csv = std::fs::read_to_string(out.join("baselines.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 2 * 3, "{csv}");
+    assert!(csv.lines().nth(1).unwrap().starts_with("T000-S08,OD1,near,"));
+    let md = std::fs::read_to_string(out.join("baselines.md")).unwrap();
+    assert!(md.contains("| T090-S12 | OD3 | far |"));
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("paths/T090-S12_OD2_time.json")).unwrap())
+            .unwrap();
+    assert_eq!(doc["schema"], "teevtol-path/1");
+    let e: f64 = doc["energy_j"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).sum();
+    assert!((e - doc["total_energy_j"].as_f64().unwrap()).abs() < 1e-6);
+    assert!(std::fs::read_to_string(out.join("vtk/T000-S08_OD1_energy.vtk"))
+        .unwrap()
+        .contains("DATASET POLYDATA"));
+    let front = std::fs::read_to_string(out.join("pareto/T000-S08_OD3.csv")).unwrap();
+    assert!(front.lines().count() >= 2);
+    assert!(dir.path().join("slices/T000-S08.json").exists());
+
+    let bad = Command::new(env!("CARGO_BIN_EXE_teevtol"))
+        .args(["baselines", "--winds"])
+        .arg(dir.path().join("nowhere"))
+        .arg("--od")
+        .arg(&od_path)
+        .output()
+        .unwrap();
+    assert!(!bad.status.success());
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("nowhere"));
+}
