@@ -118,8 +118,8 @@ def make_world(winds: list[str], od: str, cfg: dict, synthetic: str, heldout: bo
         shape = tuple(int(v) for v in synthetic.split(","))
         wind = (8.0, 0.0) if heldout else (4.0, 0.0)
         return teevtol.World.synthetic(shape=shape, wind=wind, n_fields=1 if heldout else 2, n_pairs=16, seed=0,
-                                       config_json=json.dumps(cfg))
-    return teevtol.World.from_assets(list(winds), od=od, **teevtol.config_args(cfg))
+                                       config=cfg)
+    return teevtol.World.from_assets(list(winds), od=od, config=cfg)
 
 
 class TrainEnv:

@@ -66,6 +66,56 @@ def run_one(args: Args, dest: Path | None, ship_onnx: bool = True) -> dict:
     return summary
 
 
+def last_eval(out: Path, split: str = "train") -> tuple[float, float]:
+    """(success rate, mean own-objective gap %) of the last evaluation in ``out/eval.csv``."""
+    import csv
+    import math
+
+    rows = list(csv.DictReader(open(out / "eval.csv")))
+    if not rows:
+        return 0.0, math.inf
+    last = max(int(r["global_step"]) for r in rows)
+    rows = [r for r in rows if int(r["global_step"]) == last and r["split"] == split]
+    ok = [r for r in rows if r["success"] == "True"]
+    gaps = [float(r["gap_pct"]) for r in ok if r["gap_pct"] not in ("", "nan")]
+    return len(ok) / max(len(rows), 1), (sum(gaps) / len(gaps) if gaps else math.inf)
+
+
+def finetune_energy(base: dict, runs: Path, dest: Path, budget_s: float) -> dict | None:
+    """Second phase for `energy`: γ = 0.999 from the first phase's weights.
+
+    With γ = 0.99 the discounted +1000 and the progress term favour short
+    flights: one 37-step instead of 50-step flight is worth ≈ 84 reward in
+    the discounted success bonus, about what 37 kJ of saved energy pays
+    (3.5 per kJ), so the first phase learns near time-optimal routes. At
+    γ = 0.999 that bias drops to ≈ 13. The phase-2 policy replaces the
+    phase-1 one only if it keeps the success rate and lowers the mean
+    energy gap on the training fields' evaluation pairs.
+    """
+    first = runs / "energy"
+    out = runs / "energy-g999"
+    args = Args(strategy="energy", variant="ours", out=str(out), time_budget_s=budget_s, gamma=0.999,
+                actor_lr=3e-4, critic_lr=3e-4, eval_every_s=90, init_from=str(first / "checkpoint.pt"),
+                **base).apply_variant()
+    summary = run_one(args, None)
+    (s1, g1), (s2, g2) = last_eval(first), last_eval(out)
+    keep = s2 >= s1 and g2 < g1
+    print(f"energy phase 1: success {s1:.0%}, gap {g1:.2f} %; phase 2 (γ 0.999): success {s2:.0%}, gap {g2:.2f} %"
+          f" -> {'phase 2 shipped' if keep else 'phase 1 kept'}")
+    if keep:
+        shutil.copy2(out / "policy.onnx", dest / "energy.onnx")
+        side = dest / "energy"
+        for name in ("args.json", "progress.csv", "eval.csv", "curves.png"):
+            if (out / name).exists():
+                shutil.copy2(out / name, side / f"phase2_{name}")
+        s_first = json.loads((side / "summary.json").read_text())
+        s_first["phase2"] = {"gamma": 0.999, "wall_s": summary["wall_s"], "success": s2, "gap_pct": g2,
+                             "phase1_success": s1, "phase1_gap_pct": g1}
+        s_first["wall_s"] = round(s_first["wall_s"] + summary["wall_s"], 1)
+        (side / "summary.json").write_text(json.dumps(s_first, indent=2))
+    return summary
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--budget-s", type=float, default=600.0, help="training time per strategy")
@@ -80,6 +130,9 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--num-envs", type=int, default=1024)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--init-from", default="", help="checkpoint dir pattern with {strategy}, to warm-start")
+    ap.add_argument("--energy-phase2-s", type=float, default=0.0,
+                    help="seconds of the γ = 0.999 second phase for `energy` (0: none)")
+    ap.add_argument("--only-energy-phase2", action="store_true")
     a = ap.parse_args(argv)
     winds_dir = Path(a.winds_dir)
     train_w = existing(TRAIN_FIELDS, winds_dir)
@@ -89,12 +142,17 @@ def main(argv: list[str] | None = None) -> None:
     runs = Path(a.runs)
     summaries = []
     base = dict(winds=train_w, eval_winds=held_w, od=a.od, num_envs=a.num_envs, seed=a.seed)
+    if a.only_energy_phase2:
+        finetune_energy(base, runs, Path(a.dest), a.energy_phase2_s)
+        return
     if not a.only_ablations:
         for s in a.strategies:
             init = a.init_from.format(strategy=s) if a.init_from else ""
             args = Args(strategy=s, variant="ours", out=str(runs / s), time_budget_s=a.budget_s, init_from=init,
                         **base).apply_variant()
             summaries.append(run_one(args, Path(a.dest)))
+        if "energy" in a.strategies and a.energy_phase2_s > 0:
+            finetune_energy(base, runs, Path(a.dest), a.energy_phase2_s)
     if a.ablations or a.only_ablations:
         for variant in ("nostage", "vanilla"):
             args = Args(strategy="energy", variant=variant, out=str(runs / f"energy-{variant}"),
