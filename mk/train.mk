@@ -5,14 +5,16 @@
 # make train-ablations  ours w/o stage training and vanilla PPO (energy), for the paper's training figure
 # TRAIN_BUDGET_S / ABLATION_BUDGET_S: seconds of training per run (time-boxed; 2 cores).
 
-TRAIN_BUDGET_S ?= 600
-ABLATION_BUDGET_S ?= 300
+# The shipped policies: 780 s per strategy, then 1800 s of the γ = 0.999 phase for energy.
+TRAIN_BUDGET_S ?= 780
+ENERGY_PHASE2_S ?= 1800
+ABLATION_BUDGET_S ?= 330
 TRAIN_PY := cd pipeline && ../$(PY)
 
 .PHONY: train train-ablations train-figure
 
 train: build/.venv-stamp pyext
-	$(TRAIN_PY) -m teevtol_train.train_shipped --budget-s $(TRAIN_BUDGET_S) \
+	$(TRAIN_PY) -m teevtol_train.train_shipped --budget-s $(TRAIN_BUDGET_S) --energy-phase2-s $(ENERGY_PHASE2_S) \
 		--winds-dir ../assets/winds --od ../assets/od/helsinki.json --runs ../runs/train --dest ../assets/policies
 
 train-ablations: build/.venv-stamp pyext
