@@ -98,6 +98,13 @@ def finetune_energy(base: dict, runs: Path, dest: Path, budget_s: float) -> dict
                 actor_lr=3e-4, critic_lr=3e-4, eval_every_s=90, init_from=str(first / "checkpoint.pt"),
                 **base).apply_variant()
     summary = run_one(args, None)
+    ship_phase2(runs, dest, summary["wall_s"])
+    return summary
+
+
+def ship_phase2(runs: Path, dest: Path, wall_s: float) -> bool:
+    """Replaces the shipped energy policy by phase 2 if that is better (see finetune_energy)."""
+    first, out = runs / "energy", runs / "energy-g999"
     (s1, g1), (s2, g2) = last_eval(first), last_eval(out)
     keep = s2 >= s1 and g2 < g1
     print(f"energy phase 1: success {s1:.0%}, gap {g1:.2f} %; phase 2 (γ 0.999): success {s2:.0%}, gap {g2:.2f} %"
@@ -109,11 +116,11 @@ def finetune_energy(base: dict, runs: Path, dest: Path, budget_s: float) -> dict
             if (out / name).exists():
                 shutil.copy2(out / name, side / f"phase2_{name}")
         s_first = json.loads((side / "summary.json").read_text())
-        s_first["phase2"] = {"gamma": 0.999, "wall_s": summary["wall_s"], "success": s2, "gap_pct": g2,
+        s_first["phase2"] = {"gamma": 0.999, "wall_s": wall_s, "success": s2, "gap_pct": g2,
                              "phase1_success": s1, "phase1_gap_pct": g1}
-        s_first["wall_s"] = round(s_first["wall_s"] + summary["wall_s"], 1)
+        s_first["wall_s"] = round(s_first["wall_s"] + wall_s, 1)
         (side / "summary.json").write_text(json.dumps(s_first, indent=2))
-    return summary
+    return keep
 
 
 def main(argv: list[str] | None = None) -> None:
