@@ -60,8 +60,8 @@ def draw_path(ax, r, origin, spacing, vmin, vmax, cmap, style):
     marker, edge, label = style
     ax.plot(xy[:, 0], xy[:, 1], "-", color=edge, lw=0.8, alpha=0.7)
     e = np.asarray(r["move_energy_kj"], float)
-    sc = ax.scatter(xy[1:, 0], xy[1:, 1], c=e, cmap=cmap, vmin=vmin, vmax=vmax, marker=marker, s=22,
-                    edgecolors=edge, linewidths=0.5,
+    sc = ax.scatter(xy[1:, 0], xy[1:, 1], c=e, cmap=cmap, vmin=vmin, vmax=vmax, marker=marker, s=30,
+                    edgecolors=edge, linewidths=0.3,
                     label=f"{label}: {r['energy_kj']:.1f} kJ, {r['time_s']:.1f} s" + ("" if r["success"] else
                                                                                    f" ({r['cause']})"))
     return sc

@@ -41,6 +41,8 @@ pub struct Table1Row {
     pub all_time_s: Option<f64>,
     /// Causes of failed episodes, for the notes under the table.
     pub failures: Vec<String>,
+    /// Whether the energy, time and all policies were evaluated on this case.
+    pub evaluated: [bool; 3],
 }
 
 impl Table1Row {
@@ -79,7 +81,6 @@ pub fn table1(rows: &[EvalRow], fields: &[&str]) -> Vec<Table1Row> {
             for (name, r) in [("Ours-energy", e), ("Ours-time", t), ("Ours-all", a)] {
                 match r {
                     Some(r) if !r.success => failures.push(format!("{name}: {}", r.cause)),
-                    None => failures.push(format!("{name}: not evaluated")),
                     _ => {}
                 }
             }
@@ -93,6 +94,7 @@ pub fn table1(rows: &[EvalRow], fields: &[&str]) -> Vec<Table1Row> {
                 ours_time_s: ok(t).map(|r| r.time_s),
                 all_time_s: ok(a).map(|r| r.time_s),
                 failures,
+                evaluated: [e.is_some(), t.is_some(), a.is_some()],
             });
         }
     }
@@ -105,6 +107,15 @@ fn ok(r: Option<&EvalRow>) -> Option<&EvalRow> {
 
 fn cell(x: Option<f64>) -> String {
     x.map_or_else(|| "fail".to_string(), |v| format!("{v:.2}"))
+}
+
+/// A policy's value: the number, `fail`, or `–` when it was not evaluated.
+fn cell_of(x: Option<f64>, evaluated: bool) -> String {
+    if evaluated {
+        cell(x)
+    } else {
+        "–".to_string()
+    }
 }
 
 fn cell_pct(x: Option<f64>) -> String {
@@ -124,12 +135,12 @@ pub fn table1_markdown(t: &[Table1Row]) -> String {
             paper_name(&r.field),
             r.od,
             cell(r.dijkstra_energy_kj),
-            cell(r.ours_energy_kj),
-            cell(r.all_energy_kj),
+            cell_of(r.ours_energy_kj, r.evaluated[0]),
+            cell_of(r.all_energy_kj, r.evaluated[2]),
             cell_pct(r.energy_diff_pct()),
             cell(r.dijkstra_time_s),
-            cell(r.ours_time_s),
-            cell(r.all_time_s),
+            cell_of(r.ours_time_s, r.evaluated[1]),
+            cell_of(r.all_time_s, r.evaluated[2]),
             cell_pct(r.time_diff_pct()),
         );
     }
@@ -139,7 +150,7 @@ pub fn table1_markdown(t: &[Table1Row]) -> String {
         .map(|r| format!("{} {}: {}", paper_name(&r.field), r.od, r.failures.join(", ")))
         .collect();
     if !notes.is_empty() {
-        s.push_str("\nFailed episodes (`fail` above): ");
+        s.push_str("\nFailed episodes (`fail` above; `–`: policy not in the run): ");
         s.push_str(&notes.join("; "));
         s.push('\n');
     }
