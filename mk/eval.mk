@@ -33,4 +33,9 @@ bench-ort: build build/.venv-stamp
 			--out build/bench-eval | tail -5 || echo "full-evaluation timing needs policies and winds"
 
 BENCH_TARGETS += bench-ort
+# The demo runs the report after the baselines; mk/flight.mk is included after this file, so the
+# order comes from an order-only prerequisite rather than from the position in DEMO_TARGETS.
 DEMO_TARGETS += paper
+ifneq ($(filter demo,$(MAKECMDGOALS)),)
+paper: | baselines
+endif
