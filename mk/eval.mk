@@ -37,5 +37,5 @@ BENCH_TARGETS += bench-ort
 # order comes from an order-only prerequisite rather than from the position in DEMO_TARGETS.
 DEMO_TARGETS += paper
 ifneq ($(filter demo,$(MAKECMDGOALS)),)
-paper: | baselines
+eval: | baselines
 endif
