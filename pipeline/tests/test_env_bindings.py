@@ -117,3 +117,35 @@ def test_sb3_ppo_trains_unchanged(world):
     assert any(not np.allclose(a.detach().numpy(), b.numpy()) for a, b in zip(after, before))
     action, _ = model.predict(env.reset(seed=0)[0], deterministic=True)
     assert 0 <= int(action) < 27
+
+
+def test_config_dict_and_errors(world, tmp_path):
+    env = teevtol.UrbanWindEnv(world, config={"env": {"max_steps": 3}})
+    env.reset(seed=0)
+    out = [env.step(teevtol.STAY_ACTION) for _ in range(3)]
+    assert out[-1][3] and out[-1][4]["cause"] == "step_limit"
+    with pytest.raises(ValueError, match="mas_kg"):
+        teevtol.World.synthetic(config={"energy": {"mas_kg": 3}})
+    p = tmp_path / "c.toml"
+    p.write_text('[env]\nstrategy = "time"\n')
+    teevtol.UrbanWindVectorEnv(world, num_envs=4, config=p)
+    with pytest.raises(TypeError):
+        teevtol.UrbanWindEnv(world, config=3)
+
+
+def test_planners_through_python_match_the_env(world):
+    p = world.eval_pairs[-1]
+    d = world.dijkstra(0, p["origin"], p["dest"], objective="energy")
+    t = world.dijkstra(0, p["origin"], p["dest"], objective="time")
+    front = world.pareto(0, p["origin"], p["dest"])
+    assert front[0, 0] == pytest.approx(d["total_energy_j"], rel=1e-12)
+    assert front[-1, 1] == pytest.approx(t["total_time_s"], rel=1e-12)
+    assert np.all(np.diff(front[:, 0]) > 0) and np.all(np.diff(front[:, 1]) < 0)
+    env = teevtol.UrbanWindEnv(world, config={"env": {"max_steps": 10000}})
+    env.reset_to(0, p["origin"], p["dest"])
+    cells = d["cells"]
+    for a_cell, b_cell in zip(cells[:-1], cells[1:]):
+        dx, dy, dz = (int(v) for v in b_cell - a_cell)
+        _, _, term, _, info = env.step(teevtol.action_index(dx, dy, dz))
+    assert term and info["cause"] == "success"
+    assert info["energy_j"] == d["total_energy_j"]

@@ -6,7 +6,7 @@ use std::path::Path;
 use std::sync::Arc;
 
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1};
-use pyo3::exceptions::{PyIndexError, PyValueError};
+use pyo3::exceptions::{PyIndexError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
@@ -46,6 +46,29 @@ pub(crate) fn parse_config(
     Ok(cfg)
 }
 
+/// `config=` of every constructor: None (defaults), a dict (partial, same
+/// keys as `teevtol config show`) or a path to a TOML/JSON file.
+pub(crate) fn config_from_py(
+    config: Option<&Bound<'_, PyAny>>,
+    strategy: Option<&str>,
+) -> PyResult<FlightConfig> {
+    let Some(obj) = config.filter(|o| !o.is_none()) else {
+        return parse_config(None, None, strategy);
+    };
+    let py = obj.py();
+    if obj.is_instance_of::<PyDict>() {
+        let text: String = py.import("json")?.call_method1("dumps", (obj,))?.extract()?;
+        return parse_config(Some(&text), None, strategy);
+    }
+    match py.import("os")?.call_method1("fspath", (obj,)) {
+        Ok(p) => parse_config(None, Some(&p.extract::<String>()?), strategy),
+        Err(_) => Err(PyTypeError::new_err(format!(
+            "config must be None, a dict or a path; got {}",
+            obj.get_type().name()?
+        ))),
+    }
+}
+
 /// An evaluation OD pair of a world (from the OD set, or synthetic).
 #[derive(Clone, Debug)]
 pub(crate) struct NamedPair {
@@ -80,7 +103,7 @@ impl PyWorld {
     /// Seeded synthetic world (box buildings, sheared wind rotated 90° per field).
     #[staticmethod]
     #[pyo3(signature = (shape=(24, 16, 6), spacing=10.0, wind=(4.0, 0.0), n_fields=1, n_pairs=16,
-                        building_cover=0.12, seed=0, config_json=None, config_path=None))]
+                        building_cover=0.12, seed=0, config=None))]
     #[allow(clippy::too_many_arguments)]
     fn synthetic(
         shape: (usize, usize, usize),
@@ -90,15 +113,14 @@ impl PyWorld {
         n_pairs: usize,
         building_cover: f64,
         seed: u64,
-        config_json: Option<&str>,
-        config_path: Option<&str>,
+        config: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         if shape.0 < 2 || shape.1 < 2 || shape.2 < 3 || spacing <= 0.0 || n_fields == 0 {
             return Err(value_err(format!(
                 "synthetic world needs shape >= (2, 2, 3), spacing > 0 and n_fields >= 1; got {shape:?}, {spacing}, {n_fields}"
             )));
         }
-        let config = parse_config(config_json, config_path, None)?;
+        let config = config_from_py(config, None)?;
         let spec = SyntheticSpec {
             shape: [shape.0, shape.1, shape.2],
             spacing_m: spacing,
@@ -137,14 +159,9 @@ impl PyWorld {
 
     /// Wind assets (teevtol-wind/1 HDF5) on one grid plus an OD set JSON.
     #[staticmethod]
-    #[pyo3(signature = (wind_paths, od, config_json=None, config_path=None))]
-    fn from_assets(
-        wind_paths: Vec<String>,
-        od: String,
-        config_json: Option<&str>,
-        config_path: Option<&str>,
-    ) -> PyResult<Self> {
-        let config = parse_config(config_json, config_path, None)?;
+    #[pyo3(signature = (wind_paths, od, config=None))]
+    fn from_assets(wind_paths: Vec<String>, od: String, config: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+        let config = config_from_py(config, None)?;
         assets::load(&wind_paths, &od, config)
     }
 
@@ -325,24 +342,27 @@ fn obs_bounds(world: &World) -> (Vec<f32>, Vec<f32>) {
 
 fn config_of(
     world: &PyWorld,
-    json: Option<&str>,
-    path: Option<&str>,
+    config: Option<&Bound<'_, PyAny>>,
     strategy: Option<&str>,
 ) -> PyResult<FlightConfig> {
-    if json.is_none() && path.is_none() {
+    if config.is_none_or(|c| c.is_none()) {
         let mut cfg = world.config.clone();
         if let Some(s) = strategy {
             cfg.env.strategy = s.parse::<Strategy>().map_err(value_err)?;
         }
         Ok(cfg)
     } else {
-        let cfg = parse_config(json, path, strategy)?;
-        if cfg.energy != world.config.energy {
+        // Only the `env` part applies here: the world precomputed its energy
+        // model. An `energy` part is accepted when it is the world's (or
+        // simply absent, i.e. the defaults).
+        let mut cfg = config_from_py(config, strategy)?;
+        if cfg.energy != world.config.energy && cfg.energy != teevtol::flight::EnergyConfig::default() {
             return Err(value_err(
                 "an env's energy config must equal its world's (the world precomputes the energy model); \
                  pass the energy part when building the World",
             ));
         }
+        cfg.energy = world.config.energy.clone();
         Ok(cfg)
     }
 }
@@ -387,15 +407,14 @@ pub struct PyFlightEnv {
 #[pymethods]
 impl PyFlightEnv {
     #[new]
-    #[pyo3(signature = (world, seed=0, strategy=None, config_json=None, config_path=None))]
+    #[pyo3(signature = (world, seed=0, strategy=None, config=None))]
     fn new(
         world: &PyWorld,
         seed: u64,
         strategy: Option<&str>,
-        config_json: Option<&str>,
-        config_path: Option<&str>,
+        config: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
-        let cfg = config_of(world, config_json, config_path, strategy)?;
+        let cfg = config_of(world, config, strategy)?;
         if world.world.pools.is_empty() {
             return Err(value_err("the world has no OD pools to draw episodes from"));
         }
@@ -468,32 +487,30 @@ pub struct PyBatchEnv {
 #[pymethods]
 impl PyBatchEnv {
     #[new]
-    #[pyo3(signature = (world, num_envs, seed=0, strategy=None, config_json=None, config_path=None))]
+    #[pyo3(signature = (world, num_envs, seed=0, strategy=None, config=None))]
     fn new(
         world: &PyWorld,
         num_envs: usize,
         seed: u64,
         strategy: Option<&str>,
-        config_json: Option<&str>,
-        config_path: Option<&str>,
+        config: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
-        let cfg = config_of(world, config_json, config_path, strategy)?;
+        let cfg = config_of(world, config, strategy)?;
         let env = BatchEnv::new(world.world.clone(), &cfg.env, num_envs, seed).map_err(value_err)?;
         Ok(PyBatchEnv { env })
     }
 
     /// Evaluation mode over `cases = [(field, origin, dest), ...]`.
     #[staticmethod]
-    #[pyo3(signature = (world, cases, strategy=None, config_json=None, config_path=None))]
+    #[pyo3(signature = (world, cases, strategy=None, config=None))]
     #[allow(clippy::type_complexity)]
     fn evaluation(
         world: &PyWorld,
         cases: Vec<(usize, (usize, usize, usize), (usize, usize, usize))>,
         strategy: Option<&str>,
-        config_json: Option<&str>,
-        config_path: Option<&str>,
+        config: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
-        let cfg = config_of(world, config_json, config_path, strategy)?;
+        let cfg = config_of(world, config, strategy)?;
         let episodes: Vec<EvalEpisode> = cases
             .iter()
             .map(|&(field, o, d)| EvalEpisode { field, pair: OdPair { origin: cell3(o), dest: cell3(d) } })

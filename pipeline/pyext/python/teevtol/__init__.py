@@ -25,7 +25,7 @@ from ._teevtol import (
     action_index,
     default_config_json,
 )
-from .envs import UrbanWindEnv, UrbanWindVectorEnv, config_args
+from .envs import UrbanWindEnv, UrbanWindVectorEnv
 
 OBS_NAMES = tuple(OBS_NAMES)
 STRATEGIES = tuple(STRATEGIES)
@@ -60,6 +60,5 @@ __all__ = [
     "UrbanWindEnv",
     "UrbanWindVectorEnv",
     "action_index",
-    "config_args",
     "default_config",
 ]

@@ -2,26 +2,12 @@
 registered ``teevtol/UrbanWind-v0``) and ``UrbanWindVectorEnv`` (batched,
 same-step auto-reset, or evaluation mode over explicit cases)."""
 
-import json
-import os
-
 import gymnasium as gym
 import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from . import _teevtol
-
-
-def config_args(config):
-    """Maps ``config`` (None, dict or path) to the Rust ``config_json``/``config_path`` kwargs."""
-    if config is None:
-        return {}
-    if isinstance(config, dict):
-        return {"config_json": json.dumps(config)}
-    if isinstance(config, (str, os.PathLike)):
-        return {"config_path": os.fspath(config)}
-    raise TypeError(f"config must be None, a dict or a path, got {type(config).__name__}")
 
 
 def _spaces(world):
@@ -38,7 +24,7 @@ class UrbanWindEnv(gym.Env):
         super().__init__()
         self.world = world
         self.strategy = strategy
-        self._env = _teevtol.FlightEnv(world, seed=seed, strategy=strategy, **config_args(config))
+        self._env = _teevtol.FlightEnv(world, seed=seed, strategy=strategy, config=config)
         self.observation_space, self.action_space = _spaces(world)
 
     def reset(self, *, seed=None, options=None):
@@ -89,7 +75,7 @@ class UrbanWindVectorEnv(VectorEnv):
         self.world = world
         self.strategy = strategy
         self._env = _raw if _raw is not None else _teevtol.BatchEnv(
-            world, int(num_envs), seed=seed, strategy=strategy, **config_args(config)
+            world, int(num_envs), seed=seed, strategy=strategy, config=config
         )
         self.num_envs = self._env.num_envs
         self.single_observation_space, self.single_action_space = _spaces(world)
@@ -100,7 +86,7 @@ class UrbanWindVectorEnv(VectorEnv):
     def evaluation(cls, world, cases, strategy="all", config=None):
         """One env per case ``(field, origin, dest)``; no auto-reset; paths recorded."""
         cases = [(int(f), tuple(int(x) for x in o), tuple(int(x) for x in d)) for f, o, d in cases]
-        raw = _teevtol.BatchEnv.evaluation(world, cases, strategy=strategy, **config_args(config))
+        raw = _teevtol.BatchEnv.evaluation(world, cases, strategy=strategy, config=config)
         return cls(world, strategy=strategy, _raw=raw)
 
     def reset(self, *, seed=None, options=None):
