@@ -8,12 +8,13 @@ PYEXT_SRC := $(wildcard $(PYEXT_DIR)/src/*.rs $(PYEXT_DIR)/python/teevtol/*.py) 
 
 # The Python bindings: an abi3 wheel built by maturin, installed into the venv
 # (a wheel rather than `maturin develop` so the venv never points into a worktree;
-# --auditwheel skip: it links the system libhdf5 from apt, which is not bundled).
+# --auditwheel skip: it links the system libhdf5 from apt, which is not bundled;
+# the main target/ dir is shared so the crate and its dependencies compile once).
 pyext: build/.pyext-stamp
 build/.pyext-stamp: build/.venv-stamp $(PYEXT_SRC)
 	@mkdir -p build/wheels
 	rm -f build/wheels/teevtol-*.whl
-	cd $(PYEXT_DIR) && ../../$(VENV)/bin/maturin build --release --quiet --auditwheel skip -o ../../build/wheels
+	cd $(PYEXT_DIR) && CARGO_TARGET_DIR=$${CARGO_TARGET_DIR:-$(CURDIR)/target} ../../$(VENV)/bin/maturin build --release --quiet --auditwheel skip -o ../../build/wheels
 	$(VENV)/bin/pip install -q --force-reinstall --no-deps build/wheels/teevtol-*.whl
 	@touch $@
 
