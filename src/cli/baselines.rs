@@ -11,6 +11,7 @@
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use std::time::Instant;
 
 use anyhow::{bail, Context};
@@ -95,7 +96,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .expect("static template"),
     );
     let slice_k = pairs.iter().map(|p| p.origin[2]).min().unwrap_or(1);
-    let per_field: Vec<anyhow::Result<Vec<CaseResult>>> = winds
+    // Fields are loaded once each; then every field × pair case runs on the
+    // pool, far pairs first so the longest Pareto searches start early.
+    let worlds: Vec<(String, Arc<World>)> = winds
         .par_iter()
         .map(|path| {
             let field = read_asset(path).with_context(|| format!("reading wind asset {}", path.display()))?;
@@ -116,20 +119,30 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             write_slice(&args.slices, &name, &field, slice_k)?;
             let world = World::new(vec![Scene::new(&field)], &cfg.energy, pools_of(&od))
                 .with_context(|| format!("building the world of {}", path.display()))?;
+            Ok((name, world))
+        })
+        .collect::<anyhow::Result<_>>()?;
+    let mut cases: Vec<(usize, usize)> =
+        (0..worlds.len()).flat_map(|f| (0..pairs.len()).map(move |p| (f, p))).collect();
+    cases.sort_by(|a, b| pairs[b.1].distance_m.total_cmp(&pairs[a.1].distance_m).then(a.cmp(b)));
+    let results: Vec<((usize, usize), anyhow::Result<CaseResult>)> = cases
+        .par_iter()
+        .with_max_len(1)
+        .map(|&(f, p)| {
+            let (name, world) = &worlds[f];
             let graph = CellGraph::new(&world.scenes[0], &world.model);
-            let mut rows = Vec::new();
-            for p in &pairs {
-                bar.set_message(format!("{name} {}", p.name));
-                rows.push(plan_case(&args, &world, &graph, &name, p, !args.no_pareto)?);
-                bar.inc(1);
-            }
-            Ok(rows)
+            bar.set_message(format!("{name} {}", pairs[p].name));
+            let r = plan_case(&args, world, &graph, name, pairs[p], !args.no_pareto);
+            bar.inc(1);
+            ((f, p), r)
         })
         .collect();
     bar.finish_and_clear();
+    let mut results = results;
+    results.sort_by_key(|r| r.0);
     let mut rows = Vec::new();
-    for r in per_field {
-        rows.extend(r?);
+    for (_, r) in results {
+        rows.push(r?);
     }
     write_tables(&args.out, &rows, &cfg.energy)?;
     eprintln!(

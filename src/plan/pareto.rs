@@ -89,11 +89,13 @@ pub fn pareto_front(graph: &CellGraph<'_>, origin: usize, dest: usize) -> Pareto
             continue;
         }
         graph.for_each_neighbour(u, false, |a, v| {
-            let (e, t) = graph.edge_cost(a, u, v);
-            let (g1, g2) = (l.g1 + e, l.g2 + t);
+            // Time is wind-independent and cheap: prune on it before costing
+            // the energy of the move.
+            let g2 = l.g2 + graph.model.time_s(a);
             if g2 >= g2min[v] - TIME_EPS_S || g2 + h2[v] >= g2min[dest] - TIME_EPS_S {
                 return;
             }
+            let g1 = l.g1 + graph.edge_cost(a, u, v).0;
             let nid = labels.len() as u32;
             labels.push(Label { node: v as u32, parent: id, g1, g2 });
             open.push(Open { f1: g1 + h1[v], f2: g2 + h2[v], id: nid });
