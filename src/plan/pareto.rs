@@ -4,13 +4,17 @@
 //! distances-to-goal as (consistent) heuristics. Label-setting, so it finds
 //! every non-dominated cost vector, convex or not — unlike a weighted-sum
 //! sweep.
-
-use std::cmp::Ordering;
-use std::collections::BinaryHeap;
+//!
+//! The open list is a monotone radix heap on f1 (energy + energy-to-go)
+//! rather than a binary heap ordered by (f1, f2): popping millions of labels
+//! from a binary heap dominated the run time. Labels with equal f1 may then
+//! pop out of f2 order, which only expands a few extra labels and can admit
+//! a weakly dominated goal label; the front is filtered for that at the end.
 
 use super::dijkstra::dijkstra;
 use super::graph::{CellGraph, Objective};
 use super::path::PlannedPath;
+use super::radix_heap::RadixHeap;
 
 /// Two labels whose times differ by less than this are one time value:
 /// sums of the same move times in another order differ by rounding only.
@@ -40,27 +44,6 @@ struct Label {
     g2: f64,
 }
 
-#[derive(Clone, Copy, PartialEq)]
-struct Open {
-    f1: f64,
-    f2: f64,
-    id: u32,
-}
-
-impl Eq for Open {}
-
-impl Ord for Open {
-    fn cmp(&self, o: &Self) -> Ordering {
-        o.f1.total_cmp(&self.f1).then_with(|| o.f2.total_cmp(&self.f2)).then_with(|| o.id.cmp(&self.id))
-    }
-}
-
-impl PartialOrd for Open {
-    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
-        Some(self.cmp(o))
-    }
-}
-
 /// The Pareto front from `origin` to `dest`; empty when unreachable.
 pub fn pareto_front(graph: &CellGraph<'_>, origin: usize, dest: usize) -> ParetoFront {
     if !graph.is_free(origin) || !graph.is_free(dest) {
@@ -74,13 +57,13 @@ pub fn pareto_front(graph: &CellGraph<'_>, origin: usize, dest: usize) -> Pareto
     }
     let mut g2min = vec![f64::INFINITY; graph.n_cells()];
     let mut labels = vec![Label { node: origin as u32, parent: u32::MAX, g1: 0.0, g2: 0.0 }];
-    let mut open = BinaryHeap::new();
-    open.push(Open { f1: h1[origin], f2: h2[origin], id: 0 });
+    let mut open = RadixHeap::new();
+    open.push(h1[origin], 0);
     let mut solutions: Vec<u32> = Vec::new();
-    while let Some(Open { f2, id, .. }) = open.pop() {
+    while let Some((_, id)) = open.pop() {
         let l = labels[id as usize];
         let u = l.node as usize;
-        if l.g2 >= g2min[u] - TIME_EPS_S || f2 >= g2min[dest] - TIME_EPS_S {
+        if l.g2 >= g2min[u] - TIME_EPS_S || l.g2 + h2[u] >= g2min[dest] - TIME_EPS_S {
             continue;
         }
         g2min[u] = l.g2;
@@ -98,11 +81,23 @@ pub fn pareto_front(graph: &CellGraph<'_>, origin: usize, dest: usize) -> Pareto
             let g1 = l.g1 + graph.edge_cost(a, u, v).0;
             let nid = labels.len() as u32;
             labels.push(Label { node: v as u32, parent: id, g1, g2 });
-            open.push(Open { f1: g1 + h1[v], f2: g2 + h2[v], id: nid });
+            open.push_monotone(g1 + h1[v], nid);
         });
     }
+    // Keep the strictly non-dominated goal labels (see the module note).
+    solutions.sort_by(|&a, &b| {
+        let (la, lb) = (labels[a as usize], labels[b as usize]);
+        la.g1.total_cmp(&lb.g1).then(la.g2.total_cmp(&lb.g2))
+    });
+    let mut kept: Vec<u32> = Vec::with_capacity(solutions.len());
+    for id in solutions {
+        let g2 = labels[id as usize].g2;
+        if kept.last().is_none_or(|&k| g2 < labels[k as usize].g2 - TIME_EPS_S) {
+            kept.push(id);
+        }
+    }
     let grid = &graph.scene.grid;
-    let points = solutions
+    let points = kept
         .iter()
         .map(|&id| {
             let mut cells = Vec::new();

@@ -29,6 +29,16 @@ impl RadixHeap {
         self.len += 1;
     }
 
+    /// Pushes with the key raised to the last popped key when it is below
+    /// it (by rounding: a consistent heuristic evaluated in floating point
+    /// can undershoot by an ulp), keeping the heap's monotone invariant.
+    #[inline]
+    pub fn push_monotone(&mut self, key: f64, value: u32) {
+        let k = key.to_bits().max(self.last);
+        self.buckets[bucket_of(k, self.last)].push((k, value));
+        self.len += 1;
+    }
+
     /// Value of the item [`RadixHeap::pop`] returns next, when that is
     /// already known without redistributing (for prefetching).
     #[inline]
