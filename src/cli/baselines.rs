@@ -22,7 +22,7 @@ use serde_json::json;
 use teevtol::city::OdSet;
 use teevtol::flight::{pools_of, Scene, World};
 use teevtol::plan::{pareto_front, path_json, path_vtk, shortest_path, CellGraph, Objective, PlannedPath};
-use teevtol::util::write_atomic;
+use teevtol::util::{sha256_file, write_atomic};
 use teevtol::wind::read_asset;
 
 #[derive(clap::Args, Debug)]
@@ -98,7 +98,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let slice_k = pairs.iter().map(|p| p.origin[2]).min().unwrap_or(1);
     // Fields are loaded once each; then every field × pair case runs on the
     // pool, far pairs first so the longest Pareto searches start early.
-    let worlds: Vec<(String, Arc<World>)> = winds
+    let worlds = winds
         .par_iter()
         .map(|path| {
             let field = read_asset(path).with_context(|| format!("reading wind asset {}", path.display()))?;
@@ -119,9 +119,15 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             write_slice(&args.slices, &name, &field, slice_k)?;
             let world = World::new(vec![Scene::new(&field)], &cfg.energy, pools_of(&od))
                 .with_context(|| format!("building the world of {}", path.display()))?;
-            Ok((name, world))
+            let sha = sha256_file(path).with_context(|| format!("hashing {}", path.display()))?;
+            Ok((name, world, path.display().to_string(), sha))
         })
-        .collect::<anyhow::Result<_>>()?;
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    let inputs = json!({
+        "od": { "path": args.od.display().to_string(), "sha256": sha256_file(&args.od)? },
+        "winds": worlds.iter().map(|w| json!({ "field": w.0, "path": w.2, "sha256": w.3 })).collect::<Vec<_>>(),
+    });
+    let worlds: Vec<(String, Arc<World>)> = worlds.into_iter().map(|w| (w.0, w.1)).collect();
     let mut cases: Vec<(usize, usize)> =
         (0..worlds.len()).flat_map(|f| (0..pairs.len()).map(move |p| (f, p))).collect();
     cases.sort_by(|a, b| pairs[b.1].distance_m.total_cmp(&pairs[a.1].distance_m).then(a.cmp(b)));
@@ -144,7 +150,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     for (_, r) in results {
         rows.push(r?);
     }
-    write_tables(&args.out, &rows, &cfg.energy)?;
+    write_tables(&args.out, &rows, &cfg.energy, &inputs)?;
     eprintln!(
         "baselines: {} fields × {} pairs in {:.1} s → {}",
         winds.len(),
@@ -264,7 +270,8 @@ fn write_slice(dir: &Path, name: &str, field: &teevtol::wind::WindField, k: usiz
 
 fn write_tables(
     out: &Path,
-    rows: &[CaseResult],
+    energy: &teevtol::flight::EnergyConfig,
+    inputs: &serde_json::Value,
     energy: &teevtol::flight::EnergyConfig,
 ) -> anyhow::Result<()> {
     let mut csv = String::from(
@@ -324,7 +331,13 @@ fn write_tables(
         );
     }
     write_atomic(&out.join("baselines.md"), md.as_bytes()).context("writing baselines.md")?;
-    let summary = json!({ "schema": "teevtol-baselines/1", "energy": energy, "cases": rows });
+    let summary = json!({
+        "schema": "teevtol-baselines/1",
+        "generator": format!("teevtol {}", env!("CARGO_PKG_VERSION")),
+        "inputs": inputs,
+        "energy": energy,
+        "cases": rows,
+    });
     write_atomic(&out.join("summary.json"), serde_json::to_string_pretty(&summary)?.as_bytes())
         .context("writing summary.json")?;
     Ok(())
