@@ -270,9 +270,9 @@ fn write_slice(dir: &Path, name: &str, field: &teevtol::wind::WindField, k: usiz
 
 fn write_tables(
     out: &Path,
+    rows: &[CaseResult],
     energy: &teevtol::flight::EnergyConfig,
     inputs: &serde_json::Value,
-    energy: &teevtol::flight::EnergyConfig,
 ) -> anyhow::Result<()> {
     let mut csv = String::from(
         "field,od,class,distance_m,dijkstra_energy_kj,dijkstra_energy_time_s,dijkstra_time_s,dijkstra_time_energy_kj,\
