@@ -144,7 +144,7 @@ relTol          0.1;\n    }\n}\n\n\
 SIMPLE\n{\n    nNonOrthogonalCorrectors 0;\n    consistent      yes;\n    \
 // Criterion 1 of the gate: every scaled initial residual below 1e-5.\n    \
 residualControl\n    {\n        p               1e-5;\n        U               1e-5;\n        \"(k|epsilon)\"   1e-5;\n    }\n}\n\n\
-// SIMPLEC (consistent) tolerates light relaxation: measured 183 iterations to\n// residuals < 1e-5 on the tiny case where 0.7 had not converged after 500.\nrelaxationFactors\n{\n    equations\n    {\n        U               0.9;\n        \".*\"            0.9;\n    }\n}\n"
+// SIMPLEC (consistent) tolerates light relaxation of U: 0.9 reached residuals\n// < 1e-5 in 183 iterations on the tiny case where 0.7 had not after 500. k and\n// epsilon at 0.9 ran away on the Helsinki mesh (D090-S04, iteration ~40); 0.5 holds.\nrelaxationFactors\n{\n    equations\n    {\n        U               0.9;\n        \"(k|epsilon)\"   0.5;\n    }\n}\n"
 }
 
 pub fn decompose_par_dict(n: usize) -> String {

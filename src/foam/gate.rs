@@ -102,7 +102,7 @@ pub fn probe_change(rows: &[(u64, Vec<[f64; 3]>)], cfg: &GateConfig) -> Option<f
     }
     let floor = 0.1 * cfg.inflow_speed_ms;
     let mut worst = 0.0f64;
-    for (a, b) in then.iter().zip(now) {
+    for (a, b) in then.iter().zip(now).filter(|(a, b)| found(a) && found(b)) {
         let d = ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt();
         let m = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt().max(floor);
         worst = worst.max(d / m);
@@ -110,10 +110,15 @@ pub fn probe_change(rows: &[(u64, Vec<[f64; 3]>)], cfg: &GateConfig) -> Option<f
     Some(worst)
 }
 
+/// OpenFOAM writes 1e300 for a probe outside the mesh (`# Not Found`).
+fn found(v: &[f64; 3]) -> bool {
+    v.iter().all(|c| c.abs() < 1e299)
+}
+
 /// Probe speeds far above the inflow: the solution is blowing up.
 pub fn probe_blowup(rows: &[(u64, Vec<[f64; 3]>)], cfg: &GateConfig) -> Option<String> {
     let (t, now) = rows.last()?;
-    for (i, v) in now.iter().enumerate() {
+    for (i, v) in now.iter().enumerate().filter(|(_, v)| found(v)) {
         let m = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
         if !m.is_finite() || m > 5.0 * cfg.inflow_speed_ms {
             return Some(format!(
@@ -175,5 +180,13 @@ mod tests {
         let cfg = GateConfig::new(10, 100, 4.0);
         assert!(probe_blowup(&[(5, vec![[30.0, 0.0, 0.0]])], &cfg).is_some());
         assert!(probe_blowup(&[(5, vec![[3.0, 0.0, 0.0]])], &cfg).is_none());
+        // Regression: a probe inside a building reads 1e300 ("# Not Found") and
+        // was taken for a blow-up of the first Helsinki runs.
+        let rows = vec![
+            (0, vec![[1e300, 1e300, 1e300], [4.0, 0.0, 0.0]]),
+            (10, vec![[1e300, 1e300, 1e300], [4.0, 0.0, 0.0]]),
+        ];
+        assert!(probe_blowup(&rows, &cfg).is_none());
+        assert_eq!(probe_change(&rows, &cfg), Some(0.0));
     }
 }

@@ -111,6 +111,40 @@ impl<'a> PointIndex<'a> {
     }
 }
 
+/// (u, v, w, k, ε) at `q` by the stated method, with the squared distance
+/// to the nearest cell centre; `None` when the case has no cells.
+pub fn interpolate_with_distance(
+    cells: &CellData,
+    idx: &PointIndex<'_>,
+    q: [f64; 3],
+) -> Option<([f64; 5], f64)> {
+    let nb = idx.nearest(q, K_NEAREST);
+    let d0 = nb.first()?.0;
+    let val = |j: usize| {
+        let u = cells.u[j];
+        [u[0], u[1], u[2], cells.k[j], cells.epsilon[j]]
+    };
+    if d0 < 1e-18 {
+        return Some((val(nb[0].1 as usize), d0));
+    }
+    let mut acc = [0.0f64; 5];
+    let mut wsum = 0.0;
+    for (d2, j) in nb {
+        let w = 1.0 / d2;
+        let v = val(j as usize);
+        for a in 0..5 {
+            acc[a] += w * v[a];
+        }
+        wsum += w;
+    }
+    Some((acc.map(|v| v / wsum), d0))
+}
+
+/// (u, v, w, k, ε) at `q` by the stated method.
+pub fn interpolate(cells: &CellData, idx: &PointIndex<'_>, q: [f64; 3]) -> Option<[f64; 5]> {
+    interpolate_with_distance(cells, idx, q).map(|(v, _)| v)
+}
+
 /// Resamples `cells` onto `grid`; `solid` (when given) marks building and
 /// below-ground voxels.
 pub fn resample(cells: &CellData, grid: &Grid, solid: Option<&[u8]>, meta: WindMeta) -> WindField {
@@ -124,32 +158,10 @@ pub fn resample(cells: &CellData, grid: &Grid, solid: Option<&[u8]>, meta: WindM
                 return ([0.0; 5], 1);
             }
             let q = grid.centre(grid.cell(i));
-            let nb = idx.nearest(q, K_NEAREST);
-            if nb.is_empty() || (solid.is_none() && nb[0].0 > far2) {
-                return ([0.0; 5], 1);
+            match interpolate_with_distance(cells, &idx, q) {
+                Some((v, d0)) if solid.is_some() || d0 <= far2 => (v.map(|x| x as f32), 0),
+                _ => ([0.0; 5], 1),
             }
-            let mut acc = [0.0f64; 5];
-            let mut wsum = 0.0;
-            if nb[0].0 < 1e-18 {
-                let j = nb[0].1 as usize;
-                let u = cells.u[j];
-                return (
-                    [u[0] as f32, u[1] as f32, u[2] as f32, cells.k[j] as f32, cells.epsilon[j] as f32],
-                    0,
-                );
-            }
-            for (d2, j) in nb {
-                let j = j as usize;
-                let w = 1.0 / d2;
-                let u = cells.u[j];
-                acc[0] += w * u[0];
-                acc[1] += w * u[1];
-                acc[2] += w * u[2];
-                acc[3] += w * cells.k[j];
-                acc[4] += w * cells.epsilon[j];
-                wsum += w;
-            }
-            (acc.map(|v| (v / wsum) as f32), 0)
         })
         .collect();
     let mut f = WindField {

@@ -160,6 +160,13 @@ pub fn parse_log_line(line: &str, cur: &mut Iteration) -> Option<Iteration> {
     None
 }
 
+/// The `max:` of a `bounding <field>, min: a max: b average: c` line.
+pub fn bounding_max(line: &str, field: &str) -> Option<f64> {
+    let rest = line.trim_start().strip_prefix("bounding ")?.strip_prefix(field)?.strip_prefix(',')?;
+    let after = rest.split("max:").nth(1)?;
+    after.split_whitespace().next()?.parse::<f64>().ok()
+}
+
 /// Reads probe rows (time, vectors) from an OpenFOAM `probes` output file.
 pub fn read_probe_rows(path: &Path, last_n: usize) -> Vec<(u64, Vec<[f64; 3]>)> {
     let Ok(text) = std::fs::read_to_string(path) else { return Vec::new() };
@@ -231,6 +238,18 @@ pub fn solve(
         let _ = writeln!(log, "{line}");
         if line.contains("SIMPLE solution converged") && verdict == Verdict::Running {
             residual_stop = true;
+        }
+        if let Some(kmax) = bounding_max(&line, "k") {
+            // k scales with U²; a hundred times the inflow's U² is a runaway.
+            let limit = 100.0 * cfg.inflow_speed_ms.powi(2);
+            if (kmax.is_nan() || kmax >= limit) && verdict == Verdict::Running {
+                verdict = Verdict::Diverged(format!(
+                    "k runaway at iteration {}: max k = {kmax:.3e} m2/s2 > {limit:.0}",
+                    cur.time
+                ));
+                let _ = child.kill();
+                break;
+            }
         }
         // Crashes (sigFpe and the like) show up as a non-zero exit below.
         if line.contains("FOAM FATAL") {
@@ -317,6 +336,14 @@ ExecutionTime = 10.87 s  ClockTime = 17 s\n\nsurfaceFieldValue topK write:\n    
         assert_eq!(it.residuals["Ux"], 1.5e-3);
         assert_eq!(it.residuals["p"], 0.25, "first p solve of the iteration counts");
         assert_eq!(it.top_k, Some(0.053139905));
+    }
+
+    #[test]
+    fn bounding_lines_give_the_maximum() {
+        let l = "bounding k, min: -11044157 max: 4.0332191e+18 average: 1.3640941e+16";
+        assert_eq!(bounding_max(l, "k"), Some(4.0332191e18));
+        assert_eq!(bounding_max(l, "epsilon"), None);
+        assert_eq!(bounding_max("bounding epsilon, min: -1 max: 2 average: 0", "epsilon"), Some(2.0));
     }
 
     #[test]

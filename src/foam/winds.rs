@@ -81,7 +81,11 @@ fn mesh_hash(cases: &CaseSet) -> String {
     let mut h = Sha256::new();
     h.update(cases.geometry_sha256.as_bytes());
     for (k, v) in cases.mesh_files() {
-        if k != "system/controlDict" {
+        // Only what shapes the mesh; solver settings do not.
+        if matches!(
+            k,
+            "system/blockMeshDict" | "system/surfaceFeatureExtractDict" | "system/snappyHexMeshDict"
+        ) {
             h.update(k.as_bytes());
             h.update(v.as_bytes());
         }
@@ -119,13 +123,12 @@ pub fn run_winds(
                     let r = run_condition(job, &c, n_cells, warm, mp);
                     match r {
                         Ok(res) => {
-                            if let ConditionResult::Failed { reason } = &res {
-                                total.println(format!("{c}: FAILED: {reason}"));
-                            }
+                            // Plain lines as well as bars, so a nohup log shows progress.
+                            mp.suspend(|| eprintln!("{} {c}: {}", now(), describe(&res)));
                             done.lock().unwrap_or_else(|e| e.into_inner()).insert(c, res);
                         }
                         Err(e) => {
-                            total.println(format!("{c}: ERROR: {e}"));
+                            mp.suspend(|| eprintln!("{} {c}: ERROR: {e}", now()));
                             done.lock()
                                 .unwrap_or_else(|e| e.into_inner())
                                 .insert(c, ConditionResult::Failed { reason: e.to_string() });
