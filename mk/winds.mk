@@ -1,1 +1,39 @@
 # winds stage targets (owned by the winds stage).
+# `make cases`  writes openfoam_cases/ (shared mesh case + one case per condition)
+# `make winds`  meshes once, solves all 20 conditions (2 at once), writes assets/winds/*.h5 (resumable)
+# `make winds-tiny` the same end to end on the tiny preset for two conditions (what CI exercises)
+WIND_PRESET ?= coarse
+WIND_JOBS ?= 2
+WIND_NP ?= 1
+CITY_OBJ ?= assets/city/helsinki.obj
+CITY_GRID ?= assets/city/helsinki.grid.json
+WIND_ARGS = --obj $(CITY_OBJ) --grid $(CITY_GRID) --preset $(WIND_PRESET)
+
+BENCH_TARGETS += bench-foam-parse bench-wind-compress
+
+.PHONY: cases winds winds-tiny winds-slurm wind-plots bench-foam-parse bench-wind-compress
+
+cases: build
+	$(TEEVTOL) cases $(WIND_ARGS) --np $(WIND_NP)
+
+winds: build
+	nice -n 5 $(TEEVTOL) winds $(WIND_ARGS) --jobs $(WIND_JOBS) --np $(WIND_NP)
+	$(MAKE) wind-plots
+
+winds-tiny: build
+	$(TEEVTOL) winds --obj $(CITY_OBJ) --grid $(CITY_GRID) --preset tiny --cases build/winds-tiny/cases \
+	  --out build/winds-tiny/assets --conditions D000-S04,D090-S04 --jobs 2
+
+winds-slurm: build
+	$(TEEVTOL) winds $(WIND_ARGS) --np 8 --slurm build/teevtol-winds.sbatch
+
+wind-plots: build/.venv-stamp
+	$(PY) pipeline/plots/wind_fields.py assets/winds --out assets/winds/png
+	$(PY) pipeline/plots/wind_residuals.py openfoam_cases --out assets/winds/png
+
+bench-foam-parse: build build/.venv-stamp
+	$(CARGO) build --release --bench foam_parse
+	$(PY) pipeline/bench/foam_parse_bench.py
+
+bench-wind-compress: build build/.venv-stamp
+	$(CARGO) bench --bench wind_compress

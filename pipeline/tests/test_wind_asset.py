@@ -52,3 +52,32 @@ def test_xarray_h5netcdf_opens_with_named_dims(asset):
         assert int(ds["solid"].sum()) == 2 * 2 * 2
     finally:
         ds.close()
+
+
+SHIPPED = sorted((ROOT / "assets" / "winds").glob("*.h5"))
+
+
+@pytest.mark.parametrize("path", SHIPPED, ids=[p.stem for p in SHIPPED])
+def test_shipped_assets_are_converged_and_open_with_named_dims(path):
+    with h5py.File(path, "r") as f:
+        assert f.attrs["schema"] == "teevtol-wind/1"
+        assert int(f.attrs["converged"]) == 1
+        assert f.attrs["convergence_criterion"] in ("residuals<1e-5", "topK<0.1%+probesU<0.5%")
+        assert int(f.attrs["iterations"]) > 0
+        name = f.attrs["name"]
+        assert path.stem == name
+    ds = xr.open_dataset(path, engine="h5netcdf")
+    try:
+        assert ds["u"].dims == ("z", "y", "x")
+        speed = float(ds.attrs["speed_ms"])
+        direction = np.deg2rad(float(ds.attrs["direction_deg"]))
+        top = ds.isel(z=-1)
+        free = top["solid"].values == 0
+        mean_u = float(top["u"].values[free].mean())
+        mean_v = float(top["v"].values[free].mean())
+        # Above the roofs the mean wind blows where the name says, at about the inflow speed.
+        along = mean_u * np.cos(direction) + mean_v * np.sin(direction)
+        assert 0.5 * speed < along < 1.5 * speed, (mean_u, mean_v)
+        assert np.all(ds["u"].values[ds["solid"].values == 1] == 0)
+    finally:
+        ds.close()

@@ -10,6 +10,10 @@ use std::path::{Path, PathBuf};
 
 use super::error::FoamError;
 
+/// Upper bound on the values of one list (2^31 doubles = 16 GiB): anything
+/// larger is a corrupt count, not a mesh.
+pub const MAX_LIST_VALUES: usize = 1 << 31;
+
 /// A file's bytes plus what its header says about them.
 pub struct FoamFile {
     pub path: PathBuf,
@@ -343,23 +347,27 @@ impl<'a> Cursor<'a> {
             return Err(self.err("a non-negative list length", &n.to_string()));
         }
         let n = n as usize;
+        let total = n.checked_mul(n_comp).filter(|t| *t <= MAX_LIST_VALUES).ok_or_else(|| {
+            self.err(&format!("a list of at most {MAX_LIST_VALUES} values"), &format!("length {n}"))
+        })?;
         self.skip_ws();
         if self.peek() == Some(b'{') {
             // Compact uniform list `N{value}`.
             self.pos += 1;
             let v = self.item(n_comp)?;
             self.expect(b'}')?;
-            let mut out = Vec::with_capacity(n * n_comp);
+            let mut out = Vec::with_capacity(total);
             for _ in 0..n {
                 out.extend_from_slice(&v);
             }
             return Ok(out);
         }
         self.expect(b'(')?;
-        let mut out = Vec::with_capacity(n * n_comp);
+        // Never trust a count beyond what the bytes can hold (truncated or hostile input).
+        let mut out = Vec::with_capacity(total.min(self.f.bytes.len() - self.pos.min(self.f.bytes.len())));
         if self.f.binary {
             let size = if label { self.f.label_bytes } else { self.f.scalar_bytes };
-            let nbytes = n * n_comp * size;
+            let nbytes = total * size;
             let end = self.pos + nbytes;
             if end > self.f.bytes.len() {
                 return Err(self.err(
@@ -431,8 +439,9 @@ impl<'a> Cursor<'a> {
             return Err(self.err("a non-negative face count", &n.to_string()));
         }
         self.expect(b'(')?;
-        let mut offsets = Vec::with_capacity(n as usize + 1);
-        let mut labels = Vec::with_capacity(n as usize * 4);
+        let room = self.f.bytes.len().saturating_sub(self.pos);
+        let mut offsets = Vec::with_capacity((n as usize).min(room) + 1);
+        let mut labels = Vec::with_capacity((n as usize).min(room) * 4);
         offsets.push(0);
         for _ in 0..n {
             let k = self.label()?;
@@ -497,6 +506,11 @@ mod tests {
         b.extend_from_slice(&1.0f64.to_le_bytes());
         let e = file(&b).cursor().number_list(1, false).unwrap_err().to_string();
         assert!(e.contains("4 binary items") && e.contains("only 8 bytes"), "{e}");
+        // Regression (fuzz): a huge count must be an error, not an allocation failure.
+        let f = file(b"FoamFile { format ascii; class scalarField; }\n99999999999999 (1 2)");
+        assert!(f.cursor().number_list(3, false).is_err());
+        let f = file(b"FoamFile { format ascii; class scalarField; }\n999999999 (1 2)");
+        assert!(f.cursor().number_list(1, false).unwrap_err().to_string().contains("item 2"));
         let e = FoamFile::from_bytes("m".into(), b"Foam { }".to_vec()).err().unwrap().to_string();
         assert!(e.contains("FoamFile"), "{e}");
         let e = FoamFile::from_bytes("m".into(), b"FoamFile { format weird; }".to_vec())

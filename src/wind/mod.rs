@@ -8,6 +8,7 @@ mod asset;
 mod error;
 mod field;
 mod h5ds;
+mod vti;
 
 pub use asset::{
     has_dimension_scales, read_asset, read_header, write_asset, AssetHeader, Compression, WriteOptions,
@@ -15,3 +16,4 @@ pub use asset::{
 };
 pub use error::WindError;
 pub use field::{WindField, WindMeta};
+pub use vti::write_vti;
