@@ -57,7 +57,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("assets", type=pathlib.Path)
     ap.add_argument("--out", type=pathlib.Path, required=True)
-    ap.add_argument("--z", type=float, default=45.0, help="flight altitude (m); nearest voxel level")
+    ap.add_argument("--z", type=float, default=25.0, help="flight altitude (m); nearest voxel level")
     a = ap.parse_args()
     a.out.mkdir(parents=True, exist_ok=True)
     for p in sorted(a.assets.glob("*.h5")):
