@@ -62,7 +62,7 @@ city: build $(HELSINKI_PBF)
 city-png: build/.venv-stamp
 	$(PY) pipeline/plots/city_png.py --obj $(CITY_OBJ) --od $(CITY_OD) --out $(CITY_PNG)
 
-bench-voxelize: build $(HELSINKI_PBF)
+bench-voxelize: build
 	$(CARGO) bench --bench voxelize
 
 DEMO_TARGETS += city

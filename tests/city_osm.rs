@@ -48,7 +48,7 @@ fn known_heights() {
     let n_height = b.buildings.iter().filter(|x| x.height_source == HeightSource::Height).count();
     let n_levels = b.buildings.iter().filter(|x| x.height_source == HeightSource::Levels).count();
     let n_default = b.buildings.iter().filter(|x| x.height_source == HeightSource::Default).count();
-    assert!(n_height >= 30 && n_height < 60, "height tags on a few: {n_height}");
+    assert!((30..60).contains(&n_height), "height tags on a few: {n_height}");
     assert!(n_levels > 200, "levels on about half: {n_levels}");
     assert!(b
         .buildings

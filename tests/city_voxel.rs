@@ -32,10 +32,10 @@ fn mask_is_exact_on_analytic_boxes() {
     for spacing in [10.0, 5.0, 2.5] {
         let grid = grid_for_mesh(&mesh, spacing);
         let mask = solid_mask(&mesh, &grid);
-        for idx in 0..grid.n_cells() {
+        for (idx, &m) in mask.iter().enumerate() {
             let c = grid.centre(grid.cell(idx));
             let expected = boxes.iter().any(|(a, b)| inside_box(c, *a, *b));
-            assert_eq!(mask[idx] == 1, expected, "spacing {spacing}: cell {:?} centre {c:?}", grid.cell(idx));
+            assert_eq!(m == 1, expected, "spacing {spacing}: cell {:?} centre {c:?}", grid.cell(idx));
         }
     }
 }

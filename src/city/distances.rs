@@ -105,9 +105,6 @@ mod tests {
         let d = ObstacleDistances::compute(&g, &solid);
         assert_eq!(d.front, vec![15.0, 5.0, 0.0, 15.0, 5.0]);
         assert_eq!(d.back, vec![5.0, 15.0, 0.0, 5.0, 15.0]);
-        assert_eq!(
-            d.up,
-            vec![5.0; 5].iter().zip(solid).map(|(v, s)| if s == 1 { 0.0 } else { *v }).collect::<Vec<_>>()
-        );
+        assert_eq!(d.up, vec![5.0, 5.0, 0.0, 5.0, 5.0]);
     }
 }

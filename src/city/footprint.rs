@@ -121,7 +121,9 @@ impl Footprint {
 
     /// A point where two non-adjacent ring edges touch or cross, if any.
     fn self_intersection(&self) -> Option<[f64; 2]> {
-        let mut segs: Vec<([f64; 2], [f64; 2], usize, usize, usize)> = Vec::new();
+        // (start, end, ring, index in ring, ring length)
+        type Seg = ([f64; 2], [f64; 2], usize, usize, usize);
+        let mut segs: Vec<Seg> = Vec::new();
         for (r, ring) in self.rings().enumerate() {
             let n = ring.len();
             for i in 0..n {

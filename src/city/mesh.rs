@@ -82,9 +82,9 @@ fn bbox_of<'a>(mut it: impl Iterator<Item = &'a [f64; 3]>) -> Option<Aabb> {
     let first = *it.next()?;
     let mut bb = Aabb { min: first, max: first };
     for p in it {
-        for a in 0..3 {
-            bb.min[a] = bb.min[a].min(p[a]);
-            bb.max[a] = bb.max[a].max(p[a]);
+        for (a, &c) in p.iter().enumerate() {
+            bb.min[a] = bb.min[a].min(c);
+            bb.max[a] = bb.max[a].max(c);
         }
     }
     Some(bb)

@@ -228,10 +228,10 @@ mod tests {
         let mesh = CityMesh { objects: vec![box_object("b", [0.0, 0.0, 0.0], [20.0, 30.0, 20.0])] };
         let g = Grid { origin: [-10.0, -10.0, 0.0], spacing: [10.0; 3], shape: [5, 6, 4] };
         let m = solid_mask(&mesh, &g);
-        for idx in 0..g.n_cells() {
+        for (idx, &solid) in m.iter().enumerate() {
             let c = g.centre(g.cell(idx));
             let inside = (0.0..20.0).contains(&c[0]) && (0.0..30.0).contains(&c[1]) && c[2] < 20.0;
-            assert_eq!(m[idx] == 1, inside, "cell {:?}", g.cell(idx));
+            assert_eq!(solid == 1, inside, "cell {:?}", g.cell(idx));
         }
     }
 }
