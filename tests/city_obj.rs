@@ -165,3 +165,51 @@ fn triangle_soup_is_welded() {
     assert_eq!(m.objects[0].vertices.len(), 8);
     assert_eq!(log.welded_vertices, 36 - 8);
 }
+
+/// Boxes written into one group as a single welded mesh (as exporters that
+/// merge vertices do).
+fn welded_group(boxes: &[([f64; 3], [f64; 3])]) -> String {
+    let mut s = String::from("g block\n");
+    let mut n = 0;
+    for (a, b) in boxes {
+        let o = box_object("x", *a, *b);
+        for v in &o.vertices {
+            s += &format!("v {} {} {}\n", v[0], v[1], v[2]);
+        }
+        for t in &o.triangles {
+            s += &format!("f {} {} {}\n", t[0] + 1 + n, t[1] + 1 + n, t[2] + 1 + n);
+        }
+        n += 8;
+    }
+    s
+}
+
+#[test]
+fn touching_solids_sharing_a_wall_are_merged() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = welded_group(&[([0.0; 3], [10.0, 20.0, 30.0]), ([10.0, 0.0, 0.0], [25.0, 20.0, 30.0])]);
+    let (m, log) = CityMesh::load_obj_checked(write(&dir, "wall.obj", &text)).unwrap();
+    assert_eq!(log.dropped_internal_face_pairs, 2, "{:?}", log.notes);
+    assert_eq!(m.objects.len(), 1);
+    assert!((m.objects[0].signed_volume() - 25.0 * 20.0 * 30.0).abs() < 1e-6);
+}
+
+#[test]
+fn solids_touching_along_an_edge_are_separated() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = welded_group(&[([0.0; 3], [10.0, 10.0, 10.0]), ([10.0, 10.0, 0.0], [20.0, 20.0, 10.0])]);
+    let (m, log) = CityMesh::load_obj_checked(write(&dir, "edge.obj", &text)).unwrap();
+    assert_eq!(log.split_objects, 1, "{:?}", log.notes);
+    assert!((m.objects[0].signed_volume() - 2000.0).abs() < 1e-6);
+}
+
+#[test]
+fn duplicated_face_is_dropped() {
+    let mut faces = good_faces();
+    faces.push(faces[5].clone());
+    let f: Vec<&str> = faces.iter().map(String::as_str).collect();
+    let dir = tempfile::tempdir().unwrap();
+    let (m, log) = CityMesh::load_obj_checked(write(&dir, "dup.obj", &box_obj(&f))).unwrap();
+    assert_eq!(log.dropped_duplicate_faces, 1);
+    assert_eq!(m.objects[0].triangles.len(), 12);
+}

@@ -223,7 +223,7 @@ pub fn city_from_osm(pbf: &Path, bbox: Option<LonLatBbox>) -> Result<(CityMesh, 
         // Outer rings of one relation that touch each other share wall edges
         // (four faces on an edge); those become one object per ring instead.
         let n_polys = c.footprints.len();
-        let checked = (CityMesh { objects: vec![obj.clone()] }).checked(pbf).or_else(|e| {
+        let checked = (CityMesh { objects: vec![obj.clone()] }).checked_strict(pbf).or_else(|e| {
             if n_polys < 2 {
                 return Err(e);
             }
@@ -240,7 +240,7 @@ pub fn city_from_osm(pbf: &Path, bbox: Option<LonLatBbox>) -> Result<(CityMesh, 
                     }
                 })
                 .collect();
-            CityMesh { objects: split }.checked(pbf).map_err(|_| e)
+            CityMesh { objects: split }.checked_strict(pbf).map_err(|_| e)
         });
         match checked {
             Ok((m, _)) => objects.extend(m.objects),

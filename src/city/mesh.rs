@@ -48,6 +48,13 @@ pub struct RepairLog {
     pub flipped_faces: usize,
     /// Closed shells turned inside out (negative volume) and flipped.
     pub flipped_shells: usize,
+    /// Faces dropped because the same triangle appeared twice.
+    pub dropped_duplicate_faces: usize,
+    /// Pairs of coincident, opposite faces dropped: the wall two touching
+    /// solids share, inside their union.
+    pub dropped_internal_face_pairs: usize,
+    /// Objects whose shells touched along edges and were separated there.
+    pub split_objects: usize,
     /// One line per repair or oddity, naming the object.
     pub notes: Vec<String>,
 }
@@ -140,13 +147,27 @@ impl CityMesh {
     /// # Errors
     /// As [`CityMesh::load_obj_checked`].
     pub fn checked(self, path: &Path) -> Result<(CityMesh, RepairLog), CityError> {
+        self.checked_with(path, true)
+    }
+
+    /// As [`CityMesh::checked`] but without the topology repairs (dropping
+    /// coincident faces, separating shells that touch along edges): for
+    /// meshes this crate generates, where either would hide a bug.
+    ///
+    /// # Errors
+    /// As [`CityMesh::load_obj_checked`].
+    pub fn checked_strict(self, path: &Path) -> Result<(CityMesh, RepairLog), CityError> {
+        self.checked_with(path, false)
+    }
+
+    fn checked_with(self, path: &Path, topology_repairs: bool) -> Result<(CityMesh, RepairLog), CityError> {
         if self.objects.iter().all(|o| o.triangles.is_empty()) {
             return Err(CityError::EmptyMesh { path: path.to_owned() });
         }
         let mut log = RepairLog::default();
         let mut objects = Vec::with_capacity(self.objects.len());
         for o in self.objects {
-            objects.push(check_object(o, path, &mut log)?);
+            objects.push(check_object(o, path, &mut log, topology_repairs)?);
         }
         let mesh = CityMesh { objects };
         let bb = mesh.bbox().ok_or_else(|| CityError::EmptyMesh { path: path.to_owned() })?;
@@ -221,7 +242,12 @@ impl CityMesh {
 }
 
 /// Welds, drops degenerate faces, checks edges, orients and checks volume.
-fn check_object(o: MeshObject, path: &Path, log: &mut RepairLog) -> Result<MeshObject, CityError> {
+fn check_object(
+    o: MeshObject,
+    path: &Path,
+    log: &mut RepairLog,
+    topology_repairs: bool,
+) -> Result<MeshObject, CityError> {
     let name = o.name.clone();
     for (i, v) in o.vertices.iter().enumerate() {
         if !v.iter().all(|c| c.is_finite()) {
@@ -276,8 +302,26 @@ fn check_object(o: MeshObject, path: &Path, log: &mut RepairLog) -> Result<MeshO
         log.dropped_degenerate_faces += degenerate;
         log.notes.push(format!("object '{name}': dropped {degenerate} degenerate face(s)"));
     }
+    let (dups, internal) = if topology_repairs { drop_coincident_faces(&mut triangles) } else { (0, 0) };
+    if dups > 0 {
+        log.dropped_duplicate_faces += dups;
+        log.notes.push(format!("object '{name}': dropped {dups} duplicated face(s)"));
+    }
+    if internal > 0 {
+        log.dropped_internal_face_pairs += internal;
+        log.notes.push(format!(
+            "object '{name}': dropped {internal} pair(s) of coincident opposite faces (walls shared by touching solids)"
+        ));
+    }
     if triangles.is_empty() {
         return Err(CityError::ZeroVolume { path: path.to_owned(), object: name, volume_m3: 0.0 });
+    }
+    let split =
+        if topology_repairs { split_at_nonmanifold_edges(&mut vertices, &mut triangles) } else { None };
+    if let Some(n_shells) = split {
+        log.split_objects += 1;
+        log.notes
+            .push(format!("object '{name}': {n_shells} shells touching along edges were separated there"));
     }
 
     // Every undirected edge must be used by exactly two faces.
@@ -396,6 +440,91 @@ fn check_object(o: MeshObject, path: &Path, log: &mut RepairLog) -> Result<MeshO
         }
     }
     Ok(MeshObject { name, vertices, triangles })
+}
+
+/// Sorted vertex triple of a face: the same for a face and its duplicate or
+/// its reverse.
+fn face_key(t: [u32; 3]) -> [u32; 3] {
+    let mut k = t;
+    k.sort_unstable();
+    k
+}
+
+/// Drops a face that appears twice with the same winding (one copy) and
+/// pairs that appear with opposite windings (both: the shared wall of two
+/// touching solids lies inside their union). Returns (duplicates, pairs).
+fn drop_coincident_faces(triangles: &mut Vec<[u32; 3]>) -> (usize, usize) {
+    let mut groups: HashMap<[u32; 3], Vec<usize>> = HashMap::new();
+    for (f, t) in triangles.iter().enumerate() {
+        groups.entry(face_key(*t)).or_default().push(f);
+    }
+    let mut drop = vec![false; triangles.len()];
+    let (mut dups, mut pairs) = (0, 0);
+    for faces in groups.values().filter(|g| g.len() == 2) {
+        let (a, b) = (triangles[faces[0]], triangles[faces[1]]);
+        let same_winding = (0..3).any(|r| [b[r], b[(r + 1) % 3], b[(r + 2) % 3]] == a);
+        if same_winding {
+            drop[faces[1]] = true;
+            dups += 1;
+        } else {
+            drop[faces[0]] = true;
+            drop[faces[1]] = true;
+            pairs += 1;
+        }
+    }
+    if dups + pairs > 0 {
+        let mut f = 0;
+        triangles.retain(|_| {
+            f += 1;
+            !drop[f - 1]
+        });
+    }
+    (dups, pairs)
+}
+
+/// Where more than two faces meet at an edge (solids touching along it),
+/// groups the faces into shells connected through ordinary two-face edges
+/// and gives each shell its own copies of the vertices, so each is checked
+/// on its own. Returns the number of shells when it split anything.
+fn split_at_nonmanifold_edges(vertices: &mut Vec<[f64; 3]>, triangles: &mut [[u32; 3]]) -> Option<usize> {
+    let mut edges: HashMap<(u32, u32), Vec<usize>> = HashMap::new();
+    for (f, t) in triangles.iter().enumerate() {
+        for e in 0..3 {
+            let (a, b) = (t[e], t[(e + 1) % 3]);
+            edges.entry((a.min(b), a.max(b))).or_default().push(f);
+        }
+    }
+    if edges.values().all(|fs| fs.len() <= 2) {
+        return None;
+    }
+    let mut parent: Vec<usize> = (0..triangles.len()).collect();
+    fn find(p: &mut [usize], mut x: usize) -> usize {
+        while p[x] != x {
+            p[x] = p[p[x]];
+            x = p[x];
+        }
+        x
+    }
+    for fs in edges.values().filter(|fs| fs.len() == 2) {
+        let (a, b) = (find(&mut parent, fs[0]), find(&mut parent, fs[1]));
+        parent[a] = b;
+    }
+    let roots: Vec<usize> = (0..triangles.len()).map(|f| find(&mut parent, f)).collect();
+    let mut remap: HashMap<(usize, u32), u32> = HashMap::new();
+    let mut new_vertices = Vec::with_capacity(vertices.len());
+    for (f, t) in triangles.iter_mut().enumerate() {
+        for v in t.iter_mut() {
+            *v = *remap.entry((roots[f], *v)).or_insert_with(|| {
+                new_vertices.push(vertices[*v as usize]);
+                (new_vertices.len() - 1) as u32
+            });
+        }
+    }
+    *vertices = new_vertices;
+    let mut shells: Vec<usize> = roots.clone();
+    shells.sort_unstable();
+    shells.dedup();
+    Some(shells.len())
 }
 
 fn triangle_area(v: &[[f64; 3]], t: [u32; 3]) -> f64 {

@@ -231,8 +231,15 @@ fn print_summary(s: &serde_json::Value) {
     let r = &s["repairs"];
     if r["notes"].as_array().is_some_and(|n| !n.is_empty()) {
         println!(
-            "  repairs: welded {} vertices, dropped {} degenerate faces, flipped {} faces, {} shells",
-            r["welded_vertices"], r["dropped_degenerate_faces"], r["flipped_faces"], r["flipped_shells"]
+            "  repairs: welded {} vertices; dropped {} degenerate, {} duplicated faces and {} shared-wall face pairs; \
+             flipped {} faces and {} inside-out shells; separated {} objects at edges where shells touch",
+            r["welded_vertices"],
+            r["dropped_degenerate_faces"],
+            r["dropped_duplicate_faces"],
+            r["dropped_internal_face_pairs"],
+            r["flipped_faces"],
+            r["flipped_shells"],
+            r["split_objects"]
         );
         for n in r["notes"].as_array().into_iter().flatten().take(10) {
             println!("    {}", n.as_str().unwrap_or(""));
