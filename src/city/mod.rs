@@ -15,8 +15,12 @@
 //!   spacing, ceiling [`CEILING_ABOVE_TALLEST_M`] (30 m) above the tallest
 //!   building rounded up to whole cells; [`DEFAULT_SPACING_M`] = 10 m.
 //! - [`solid_mask`] — 1 where a cell centre is inside a building or below
-//!   ground ((z, y, x) order); [`solid_mask_parry`] is the parry3d
-//!   point-containment reference it is tested and benchmarked against.
+//!   ground ((z, y, x) order). A column scan with a winding number, so
+//!   overlapping solids (a building and its parts) are fine. Ties: a box
+//!   [min, max) holds the centres with min <= x < max and min <= y < max
+//!   (half-open like `Grid::cell_of_point`) and min <= z <= max (a centre
+//!   exactly at roof height is solid). [`solid_mask_parry`] is the parry3d point-containment reference
+//!   it is tested (identical on Helsinki at 10 m) and benchmarked against.
 //! - [`ObstacleDistances::compute`] — metres from each cell centre to the
 //!   nearest solid cell face or domain face along ±x, ±y, ±z.
 //! - [`OdSet`] (`teevtol-od/1`, [`OdSet::load`]/[`OdSet::save`]) and
@@ -27,7 +31,15 @@
 //! The local frame of OSM-derived cities is [`LocalFrame`]: equirectangular
 //! about the centre of the buildings' lon/lat box, x east, y north, z up,
 //! metres, ground at z = 0. Heights: `height`, else `building:levels` ×
-//! [`STOREY_HEIGHT_M`] (3 m), else [`DEFAULT_HEIGHT_M`] (9 m).
+//! [`STOREY_HEIGHT_M`] (3 m), else [`DEFAULT_HEIGHT_M`] (9 m). Every solid
+//! stands on the ground: `min_height` / `building:min_level` are not used,
+//! so raised parts and roofs on pillars are filled down to z = 0. A
+//! `building` outline whose `building:part`s cover at least
+//! [`PART_COVER_FRACTION`] of it is replaced by the parts.
+//!
+//! The OBJ has one `g` group per building (`way_<id>`, `relation_<id>`,
+//! `relation_<id>_<k>` for touching outer rings of one relation); OpenFOAM
+//! reads each group as a surface region.
 //!
 //! ```
 //! use teevtol::city::{box_object, grid_for_mesh, solid_mask, CityMesh, ObstacleDistances};
