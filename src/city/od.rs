@@ -211,6 +211,8 @@ pub fn cell_distance_m(grid: &Grid, a: [usize; 3], b: [usize; 3]) -> f64 {
 
 /// Tries per class before giving up on filling a pool.
 const MAX_TRIES_PER_CLASS: usize = 400_000;
+/// Failed tries from one origin area before the next area gets its turn.
+const MAX_MISSES_PER_AREA: usize = 5_000;
 
 /// Draws the OD set. Each class gets `pool_size` training pairs plus one
 /// evaluation pair (the class's median-distance candidate, kept out of the
@@ -273,8 +275,16 @@ pub fn sample_od_set(city: &str, grid: &Grid, solid: &[u8], cfg: &OdConfig) -> R
         let mut found: Vec<OdPair> = Vec::with_capacity(want);
         let mut tries = 0;
         let mut turn = 0;
+        let mut misses_here = 0;
         while found.len() < want && tries < MAX_TRIES_PER_CLASS {
             tries += 1;
+            // An area that cannot produce this class (no destination far
+            // enough from it) must not stall the others.
+            misses_here += 1;
+            if misses_here > MAX_MISSES_PER_AREA {
+                turn += 1;
+                misses_here = 0;
+            }
             let area = nonempty[turn % nonempty.len()];
             let o = by_area[area][rng.random_range(0..by_area[area].len())];
             let d = band[rng.random_range(0..band.len())];
@@ -287,6 +297,7 @@ pub fn sample_od_set(city: &str, grid: &Grid, solid: &[u8], cfg: &OdConfig) -> R
                 continue;
             }
             turn += 1;
+            misses_here = 0;
             found.push(OdPair {
                 origin: oc,
                 dest: dc,

@@ -140,7 +140,8 @@ pub fn run(args: Args) -> Result<()> {
         None => None,
     };
 
-    let summary = summarise(&name, &city, &source, osm_report.as_ref(), &repairs, od.as_ref());
+    let summary =
+        summarise(&name, &city, &source, osm_report.as_ref(), &repairs, od.as_ref(), args.pool_size);
     let summary_path = sibling(&args.out, ".summary.json");
     teevtol::util::write_atomic(&summary_path, serde_json::to_string_pretty(&summary)?.as_bytes())
         .with_context(|| format!("writing {}", summary_path.display()))?;
@@ -159,6 +160,7 @@ fn summarise(
     osm: Option<&teevtol::city::OsmBuildReport>,
     repairs: &RepairLog,
     od: Option<&(PathBuf, OdSet)>,
+    pool_size: usize,
 ) -> serde_json::Value {
     let bb = city.mesh.bbox().expect("checked mesh is not empty");
     let heights: Vec<f64> =
@@ -174,6 +176,7 @@ fn summarise(
             "bounds_m": set.bounds_m,
             "altitude_m": set.altitude_m,
             "pool_sizes": {"near": set.pools.near.len(), "mid": set.pools.mid.len(), "far": set.pools.far.len()},
+            "pool_size_requested": pool_size,
             "eval": set.eval,
         })
     });
@@ -262,6 +265,16 @@ fn print_summary(s: &serde_json::Value) {
             "  OD pools near/mid/far: {}/{}/{} pairs (bounds {})",
             od["pool_sizes"]["near"], od["pool_sizes"]["mid"], od["pool_sizes"]["far"], od["bounds_m"]
         );
+        for class in ["near", "mid", "far"] {
+            let (got, want) = (od["pool_sizes"][class].as_u64(), od["pool_size_requested"].as_u64());
+            if got < want {
+                println!(
+                    "  warning: the {class} pool has {} of {} pairs (the domain is small for the class bounds)",
+                    got.unwrap_or(0),
+                    want.unwrap_or(0)
+                );
+            }
+        }
         for e in od["eval"].as_array().into_iter().flatten() {
             println!(
                 "    {} ({}): {} → {}, {:.0} m",
