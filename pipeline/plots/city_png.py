@@ -116,6 +116,7 @@ def main():
     fd, tmp = tempfile.mkstemp(suffix=".png", dir=out_dir)
     os.close(fd)
     fig.savefig(tmp, dpi=110)
+    os.chmod(tmp, 0o644)  # mkstemp makes it private; the PNG is a shipped asset
     os.replace(tmp, args.out)
     print(f"wrote {args.out}")
 
