@@ -1,0 +1,223 @@
+"""The trainer's view of the Rust environment (``teevtol`` bindings, pipeline/pyext/README.md).
+
+Only plumbing: building worlds, turning the vector env's info dicts into the
+few numbers the trainer logs, and the greedy evaluation over the OD set's
+evaluation pairs next to the Rust Dijkstra. Every reward, cost, termination,
+curriculum decision and shaping bonus comes from Rust.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+import teevtol
+
+
+def env_config(args) -> dict:
+    """Partial flight config for the env: the user's file (if any) plus the curriculum switch."""
+    cfg: dict = {}
+    if args.config:
+        path = Path(args.config)
+        if not path.exists():
+            raise SystemExit(f"--config {path}: no such file")
+        if path.suffix == ".toml":
+            import tomllib
+
+            cfg = tomllib.loads(path.read_text())
+        else:
+            cfg = json.loads(path.read_text())
+    cfg.setdefault("env", {}).setdefault("curriculum", {})["enabled"] = bool(args.curriculum)
+    return cfg
+
+
+def training_od(od_path: str, eval_pair_fraction: float, out_dir: Path, near_m: tuple[float, float] = (20.0, 150.0),
+                max_near: int = 256) -> str:
+    """The training OD set: a short first stage, the city's pools after it, the evaluation pairs mixed in.
+
+    Stage training only works if the first stage can be solved by exploring:
+    the city's "near" pairs (150-400 m, 15-40 cells) are almost never reached
+    by a random policy, while pairs of 2-15 cells are (measured on the
+    synthetic smoke world). So the training stages are
+
+    * near: pairs of the OD set's own endpoints (free cells at flight altitude)
+      that lie ``near_m`` apart, at most ``max_near`` of them (seeded choice);
+    * mid: the city's near and mid pools (150-800 m);
+    * far: the city's far pool (800 m+);
+
+    and each evaluation pair joins the stage of its distance often enough to
+    be drawn with probability ``eval_pair_fraction`` there (the paper trains
+    on its evaluation ODs). Only OD data is rearranged here; the env still
+    checks every cell and decides promotions.
+    """
+    od = json.loads(Path(od_path).read_text())
+    pools = od["pools"]
+    spacing = np.asarray(od["grid"]["spacing"], float)
+
+    def entry(o, d, oa=0, da=0):
+        dist = float(np.linalg.norm((np.asarray(o) - np.asarray(d)) * spacing))
+        return {"origin": list(o), "dest": list(d), "distance_m": dist, "origin_area": oa, "dest_area": da}
+
+    ends = {}
+    for p in pools["near"] + pools["mid"] + pools["far"]:
+        ends.setdefault(tuple(p["origin"]), p["origin_area"])
+        ends.setdefault(tuple(p["dest"]), p["dest_area"])
+    cells = sorted(ends)
+    near = []
+    for i, a in enumerate(cells):
+        for b in cells[i + 1:]:
+            d = float(np.linalg.norm((np.asarray(a) - np.asarray(b)) * spacing))
+            if near_m[0] <= d < near_m[1]:
+                near.append(entry(a, b, ends[a], ends[b]))
+                near.append(entry(b, a, ends[b], ends[a]))
+    rng = np.random.default_rng(0)
+    if len(near) > max_near:
+        near = [near[i] for i in sorted(rng.choice(len(near), max_near, replace=False))]
+    stages = {"near": near, "mid": pools["near"] + pools["mid"], "far": list(pools["far"])}
+    bounds = {"near": list(near_m), "mid": [near_m[1], od["bounds_m"]["far"][0]], "far": od["bounds_m"]["far"]}
+    def class_of(pair):
+        d = pair["distance_m"]
+        return "near" if d < bounds["near"][1] else "mid" if d < bounds["mid"][1] else "far"
+
+    evals = od.get("eval", [])
+    per_class = {c: sum(class_of(p) == c for p in evals) for c in stages}
+    base = {c: len(v) for c, v in stages.items()}
+    for pair in evals:
+        cls = class_of(pair)
+        # Together the evaluation pairs of a stage are `eval_pair_fraction` of its draws.
+        reps = 0 if eval_pair_fraction <= 0 else max(
+            1, round(eval_pair_fraction / (1 - eval_pair_fraction) * max(base[cls], 1) / per_class[cls]))
+        stages[cls].extend(entry(pair["origin"], pair["dest"], pair["origin_area"], pair["dest_area"])
+                           for _ in range(reps))
+    od["pools"] = stages
+    od["bounds_m"] = bounds
+    out_dir.mkdir(parents=True, exist_ok=True)
+    path = out_dir / "train_od.json"
+    path.write_text(json.dumps(od))
+    sizes = {k: len(v) for k, v in stages.items()}
+    print(f"training OD set {path}: pools {sizes} (near {near_m[0]:.0f}-{near_m[1]:.0f} m from the OD endpoints)")
+    return str(path)
+
+
+def make_world(winds: list[str], od: str, cfg: dict, synthetic: str, heldout: bool = False):
+    """World of wind assets, or (``synthetic`` = "NX,NY,NZ") a seeded synthetic world.
+
+    The synthetic world is for smoke tests of the learning code only; its
+    held-out variant doubles the wind on the same buildings.
+    """
+    if synthetic:
+        shape = tuple(int(v) for v in synthetic.split(","))
+        wind = (8.0, 0.0) if heldout else (4.0, 0.0)
+        return teevtol.World.synthetic(shape=shape, wind=wind, n_fields=1 if heldout else 2, n_pairs=16, seed=0,
+                                       config_json=json.dumps(cfg))
+    return teevtol.World.from_assets(list(winds), od=od, config=cfg)
+
+
+class TrainEnv:
+    """The batched Rust env in training mode (auto-reset, curriculum, shaping)."""
+
+    def __init__(self, args):
+        od = "" if args.synthetic else training_od(args.od, args.eval_pair_fraction, Path(args.out))
+        cfg = env_config(args)
+        self.world = make_world(args.winds, od, cfg, args.synthetic)
+        self.venv = teevtol.UrbanWindVectorEnv(
+            self.world, num_envs=args.num_envs, strategy=args.strategy, seed=args.seed, config=cfg
+        )
+        self.obs_dim, self.n_actions = teevtol.OBS_DIM, teevtol.N_ACTIONS
+        self.spacing = np.asarray(self.world.spacing, np.float32)
+        self.start_dist = np.ones(args.num_envs, np.float32)
+        self.success_code = teevtol.TERMINATION_NAMES.index("success")
+
+    def _dist_m(self, obs: np.ndarray) -> np.ndarray:
+        # Observation columns 0-2: current cell, 3-5: destination cell (DESIGN.md).
+        return np.linalg.norm((obs[:, 0:3] - obs[:, 3:6]) * self.spacing, axis=1)
+
+    def reset(self, seed: int) -> np.ndarray:
+        obs, _ = self.venv.reset(seed=seed)
+        self.start_dist = np.maximum(self._dist_m(obs), 1e-6)
+        return np.ascontiguousarray(obs, np.float32)
+
+    def step(self, actions: np.ndarray):
+        obs, rew, term, trunc, info = self.venv.step(actions)
+        finished = []
+        if "episode" in info:
+            mask = info["_episode"]
+            ep = info["episode"]
+            final = info["final_obs"]
+            idx = np.nonzero(mask)[0]
+            remaining = self._dist_m(final[idx]) / self.start_dist[idx]
+            for k, i in enumerate(idx):
+                finished.append(
+                    {
+                        "return": float(ep["return"][i]),
+                        "success": bool(ep["cause"][i] == self.success_code),
+                        "remaining_frac": float(remaining[k]),
+                    }
+                )
+            self.start_dist[idx] = np.maximum(self._dist_m(obs[idx]), 1e-6)
+        return np.ascontiguousarray(obs, np.float32), np.asarray(rew, np.float64), term, trunc, finished
+
+    def stage(self) -> int:
+        return int(self.venv.stage)
+
+    def set_stage(self, stage: int) -> None:
+        self.venv.stage = int(stage)
+
+
+class EvalSet:
+    """Greedy episodes on every evaluation pair of every training and held-out field.
+
+    The Dijkstra references (energy- and time-optimal, Rust planner) are
+    computed once; ``gap_pct`` is the strategy's own objective vs its
+    Dijkstra (energy for ``energy``, time for ``time``, and for ``all`` the
+    mean of the energy and time gaps, the two numbers the paper's Table I
+    puts next to Ours-all).
+    """
+
+    def __init__(self, args):
+        self.strategy = args.strategy
+        self.groups = []
+        for split, winds in (("train", args.winds), ("heldout", args.eval_winds)):
+            if not winds and not args.synthetic:
+                continue
+            world = make_world(winds, args.od, env_config(args), args.synthetic, heldout=split == "heldout")
+            cases, meta = [], []
+            for f in range(world.n_fields):
+                for pair in world.eval_pairs:
+                    cases.append((f, tuple(pair["origin"]), tuple(pair["dest"])))
+                    meta.append({"split": split, "field": world.field_names[f], "od": pair["name"],
+                                 "ref": self._reference(world, f, pair)})
+            self.groups.append((world, cases, meta))
+
+    @staticmethod
+    def _reference(world, f: int, pair: dict) -> dict:
+        ref = {}
+        dijkstra = getattr(world, "dijkstra", None)  # the bindings' planner is landing; NaN until then
+        for objective in ("energy", "time"):
+            r = None if dijkstra is None else dijkstra(f, tuple(pair["origin"]), tuple(pair["dest"]),
+                                                       objective=objective)
+            ref[objective] = (r["total_energy_j"], r["total_time_s"]) if r is not None else (math.nan, math.nan)
+        return ref
+
+    def rollout(self, act: Callable[[np.ndarray], np.ndarray]) -> list[dict]:
+        rows = []
+        for world, cases, meta in self.groups:
+            ev = teevtol.UrbanWindVectorEnv.evaluation(world, cases, strategy=self.strategy)
+            obs, _ = ev.reset()
+            while not ev.all_finished:
+                obs, *_ = ev.step(act(np.ascontiguousarray(obs, np.float32)))
+            for m, p in zip(meta, ev.paths()):
+                e_kj, t_s = p["total_energy_j"] / 1e3, p["total_time_s"]
+                de, dt = m["ref"]["energy"][0] / 1e3, m["ref"]["time"][1]
+                gap_e = 100 * (e_kj - de) / de if de > 0 else math.nan
+                gap_t = 100 * (t_s - dt) / dt if dt > 0 else math.nan
+                gap = {"energy": gap_e, "time": gap_t}.get(self.strategy, (gap_e + gap_t) / 2)
+                rows.append({
+                    "split": m["split"], "field": m["field"], "od": m["od"], "success": p["cause"] == "success",
+                    "cause": p["cause"], "energy_kj": e_kj, "time_s": t_s, "dijkstra_energy_kj": de,
+                    "dijkstra_time_s": dt, "gap_pct": gap,
+                })
+        return rows
