@@ -13,7 +13,7 @@ use std::sync::OnceLock;
 use indicatif::{MultiProgress, ProgressDrawTarget};
 use teevtol::foam::read::{read_case, CellData};
 use teevtol::foam::winds::{run_winds, ConditionResult, WindsJob};
-use teevtol::foam::{solid_mask, write_boxes_obj, CaseSet, Condition, Preset, Surface};
+use teevtol::foam::{write_boxes_obj, CaseSet, Condition, Preset, Surface};
 use teevtol::wind::{read_asset, WriteOptions};
 use teevtol::Grid;
 
@@ -59,7 +59,8 @@ fn fixture() -> &'static Fixture {
             cases: &cases,
             surface: &surface,
             grid,
-            solid: solid_mask(&surface, &grid),
+            solid: teevtol::city::solid_mask(&teevtol::city::CityMesh::load_obj(&obj).unwrap(), &grid),
+            solid_source: "city::solid_mask".into(),
             root: dir.join("cases"),
             assets: dir.join("assets"),
             conditions: vec![Condition::parse("D000-S04").unwrap(), Condition::parse("D90-4").unwrap()],

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 
 use indicatif::{MultiProgress, ProgressDrawTarget};
 use teevtol::foam::winds::{run_winds, ConditionResult, WindsJob};
-use teevtol::foam::{solid_mask, write_boxes_obj, CaseSet, Condition, Preset, Surface};
+use teevtol::foam::{write_boxes_obj, CaseSet, Condition, Preset, Surface};
 use teevtol::wind::{read_asset, WriteOptions};
 use teevtol::Grid;
 
@@ -17,7 +17,8 @@ fn warm_start_saves_iterations_and_reaches_the_same_field() {
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     let obj = dir.join("city.obj");
-    write_boxes_obj(&obj, &[([0.0, 0.0, 0.0], [40.0, 30.0, 30.0]), ([70.0, 10.0, 0.0], [100.0, 40.0, 50.0])]).unwrap();
+    write_boxes_obj(&obj, &[([0.0, 0.0, 0.0], [40.0, 30.0, 30.0]), ([70.0, 10.0, 0.0], [100.0, 40.0, 50.0])])
+        .unwrap();
     let surface = Surface::load_obj(&obj).unwrap();
     let grid = Grid { origin: [-20.0, -20.0, 0.0], spacing: [10.0; 3], shape: [14, 8, 7] };
     let cases = CaseSet::new(&surface, "test".into(), Some(&grid), Preset::Tiny, 1).unwrap();
@@ -26,7 +27,8 @@ fn warm_start_saves_iterations_and_reaches_the_same_field() {
         cases: &cases,
         surface: &surface,
         grid,
-        solid: solid_mask(&surface, &grid),
+        solid: teevtol::city::solid_mask(&teevtol::city::CityMesh::load_obj(&obj).unwrap(), &grid),
+        solid_source: "city::solid_mask".into(),
         root: dir.join(root),
         assets: dir.join(root).join("assets"),
         conditions: conds.iter().map(|c| Condition::parse(c).unwrap()).collect(),
@@ -48,7 +50,8 @@ fn warm_start_saves_iterations_and_reaches_the_same_field() {
     let b = read_asset(&dir.join("warm/assets/D000-S08.h5")).unwrap();
     let (mut max, mut sq, mut n) = (0.0f64, 0.0f64, 0.0f64);
     for i in 0..a.grid.n_cells() {
-        let d = ((a.u[i] - b.u[i]).powi(2) + (a.v[i] - b.v[i]).powi(2) + (a.w[i] - b.w[i]).powi(2)).sqrt() as f64;
+        let d =
+            ((a.u[i] - b.u[i]).powi(2) + (a.v[i] - b.v[i]).powi(2) + (a.w[i] - b.w[i]).powi(2)).sqrt() as f64;
         max = max.max(d);
         sq += d * d;
         n += 1.0;

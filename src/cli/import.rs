@@ -5,7 +5,7 @@
 use std::path::PathBuf;
 
 use anyhow::Context;
-use teevtol::foam::{read, resample, Surface};
+use teevtol::foam::{read, resample};
 use teevtol::wind::{Compression, WindMeta, WriteOptions};
 
 #[derive(clap::Args, Debug)]
@@ -43,8 +43,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     };
     let (solid, sha) = match &args.obj {
         Some(o) => {
-            let s = Surface::load_obj(o)?;
-            (Some(teevtol::foam::solid_mask(&s, &grid)), teevtol::util::sha256_file(o).unwrap_or_default())
+            let city =
+                teevtol::city::CityMesh::load_obj(o).with_context(|| format!("loading {}", o.display()))?;
+            (Some(teevtol::city::solid_mask(&city, &grid)), teevtol::util::sha256_file(o).unwrap_or_default())
         }
         None => (None, String::new()),
     };
@@ -66,6 +67,14 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let field = resample::resample(&cells, &grid, solid.as_deref(), meta);
     let mut opts = WriteOptions { compression: args.compression, ..Default::default() };
     opts.extra_attrs.insert("resample_method".into(), resample::METHOD.into());
+    opts.extra_attrs.insert(
+        "solid_mask".into(),
+        if args.obj.is_some() {
+            super::winds::SOLID_SOURCE.into()
+        } else {
+            "voxels farther than 1.5 cells from every CFD cell centre".into()
+        },
+    );
     opts.extra_attrs.insert(
         "source_case".into(),
         format!(

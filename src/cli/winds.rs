@@ -51,6 +51,9 @@ pub struct Args {
     pub slurm: Option<PathBuf>,
 }
 
+/// Recorded in every asset: the solid voxels are the city stage's mask.
+pub const SOLID_SOURCE: &str = "teevtol::city::solid_mask of the city OBJ";
+
 /// The grid the assets use: given, or the city's footprint at `spacing`
 /// from the ground to 1.5 × the tallest building.
 pub fn asset_grid(surface: &Surface, grid: Option<&Path>, spacing: f64) -> anyhow::Result<Grid> {
@@ -81,12 +84,15 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         println!("shared mesh {}/mesh: {n} cells", args.cases.display());
         return Ok(());
     }
-    let solid = teevtol::foam::solid_mask(&surface, &grid);
+    let city = teevtol::city::CityMesh::load_obj(&args.obj)
+        .with_context(|| format!("loading {} for the solid mask", args.obj.display()))?;
+    let solid = teevtol::city::solid_mask(&city, &grid);
     let job = WindsJob {
         cases: &cs,
         surface: &surface,
         grid,
         solid,
+        solid_source: SOLID_SOURCE.into(),
         root: args.cases.clone(),
         assets: args.out.clone(),
         conditions: conds,

@@ -175,27 +175,6 @@ fn vertical_hit(t: &[[f64; 3]; 3], x: f64, y: f64) -> Option<f64> {
     }
 }
 
-/// Solid voxels of `grid` for this surface by column parity: a voxel is solid
-/// when its centre is inside a building or below ground (z < 0).
-pub fn solid_mask(surface: &Surface, grid: &crate::Grid) -> Vec<u8> {
-    let [nx, ny, nz] = grid.shape;
-    let mut mask = vec![0u8; grid.n_cells()];
-    for j in 0..ny {
-        for i in 0..nx {
-            let c = grid.centre([i, j, 0]);
-            let zs = surface.column_crossings(c[0], c[1]);
-            for k in 0..nz {
-                let z = grid.centre([i, j, k])[2];
-                let above = zs.iter().filter(|&&h| h > z).count();
-                if z < 0.0 || above % 2 == 1 {
-                    mask[grid.index([i, j, k])] = 1;
-                }
-            }
-        }
-    }
-    mask
-}
-
 /// Writes an OBJ of axis-aligned boxes (for tests and examples).
 pub fn write_boxes_obj(path: &Path, boxes: &[([f64; 3], [f64; 3])]) -> Result<(), FoamError> {
     use std::fmt::Write as _;
@@ -236,10 +215,5 @@ mod tests {
         assert!(s.contains([35.0, 5.0, 14.0]));
         // Exactly on a shared diagonal edge of the roof triangulation.
         assert!(s.contains([5.0, 10.0, 29.0]));
-        let g = crate::Grid { origin: [0.0, 0.0, 0.0], spacing: [10.0, 10.0, 10.0], shape: [4, 2, 4] };
-        let m = solid_mask(&s, &g);
-        let solid: Vec<_> = (0..g.n_cells()).filter(|&i| m[i] == 1).map(|i| g.cell(i)).collect();
-        assert_eq!(solid.len(), 2 * 3 + 1);
-        assert!(solid.contains(&[3, 0, 0]) && solid.contains(&[0, 1, 2]) && !solid.contains(&[3, 0, 1]));
     }
 }

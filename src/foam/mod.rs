@@ -21,4 +21,4 @@ pub mod winds;
 pub use case::{inflow_turbulence, roles, CaseSet, Domain, Preset, PresetParams, Role, MESH_CASE};
 pub use condition::{Condition, DIRECTIONS_DEG, SPEEDS_MS};
 pub use error::FoamError;
-pub use geometry::{solid_mask, write_boxes_obj, Surface};
+pub use geometry::{write_boxes_obj, Surface};

@@ -26,6 +26,8 @@ pub struct WindsJob<'a> {
     pub surface: &'a Surface,
     pub grid: Grid,
     pub solid: Vec<u8>,
+    /// Where `solid` came from (recorded in the asset; a change re-imports).
+    pub solid_source: String,
     pub root: PathBuf,
     pub assets: PathBuf,
     pub conditions: Vec<Condition>,
@@ -108,7 +110,10 @@ pub fn run_winds(
     job: &WindsJob<'_>,
     mp: &MultiProgress,
 ) -> Result<Vec<(Condition, ConditionResult)>, FoamError> {
-    let n_cells = ensure_mesh(job.cases, job.surface, &job.root)?;
+    // Mesh only when some condition must be solved: a pass that merely
+    // re-imports finished cases must not touch the mesh their results live on.
+    let must_solve = job.conditions.iter().any(|c| plan(job, c).is_none_or(|p| p.is_none()));
+    let n_cells = if must_solve { ensure_mesh(job.cases, job.surface, &job.root)? } else { 0 };
     let total = mp.add(ProgressBar::new(job.conditions.len() as u64));
     total.set_style(style("{prefix:>10} [{bar:30}] {pos}/{len} conditions {elapsed_precise} {msg}"));
     total.set_prefix("winds");
@@ -186,6 +191,33 @@ fn warm_source(
         .max_by_key(|d| d.speed_ms)
 }
 
+/// What a condition needs: `None` = its asset is current (skip);
+/// `Some(Some(record))` = a converged result for these inputs exists
+/// (re-import only); `Some(None)` = it must be solved.
+fn plan(job: &WindsJob<'_>, c: &Condition) -> Option<Option<RunRecord>> {
+    let name = c.name();
+    let asset = job.assets.join(format!("{name}.h5"));
+    let hash = job.cases.inputs_hash(c);
+    if asset_is_current(&asset, &hash)
+        && wind::read_header(&asset).ok().and_then(|h| h.strings.get("solid_mask").cloned()).as_deref()
+            == Some(job.solid_source.as_str())
+    {
+        return None;
+    }
+    let case = job.root.join(&name);
+    let previous: Option<RunRecord> = std::fs::read_to_string(case.join("teevtol-run.json"))
+        .ok()
+        .and_then(|t| serde_json::from_str(&t).ok());
+    Some(previous.filter(|r| {
+        r.inputs_sha256 == hash
+            && matches!(r.outcome.verdict, Verdict::Converged(_))
+            && read::time_dirs(&case)
+                .iter()
+                .chain(read::time_dirs(&case.join("processor0")).iter())
+                .any(|(t, _)| *t > 0.0)
+    }))
+}
+
 fn run_condition(
     job: &WindsJob<'_>,
     c: &Condition,
@@ -196,21 +228,12 @@ fn run_condition(
     let name = c.name();
     let asset = job.assets.join(format!("{name}.h5"));
     let hash = job.cases.inputs_hash(c);
-    if asset_is_current(&asset, &hash) {
-        return Ok(ConditionResult::Skipped { asset });
-    }
     let case = job.root.join(&name);
     let record_path = case.join("teevtol-run.json");
-    let previous: Option<RunRecord> =
-        std::fs::read_to_string(&record_path).ok().and_then(|t| serde_json::from_str(&t).ok());
-    let reuse = previous.filter(|r| {
-        r.inputs_sha256 == hash
-            && matches!(r.outcome.verdict, Verdict::Converged(_))
-            && read::time_dirs(&case)
-                .iter()
-                .chain(read::time_dirs(&case.join("processor0")).iter())
-                .any(|(t, _)| *t > 0.0)
-    });
+    let reuse = match plan(job, c) {
+        None => return Ok(ConditionResult::Skipped { asset }),
+        Some(r) => r,
+    };
     let record = match reuse {
         Some(r) => r,
         None => {
@@ -291,6 +314,7 @@ fn run_condition(
     let mut write = job.write.clone();
     write.extra_attrs.insert("inputs_sha256".into(), hash);
     write.extra_attrs.insert("preset".into(), job.cases.preset.name().into());
+    write.extra_attrs.insert("solid_mask".into(), job.solid_source.clone());
     if let Some(w) = &record.warm_start_from {
         write.extra_attrs.insert("warm_start_from".into(), w.clone());
     }
