@@ -394,16 +394,29 @@ impl<'a> Cursor<'a> {
             return Ok(out);
         }
         for i in 0..n {
-            let v = self.item(n_comp).map_err(|e| match e {
+            self.item_into(n_comp, &mut out).map_err(|e| match e {
                 FoamError::Parse { path, line, expected, found } => {
                     FoamError::Parse { path, line, expected: format!("{expected} (item {i} of {n})"), found }
                 }
                 e => e,
             })?;
-            out.extend_from_slice(&v);
         }
         self.expect(b')')?;
         Ok(out)
+    }
+
+    /// One ASCII item appended to `out` (no allocation per item).
+    #[inline]
+    fn item_into(&mut self, n_comp: usize, out: &mut Vec<f64>) -> Result<(), FoamError> {
+        if n_comp == 1 {
+            out.push(self.scalar()?);
+            return Ok(());
+        }
+        self.expect(b'(')?;
+        for _ in 0..n_comp {
+            out.push(self.scalar()?);
+        }
+        self.expect(b')')
     }
 
     /// One ASCII item: a number or `(a b c)`.
