@@ -158,7 +158,7 @@ fn write_to(path: &Path, field: &WindField, opts: &WriteOptions) -> Result<(), W
         scales.push(ds);
     }
 
-    let chunk = opts.chunk_zyx.unwrap_or([nz.min(4), ny, nx]);
+    let chunk = opts.chunk_zyx.unwrap_or_else(|| default_chunk(g.shape));
     let chunk = [chunk[0].clamp(1, nz.max(1)), chunk[1].clamp(1, ny.max(1)), chunk[2].clamp(1, nx.max(1))];
     let attrs: [(&str, &str, &str); 5] = [
         ("u", "m s-1", "wind velocity towards +x (eastward in the local frame)"),
@@ -205,6 +205,17 @@ fn write_to(path: &Path, field: &WindField, opts: &WriteOptions) -> Result<(), W
     std::fs::File::open(path)
         .and_then(|f| f.sync_all())
         .map_err(|cause| WindError::Io { path: path.to_path_buf(), cause })
+}
+
+/// Whole horizontal levels, as many per chunk as fit in 1 MiB of float32,
+/// balanced so the last chunk is not mostly padding (4-level chunks on a
+/// 10-level grid stored 12 levels: +20 % for uncompressed files).
+fn default_chunk(shape: [usize; 3]) -> [usize; 3] {
+    let [nx, ny, nz] = shape;
+    let per_level = (nx * ny * 4).max(1);
+    let fit = ((1usize << 20) / per_level).clamp(1, nz.max(1));
+    let n_chunks = nz.max(1).div_ceil(fit);
+    [nz.max(1).div_ceil(n_chunks), ny, nx]
 }
 
 fn data_builder(file: &hdf5::File, c: Compression, chunk: [usize; 3]) -> hdf5::DatasetBuilder {
@@ -586,6 +597,17 @@ mod tests {
         }
         let e = read_asset(&p2).unwrap_err().to_string();
         assert!(e.contains("y.h5") && e.contains("`w`") && e.contains("[3, 5, 7]"), "{e}");
+    }
+
+    #[test]
+    fn default_chunks_are_whole_balanced_levels_under_a_mebibyte() {
+        assert_eq!(default_chunk([106, 170, 10]), [10, 170, 106]);
+        let c = default_chunk([1000, 1000, 10]);
+        assert_eq!(c, [1, 1000, 1000]);
+        // 360 KB per level: two levels per chunk, five chunks, no padding.
+        assert_eq!(default_chunk([300, 300, 10]), [2, 300, 300]);
+        // 7 levels fit, 11 levels: two chunks of 6, not 7 + 4.
+        assert_eq!(default_chunk([100, 360, 11]), [6, 360, 100]);
     }
 
     #[test]
