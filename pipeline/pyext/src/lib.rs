@@ -6,7 +6,7 @@ use std::path::Path;
 use std::sync::Arc;
 
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1};
-use pyo3::exceptions::{PyIndexError, PyValueError};
+use pyo3::exceptions::{PyIndexError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
@@ -15,7 +15,6 @@ use teevtol::flight::{
     BatchEnv, EpisodeInfo, EvalEpisode, FlightConfig, FlightEnv, OdPair, PathRecord, Strategy, Termination,
     World, ACTION_OFFSETS, N_ACTIONS, OBS_DIM, OBS_NAMES, OBS_VERSION, STAGE_NAMES, STAY_ACTION,
 };
-
 
 mod assets;
 mod plan;
@@ -45,6 +44,29 @@ pub(crate) fn parse_config(
         cfg.env.strategy = s.parse::<Strategy>().map_err(value_err)?;
     }
     Ok(cfg)
+}
+
+/// `config=` of every constructor: None (defaults), a dict (partial, same
+/// keys as `teevtol config show`) or a path to a TOML/JSON file.
+pub(crate) fn config_from_py(
+    config: Option<&Bound<'_, PyAny>>,
+    strategy: Option<&str>,
+) -> PyResult<FlightConfig> {
+    let Some(obj) = config.filter(|o| !o.is_none()) else {
+        return parse_config(None, None, strategy);
+    };
+    let py = obj.py();
+    if obj.is_instance_of::<PyDict>() {
+        let text: String = py.import("json")?.call_method1("dumps", (obj,))?.extract()?;
+        return parse_config(Some(&text), None, strategy);
+    }
+    match py.import("os")?.call_method1("fspath", (obj,)) {
+        Ok(p) => parse_config(None, Some(&p.extract::<String>()?), strategy),
+        Err(_) => Err(PyTypeError::new_err(format!(
+            "config must be None, a dict or a path; got {}",
+            obj.get_type().name()?
+        ))),
+    }
 }
 
 /// An evaluation OD pair of a world (from the OD set, or synthetic).
@@ -81,7 +103,7 @@ impl PyWorld {
     /// Seeded synthetic world (box buildings, sheared wind rotated 90° per field).
     #[staticmethod]
     #[pyo3(signature = (shape=(24, 16, 6), spacing=10.0, wind=(4.0, 0.0), n_fields=1, n_pairs=16,
-                        building_cover=0.12, seed=0, config_json=None, config_path=None))]
+                        building_cover=0.12, seed=0, config=None))]
     #[allow(clippy::too_many_arguments)]
     fn synthetic(
         shape: (usize, usize, usize),
@@ -91,15 +113,14 @@ impl PyWorld {
         n_pairs: usize,
         building_cover: f64,
         seed: u64,
-        config_json: Option<&str>,
-        config_path: Option<&str>,
+        config: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         if shape.0 < 2 || shape.1 < 2 || shape.2 < 3 || spacing <= 0.0 || n_fields == 0 {
             return Err(value_err(format!(
                 "synthetic world needs shape >= (2, 2, 3), spacing > 0 and n_fields >= 1; got {shape:?}, {spacing}, {n_fields}"
             )));
         }
-        let config = parse_config(config_json, config_path, None)?;
+        let config = config_from_py(config, None)?;
         let spec = SyntheticSpec {
             shape: [shape.0, shape.1, shape.2],
             spacing_m: spacing,
@@ -138,14 +159,9 @@ impl PyWorld {
 
     /// Wind assets (teevtol-wind/1 HDF5) on one grid plus an OD set JSON.
     #[staticmethod]
-    #[pyo3(signature = (wind_paths, od, config_json=None, config_path=None))]
-    fn from_assets(
-        wind_paths: Vec<String>,
-        od: String,
-        config_json: Option<&str>,
-        config_path: Option<&str>,
-    ) -> PyResult<Self> {
-        let config = parse_config(config_json, config_path, None)?;
+    #[pyo3(signature = (wind_paths, od, config=None))]
+    fn from_assets(wind_paths: Vec<String>, od: String, config: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+        let config = config_from_py(config, None)?;
         assets::load(&wind_paths, &od, config)
     }
 
@@ -324,21 +340,29 @@ fn obs_bounds(world: &World) -> (Vec<f32>, Vec<f32>) {
     (lo, hi)
 }
 
-fn config_of(world: &PyWorld, json: Option<&str>, path: Option<&str>, strategy: Option<&str>) -> PyResult<FlightConfig> {
-    if json.is_none() && path.is_none() {
+fn config_of(
+    world: &PyWorld,
+    config: Option<&Bound<'_, PyAny>>,
+    strategy: Option<&str>,
+) -> PyResult<FlightConfig> {
+    if config.is_none_or(|c| c.is_none()) {
         let mut cfg = world.config.clone();
         if let Some(s) = strategy {
             cfg.env.strategy = s.parse::<Strategy>().map_err(value_err)?;
         }
         Ok(cfg)
     } else {
-        let cfg = parse_config(json, path, strategy)?;
-        if cfg.energy != world.config.energy {
+        // Only the `env` part applies here: the world precomputed its energy
+        // model. An `energy` part is accepted when it is the world's (or
+        // simply absent, i.e. the defaults).
+        let mut cfg = config_from_py(config, strategy)?;
+        if cfg.energy != world.config.energy && cfg.energy != teevtol::flight::EnergyConfig::default() {
             return Err(value_err(
                 "an env's energy config must equal its world's (the world precomputes the energy model); \
                  pass the energy part when building the World",
             ));
         }
+        cfg.energy = world.config.energy.clone();
         Ok(cfg)
     }
 }
@@ -383,15 +407,14 @@ pub struct PyFlightEnv {
 #[pymethods]
 impl PyFlightEnv {
     #[new]
-    #[pyo3(signature = (world, seed=0, strategy=None, config_json=None, config_path=None))]
+    #[pyo3(signature = (world, seed=0, strategy=None, config=None))]
     fn new(
         world: &PyWorld,
         seed: u64,
         strategy: Option<&str>,
-        config_json: Option<&str>,
-        config_path: Option<&str>,
+        config: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
-        let cfg = config_of(world, config_json, config_path, strategy)?;
+        let cfg = config_of(world, config, strategy)?;
         if world.world.pools.is_empty() {
             return Err(value_err("the world has no OD pools to draw episodes from"));
         }
@@ -410,8 +433,10 @@ impl PyFlightEnv {
         origin: (usize, usize, usize),
         dest: (usize, usize, usize),
     ) -> PyResult<Bound<'py, PyArray1<f32>>> {
-        let obs =
-            self.env.reset_to(field, OdPair { origin: cell3(origin), dest: cell3(dest) }).map_err(value_err)?;
+        let obs = self
+            .env
+            .reset_to(field, OdPair { origin: cell3(origin), dest: cell3(dest) })
+            .map_err(value_err)?;
         Ok(PyArray1::from_slice(py, &obs))
     }
 
@@ -462,32 +487,30 @@ pub struct PyBatchEnv {
 #[pymethods]
 impl PyBatchEnv {
     #[new]
-    #[pyo3(signature = (world, num_envs, seed=0, strategy=None, config_json=None, config_path=None))]
+    #[pyo3(signature = (world, num_envs, seed=0, strategy=None, config=None))]
     fn new(
         world: &PyWorld,
         num_envs: usize,
         seed: u64,
         strategy: Option<&str>,
-        config_json: Option<&str>,
-        config_path: Option<&str>,
+        config: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
-        let cfg = config_of(world, config_json, config_path, strategy)?;
+        let cfg = config_of(world, config, strategy)?;
         let env = BatchEnv::new(world.world.clone(), &cfg.env, num_envs, seed).map_err(value_err)?;
         Ok(PyBatchEnv { env })
     }
 
     /// Evaluation mode over `cases = [(field, origin, dest), ...]`.
     #[staticmethod]
-    #[pyo3(signature = (world, cases, strategy=None, config_json=None, config_path=None))]
+    #[pyo3(signature = (world, cases, strategy=None, config=None))]
     #[allow(clippy::type_complexity)]
     fn evaluation(
         world: &PyWorld,
         cases: Vec<(usize, (usize, usize, usize), (usize, usize, usize))>,
         strategy: Option<&str>,
-        config_json: Option<&str>,
-        config_path: Option<&str>,
+        config: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
-        let cfg = config_of(world, config_json, config_path, strategy)?;
+        let cfg = config_of(world, config, strategy)?;
         let episodes: Vec<EvalEpisode> = cases
             .iter()
             .map(|&(field, o, d)| EvalEpisode { field, pair: OdPair { origin: cell3(o), dest: cell3(d) } })
@@ -540,8 +563,10 @@ impl PyBatchEnv {
         let trunc = PyArray1::<bool>::zeros(py, n, false);
         let n_done = {
             let a = actions.as_slice()?;
-            let (mut wo, mut wr, mut wte, mut wtr) = (obs.readwrite(), rew.readwrite(), term.readwrite(), trunc.readwrite());
-            let (o, r, te, tr) = (wo.as_slice_mut()?, wr.as_slice_mut()?, wte.as_slice_mut()?, wtr.as_slice_mut()?);
+            let (mut wo, mut wr, mut wte, mut wtr) =
+                (obs.readwrite(), rew.readwrite(), term.readwrite(), trunc.readwrite());
+            let (o, r, te, tr) =
+                (wo.as_slice_mut()?, wr.as_slice_mut()?, wte.as_slice_mut()?, wtr.as_slice_mut()?);
             let env = &mut self.env;
             py.detach(|| env.step_into(a, o, r, te, tr)).map_err(value_err)?
         };
@@ -551,7 +576,7 @@ impl PyBatchEnv {
     /// Last observations of the envs that ended in the latest step, [N, 22]
     /// (rows of other envs are stale).
     fn final_obs<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f32>>> {
-        Ok(PyArray1::from_slice(py, self.env.final_obs()).reshape([self.env.num_envs(), OBS_DIM])?)
+        PyArray1::from_slice(py, self.env.final_obs()).reshape([self.env.num_envs(), OBS_DIM])
     }
 
     /// Most recent finished episode of every env, as arrays [N].
@@ -568,8 +593,14 @@ impl PyBatchEnv {
         d.set_item("steps", PyArray1::from_vec(py, i64s(|i| i.steps as i64)))?;
         d.set_item("field", PyArray1::from_vec(py, i64s(|i| i.field as i64)))?;
         d.set_item("stage", PyArray1::from_vec(py, i64s(|i| i.stage as i64)))?;
-        d.set_item("pair_id", PyArray1::from_vec(py, i64s(|i| if i.pair_id == u32::MAX { -1 } else { i.pair_id as i64 })))?;
-        d.set_item("cause", PyArray1::from_vec(py, infos.iter().map(|i| i.cause as u8).collect::<Vec<u8>>()))?;
+        d.set_item(
+            "pair_id",
+            PyArray1::from_vec(py, i64s(|i| if i.pair_id == u32::MAX { -1 } else { i.pair_id as i64 })),
+        )?;
+        d.set_item(
+            "cause",
+            PyArray1::from_vec(py, infos.iter().map(|i| i.cause as u8).collect::<Vec<u8>>()),
+        )?;
         Ok(d)
     }
 
@@ -581,7 +612,8 @@ impl PyBatchEnv {
                 return Err(value_err("paths are recorded in evaluation mode only"));
             };
             let d = path_dict(py, p)?;
-            let cause = if self.env.is_finished(i) { self.env.last_info(i).cause } else { Termination::Running };
+            let cause =
+                if self.env.is_finished(i) { self.env.last_info(i).cause } else { Termination::Running };
             d.set_item("cause", cause.name())?;
             out.append(d)?;
         }
