@@ -6,8 +6,7 @@
 
 use std::sync::Arc;
 
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
+use rand::Rng;
 use rayon::prelude::*;
 
 use super::actions::N_ACTIONS;
@@ -17,6 +16,7 @@ use super::episode::{Episode, EpisodeInfo, Rules, Termination};
 use super::error::FlightError;
 use super::obs::OBS_DIM;
 use super::path::PathRecord;
+use super::rng::EnvRng;
 use super::scene::World;
 
 /// One evaluation episode: a field index and an explicit pair.
@@ -60,7 +60,7 @@ struct Slot {
 
 #[derive(Clone, Debug)]
 struct ColdSlot {
-    rng: ChaCha8Rng,
+    rng: EnvRng,
     /// Info of the episode that ended most recently.
     last_info: EpisodeInfo,
     /// Evaluation mode: the path so far.
@@ -85,15 +85,13 @@ pub struct BatchEnv {
     seed: u64,
 }
 
-fn env_rng(seed: u64, i: usize) -> ChaCha8Rng {
-    let mut r = ChaCha8Rng::seed_from_u64(seed);
-    r.set_stream(i as u64);
-    r
+fn env_rng(seed: u64, i: usize) -> EnvRng {
+    EnvRng::new(seed, i as u64)
 }
 
 impl BatchEnv {
     /// Training mode: `n` envs with auto-reset, pairs from the curriculum,
-    /// fields drawn uniformly. Env `i` uses stream `i` of a ChaCha8
+    /// fields drawn uniformly. Env `i` uses stream `i` of a SplitMix64
     /// generator seeded with `seed`.
     ///
     /// # Errors

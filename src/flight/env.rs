@@ -3,8 +3,7 @@
 
 use std::sync::Arc;
 
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
+use rand::Rng;
 
 use super::actions::N_ACTIONS;
 use super::config::EnvConfig;
@@ -14,6 +13,7 @@ use super::episode::{Episode, EpisodeInfo, Rules, Termination};
 use super::error::FlightError;
 use super::obs::OBS_DIM;
 use super::path::PathRecord;
+use super::rng::EnvRng;
 use super::scene::World;
 
 /// What one step returns.
@@ -35,7 +35,7 @@ pub struct FlightEnv {
     world: Arc<World>,
     config: EnvConfig,
     rules: Rules,
-    rng: ChaCha8Rng,
+    rng: EnvRng,
     episode: Episode,
     running: bool,
     curriculum: Curriculum,
@@ -59,7 +59,7 @@ impl FlightEnv {
             world,
             config: config.clone(),
             rules,
-            rng: ChaCha8Rng::seed_from_u64(seed),
+            rng: EnvRng::new(seed, 0),
             episode,
             running: false,
             curriculum,
@@ -82,7 +82,7 @@ impl FlightEnv {
     /// `seed` reseeds the generator (same seed, same episode).
     pub fn reset(&mut self, seed: Option<u64>) -> [f32; OBS_DIM] {
         if let Some(s) = seed {
-            self.rng = ChaCha8Rng::seed_from_u64(s);
+            self.rng = EnvRng::new(s, 0);
         }
         let field = self.rng.random_range(0..self.world.scenes.len()) as u32;
         match self.curriculum.draw(&self.world.pools, &mut self.rng) {

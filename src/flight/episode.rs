@@ -2,7 +2,6 @@
 //! [`super::BatchEnv`]: move, cost, reward, termination, observation.
 
 use rand::Rng;
-use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 
 use super::actions::ACTION_OFFSETS;
@@ -10,6 +9,7 @@ use super::config::EnvConfig;
 use super::curriculum::OdDraw;
 use super::energy::MoveCost;
 use super::obs::OBS_DIM;
+use super::rng::EnvRng;
 use super::scene::World;
 
 /// Why an episode ended (`Running` while it has not).
@@ -173,7 +173,7 @@ impl Episode {
 
     /// THE step rule. `a` must be < 27 (callers validate).
     #[inline]
-    pub fn step(&mut self, world: &World, rules: &Rules, a: usize, rng: &mut ChaCha8Rng) -> StepResult {
+    pub fn step(&mut self, world: &World, rules: &Rules, a: usize, rng: &mut EnvRng) -> StepResult {
         let scene = &world.scenes[self.field as usize];
         let grid = &scene.grid;
         self.steps += 1;

@@ -23,6 +23,7 @@ mod episode;
 mod error;
 mod obs;
 mod path;
+mod rng;
 mod scene;
 pub mod synthetic;
 
