@@ -88,7 +88,7 @@ def plot_pareto(field, cases, out):
         ax.step(d[:, 1], d[:, 2], where="post", color="0.6", lw=0.8)
         ax.plot(d[:, 1], d[:, 2], "o", ms=4, label=f"Pareto front ({len(d)} points)")
         ax.plot(c["energy_opt_time_s"], c["energy_opt_energy_kj"], "v", color="C2", ms=9, label="Dijkstra-energy")
-        ax.plot(c["time_opt_time_s"], c["time_opt_energy_kj"], "^", color="C3", ms=9, label="Dijkstra-time")
+        ax.plot(c["time_opt_time_s"], c["time_opt_energy_kj"], "^", color="C3", ms=9, label="Dijkstra-time (ties broken arbitrarily)")
         ax.set_title(f"{field} {c['od']} ({c['class']})")
         ax.set_xlabel("time (s)")
         ax.set_ylabel("energy (kJ)")
