@@ -256,6 +256,22 @@ impl EnergyModel {
         self.length_m[a]
     }
 
+    /// Lower bound of action `a`'s energy in any wind, J: its time at the
+    /// least electric power over the clamped airspeed range (the power is
+    /// convex in V with its minimum at V⁴ = induced/(3·parasitic)), plus
+    /// its climb energy. Planners use it to skip costing hopeless edges.
+    pub fn min_move_energy_j(&self, a: usize) -> f64 {
+        let p = |v: f64| (self.parasitic_coef * v * v * v + self.induced_coef / v) * self.inv_eta;
+        let v_star = if self.parasitic_coef > 0.0 {
+            (self.induced_coef / (3.0 * self.parasitic_coef)).powf(0.25)
+        } else {
+            self.v_max
+        };
+        let pmin = p(v_star.clamp(self.v_min, self.v_max));
+        // A hair below the exact bound so rounding never makes it exceed a real cost.
+        (self.time_s[a] * pmin + self.climb_j[a]) * (1.0 - 1e-12)
+    }
+
     /// Upper bound of any move's energy, J: the longest move at the
     /// costlier airspeed clamp plus its climb energy.
     pub fn max_move_energy_j(&self) -> f64 {
@@ -357,6 +373,23 @@ mod tests {
         let climb = 25.0 * 9.81 * 10.0 / 0.684;
         assert!(close(ext.move_cost(up, w, w).energy_j - paper.move_cost(up, w, w).energy_j, climb, 1e-9));
         assert_eq!(ext.move_cost(down, w, w).energy_j, paper.move_cost(down, w, w).energy_j);
+    }
+
+    #[test]
+    fn min_move_energy_bounds_every_wind() {
+        let m = EnergyModel::new(
+            &EnergyConfig { mode: EnergyMode::Extended, ..Default::default() },
+            [10.0, 10.0, 5.0],
+        );
+        for a in 0..N_ACTIONS {
+            let lo = m.min_move_energy_j(a);
+            for wx in [-25.0f32, -9.0, -3.0, 0.0, 4.0, 9.2, 15.0, 30.0] {
+                for wy in [-12.0f32, 0.0, 7.0] {
+                    let c = m.move_cost(a, [wx, wy, 0.5], [wx, wy, -0.5]);
+                    assert!(lo <= c.energy_j, "action {a} wind ({wx}, {wy}): bound {lo} > {}", c.energy_j);
+                }
+            }
+        }
     }
 
     #[test]

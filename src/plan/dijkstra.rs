@@ -80,6 +80,17 @@ pub fn dijkstra(
     let [nx, ny, nz] = graph.shape;
     let sign: isize = if reverse { -1 } else { 1 };
     let deltas: [isize; 26] = graph.edges.map(|e| sign * e.delta);
+    // Least possible weight of each edge: with it, a neighbour that cannot
+    // improve is skipped before its (costly) move cost is computed.
+    let lower: [f64; 26] = graph.edges.map(|e| {
+        let a = e.action as usize;
+        let (lo_e, t) = (graph.model.min_move_energy_j(a), graph.model.time_s(a));
+        match objective {
+            Objective::Energy => lo_e,
+            Objective::Time => t,
+            Objective::Weighted(w) => (w * lo_e + (1.0 - w) * t) * (1.0 - 1e-12),
+        }
+    });
     let mut heap = RadixHeap::new();
     let mut settled = 0;
     if solid[source] == 0 {
@@ -106,7 +117,7 @@ pub fn dijkstra(
                 prefetch(nodes.as_ptr().wrapping_offset(u as isize + d));
             }
         }
-        for (e, d) in graph.edges.iter().zip(&deltas) {
+        for ((e, d), lo) in graph.edges.iter().zip(&deltas).zip(&lower) {
             if !interior {
                 let inside = (0..3).all(|a| {
                     let v = c[a] as isize + sign * e.d[a] as isize;
@@ -120,7 +131,7 @@ pub fn dijkstra(
             let nv = &mut nodes[v];
             // Weights are >= 0: a neighbour already at or below `cost`
             // (settled, as good, or solid at -inf) cannot improve.
-            if nv.dist <= cost {
+            if nv.dist <= cost + lo {
                 continue;
             }
             let a = e.action as usize;
