@@ -79,7 +79,7 @@ fn assets_load_into_a_world_whose_paths_replay_exactly() {
 fn baselines_cli_writes_tables_paths_vtk_and_fronts() {
     let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     let dir = tempfile::tempdir().unwrap();
-    let (winds, od_path) = write_fixture(dir.path());
+    let (_winds, od_path) = write_fixture(dir.path());
     let out = dir.path().join("out");
     let status = Command::new(env!("CARGO_BIN_EXE_teevtol"))
         .args(["baselines", "--winds"])
