@@ -121,3 +121,31 @@ fn baselines_cli_writes_tables_paths_vtk_and_fronts() {
     assert!(!bad.status.success());
     assert!(String::from_utf8_lossy(&bad.stderr).contains("nowhere"));
 }
+
+#[test]
+fn config_show_prints_the_effective_config_with_a_file_merged_over_defaults() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("f.toml");
+    std::fs::write(&p, "[energy]\nmode = \"extended\"\n[env]\nstrategy = \"energy\"\n").unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_teevtol"))
+        .args(["config", "show", "--config"])
+        .arg(&p)
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["energy"]["mode"], "extended");
+    assert_eq!(v["energy"]["mass_kg"], 25.0);
+    assert_eq!(v["env"]["strategy"], "energy");
+    let p_calm = v["derived"]["calm_cruise_power_w"].as_f64().unwrap();
+    assert!((p_calm - 1289.51).abs() < 0.01, "{p_calm}");
+    std::fs::write(&p, "[energy]\nrho_kg_m3 = -1.0\n").unwrap();
+    let bad = Command::new(env!("CARGO_BIN_EXE_teevtol"))
+        .args(["config", "show", "--config"])
+        .arg(&p)
+        .output()
+        .unwrap();
+    assert!(!bad.status.success());
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert!(err.contains("energy.rho_kg_m3") && err.contains("f.toml"), "{err}");
+}
