@@ -11,6 +11,7 @@
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use std::time::Instant;
 
 use anyhow::{bail, Context};
@@ -21,7 +22,7 @@ use serde_json::json;
 use teevtol::city::OdSet;
 use teevtol::flight::{pools_of, Scene, World};
 use teevtol::plan::{pareto_front, path_json, path_vtk, shortest_path, CellGraph, Objective, PlannedPath};
-use teevtol::util::write_atomic;
+use teevtol::util::{sha256_file, write_atomic};
 use teevtol::wind::read_asset;
 
 #[derive(clap::Args, Debug)]
@@ -95,7 +96,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .expect("static template"),
     );
     let slice_k = pairs.iter().map(|p| p.origin[2]).min().unwrap_or(1);
-    let per_field: Vec<anyhow::Result<Vec<CaseResult>>> = winds
+    // Fields are loaded once each; then every field × pair case runs on the
+    // pool, far pairs first so the longest Pareto searches start early.
+    let worlds = winds
         .par_iter()
         .map(|path| {
             let field = read_asset(path).with_context(|| format!("reading wind asset {}", path.display()))?;
@@ -116,22 +119,38 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             write_slice(&args.slices, &name, &field, slice_k)?;
             let world = World::new(vec![Scene::new(&field)], &cfg.energy, pools_of(&od))
                 .with_context(|| format!("building the world of {}", path.display()))?;
+            let sha = sha256_file(path).with_context(|| format!("hashing {}", path.display()))?;
+            Ok((name, world, path.display().to_string(), sha))
+        })
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    let inputs = json!({
+        "od": { "path": args.od.display().to_string(), "sha256": sha256_file(&args.od)? },
+        "winds": worlds.iter().map(|w| json!({ "field": w.0, "path": w.2, "sha256": w.3 })).collect::<Vec<_>>(),
+    });
+    let worlds: Vec<(String, Arc<World>)> = worlds.into_iter().map(|w| (w.0, w.1)).collect();
+    let mut cases: Vec<(usize, usize)> =
+        (0..worlds.len()).flat_map(|f| (0..pairs.len()).map(move |p| (f, p))).collect();
+    cases.sort_by(|a, b| pairs[b.1].distance_m.total_cmp(&pairs[a.1].distance_m).then(a.cmp(b)));
+    let results: Vec<((usize, usize), anyhow::Result<CaseResult>)> = cases
+        .par_iter()
+        .with_max_len(1)
+        .map(|&(f, p)| {
+            let (name, world) = &worlds[f];
             let graph = CellGraph::new(&world.scenes[0], &world.model);
-            let mut rows = Vec::new();
-            for p in &pairs {
-                bar.set_message(format!("{name} {}", p.name));
-                rows.push(plan_case(&args, &world, &graph, &name, p, !args.no_pareto)?);
-                bar.inc(1);
-            }
-            Ok(rows)
+            bar.set_message(format!("{name} {}", pairs[p].name));
+            let r = plan_case(&args, world, &graph, name, pairs[p], !args.no_pareto);
+            bar.inc(1);
+            ((f, p), r)
         })
         .collect();
     bar.finish_and_clear();
+    let mut results = results;
+    results.sort_by_key(|r| r.0);
     let mut rows = Vec::new();
-    for r in per_field {
-        rows.extend(r?);
+    for (_, r) in results {
+        rows.push(r?);
     }
-    write_tables(&args.out, &rows, &cfg.energy)?;
+    write_tables(&args.out, &rows, &cfg.energy, &inputs)?;
     eprintln!(
         "baselines: {} fields × {} pairs in {:.1} s → {}",
         winds.len(),
@@ -253,6 +272,7 @@ fn write_tables(
     out: &Path,
     rows: &[CaseResult],
     energy: &teevtol::flight::EnergyConfig,
+    inputs: &serde_json::Value,
 ) -> anyhow::Result<()> {
     let mut csv = String::from(
         "field,od,class,distance_m,dijkstra_energy_kj,dijkstra_energy_time_s,dijkstra_time_s,dijkstra_time_energy_kj,\
@@ -311,7 +331,13 @@ fn write_tables(
         );
     }
     write_atomic(&out.join("baselines.md"), md.as_bytes()).context("writing baselines.md")?;
-    let summary = json!({ "schema": "teevtol-baselines/1", "energy": energy, "cases": rows });
+    let summary = json!({
+        "schema": "teevtol-baselines/1",
+        "generator": format!("teevtol {}", env!("CARGO_PKG_VERSION")),
+        "inputs": inputs,
+        "energy": energy,
+        "cases": rows,
+    });
     write_atomic(&out.join("summary.json"), serde_json::to_string_pretty(&summary)?.as_bytes())
         .context("writing summary.json")?;
     Ok(())
