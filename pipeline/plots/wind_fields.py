@@ -27,7 +27,7 @@ def plot_one(path: pathlib.Path, out: pathlib.Path, z_m: float) -> pathlib.Path:
         x, y = ds["x"].values, ds["y"].values
         extent = [x[0] - 0.5 * (x[1] - x[0]), x[-1] + 0.5 * (x[1] - x[0]), y[0] - 0.5 * (y[1] - y[0]), y[-1] + 0.5 * (y[1] - y[0])]
         aspect = (extent[3] - extent[2]) / (extent[1] - extent[0])
-        fig, ax = plt.subplots(figsize=(4.6, min(4.6 * aspect, 8.0) + 0.6), dpi=90)
+        fig, ax = plt.subplots(figsize=(4.2, min(3.2 * aspect, 7.0) + 0.8), dpi=80)
         cmap = plt.get_cmap("viridis").copy()
         cmap.set_bad("0.35")
         im = ax.imshow(speed, origin="lower", extent=extent, cmap=cmap, vmin=0.0, vmax=1.4 * float(ds.attrs["speed_ms"]))
@@ -46,7 +46,7 @@ def plot_one(path: pathlib.Path, out: pathlib.Path, z_m: float) -> pathlib.Path:
         cb.ax.tick_params(labelsize=7)
         fig.tight_layout()
         dst = out / f"{path.stem}_speed.png"
-        fig.savefig(dst)
+        fig.savefig(dst, bbox_inches="tight")
         plt.close(fig)
         return dst
     finally:

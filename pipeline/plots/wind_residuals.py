@@ -18,7 +18,7 @@ def plot_one(rec_path: pathlib.Path, out: pathlib.Path) -> pathlib.Path:
     rec = json.loads(rec_path.read_text())
     hist = rec["outcome"]["history"]
     it = [h["time"] for h in hist]
-    fig, ax = plt.subplots(figsize=(4.6, 3.0), dpi=90)
+    fig, ax = plt.subplots(figsize=(4.6, 3.0), dpi=80)
     for f in ["Ux", "Uy", "Uz", "p", "k", "epsilon"]:
         ax.semilogy(it, [h["residuals"].get(f, float("nan")) for h in hist], label=f, lw=1)
     ax.axhline(1e-5, color="k", ls=":", lw=0.8)
