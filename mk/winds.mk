@@ -31,9 +31,10 @@ wind-plots: build/.venv-stamp
 	$(PY) pipeline/plots/wind_fields.py assets/winds --out assets/winds/png
 	$(PY) pipeline/plots/wind_residuals.py openfoam_cases --out assets/winds/png
 
+# Rust reader vs Python's fluidfoam on the same 1M-cell files, in one run.
 bench-foam-parse: build build/.venv-stamp
-	$(CARGO) build --release --bench foam_parse
-	$(PY) pipeline/bench/foam_parse_bench.py
+	$(CARGO) bench --bench foam_parse
 
+# Filters on the real shipped fields (needs assets/winds/*.h5).
 bench-wind-compress: build build/.venv-stamp
 	$(CARGO) bench --bench wind_compress
