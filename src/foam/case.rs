@@ -391,7 +391,8 @@ pub(crate) fn vec3(v: [f64; 3]) -> String {
     s
 }
 
-/// Short, exact-enough number formatting for dictionaries.
+/// Short number formatting for dictionaries: 6 decimals from 1e-3 up, else
+/// 7 significant digits. (The shipped assets' inputs hashes depend on it.)
 pub(crate) fn fmt_num(x: f64) -> String {
     if x == 0.0 {
         return "0".into();
