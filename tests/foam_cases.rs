@@ -12,7 +12,8 @@ use teevtol::Grid;
 
 fn case_set(dir: &Path) -> (CaseSet, Surface) {
     let obj = dir.join("city.obj");
-    write_boxes_obj(&obj, &[([0.0, 0.0, 0.0], [40.0, 30.0, 30.0]), ([70.0, 10.0, 0.0], [100.0, 40.0, 50.0])]).unwrap();
+    write_boxes_obj(&obj, &[([0.0, 0.0, 0.0], [40.0, 30.0, 30.0]), ([70.0, 10.0, 0.0], [100.0, 40.0, 50.0])])
+        .unwrap();
     let s = Surface::load_obj(&obj).unwrap();
     let grid = Grid { origin: [-20.0, -20.0, 0.0], spacing: [10.0; 3], shape: [14, 8, 7] };
     (CaseSet::new(&s, "golden".into(), Some(&grid), Preset::Tiny, 2).unwrap(), s)
@@ -24,7 +25,8 @@ fn check_golden(name: &str, got: &str) {
         std::fs::write(&p, got).unwrap();
         return;
     }
-    let want = std::fs::read_to_string(&p).unwrap_or_else(|e| panic!("{}: {e} (UPDATE_GOLDEN=1 to create)", p.display()));
+    let want = std::fs::read_to_string(&p)
+        .unwrap_or_else(|e| panic!("{}: {e} (UPDATE_GOLDEN=1 to create)", p.display()));
     if want != got {
         let line = want.lines().zip(got.lines()).position(|(a, b)| a != b).unwrap_or(0);
         panic!(

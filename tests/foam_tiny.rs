@@ -101,6 +101,7 @@ fn two_conditions_become_converged_assets_with_the_right_flow_direction() {
         let w = read_asset(asset).unwrap();
         assert!(w.meta.converged && w.meta.convergence_criterion == *criterion);
         assert_eq!(w.meta.iterations, *iterations);
+        assert!(*iterations < 1000, "{c}: ran to the cap although the gate was met");
         assert!(w.meta.n_cfd_cells > 10_000, "tiny is a few tens of thousands of cells");
         assert_eq!(w.grid, f.grid);
         // Top layer, away from the buildings: the wind blows where the name says.

@@ -61,6 +61,9 @@ fn warm_start_saves_iterations_and_reaches_the_same_field() {
         "warm start D000-S08 (tiny): cold {n_cold} iterations, warm {n_warm}; |dU| max {max:.3} m/s ({:.2} % of U_in), rms {rms:.4} m/s",
         100.0 * max / 8.0
     );
+    // Regression: the stop request was ignored within OpenFOAM's 10 s
+    // modification skew and both runs went on to the cap of 1000.
+    assert!(n_cold < 1000 && n_warm < 1000, "cap reached: cold {n_cold}, warm {n_warm}");
     assert!(n_warm < n_cold, "warm {n_warm} vs cold {n_cold}");
     assert!(max < 0.05 * 8.0 && rms < 0.005 * 8.0, "max {max}, rms {rms}");
 }

@@ -111,6 +111,12 @@ pub fn clean_results(case: &Path) -> Result<(), FoamError> {
     Ok(())
 }
 
+fn backdate(p: &Path) -> Result<(), FoamError> {
+    let f = std::fs::File::options().write(true).open(p).map_err(FoamError::io(p))?;
+    let then = std::time::SystemTime::now() - std::time::Duration::from_secs(120);
+    f.set_modified(then).map_err(FoamError::io(p))
+}
+
 fn set_stop_at_write_now(case: &Path) -> Result<(), FoamError> {
     let p = case.join("system/controlDict");
     let text = std::fs::read_to_string(&p).map_err(FoamError::io(&p))?;
@@ -196,6 +202,12 @@ pub fn solve(
     mut progress: impl FnMut(Progress<'_>),
 ) -> Result<SolveOutcome, FoamError> {
     let t0 = Instant::now();
+    // OpenFOAM only re-reads a file whose time stamp moved by more than
+    // fileModificationSkew (10 s) past the one it read. A fast case can meet
+    // the gate within 10 s of the case being written, so the stop request
+    // went unseen and the tiny runs went on to the cap: date the dictionary
+    // back so any later rewrite counts as a modification.
+    backdate(&case.join("system/controlDict"))?;
     let mut child = if n_procs > 1 {
         run_logged("decomposePar", &["-force"], case, "decomposePar")?;
         let np = n_procs.to_string();
@@ -233,6 +245,7 @@ pub fn solve(
     let mut residual_stop = false;
     let mut last_probe_check = 0u64;
     let mut probe_change = None;
+    let mut stop_requested_at: Option<u64> = None;
     for line in BufReader::new(stdout).lines() {
         let Ok(line) = line else { break };
         let _ = writeln!(log, "{line}");
@@ -274,11 +287,19 @@ pub fn solve(
                     if probe_change.is_some_and(|c| c < cfg.probe_rel_tol) {
                         verdict = Verdict::Converged(gate::CRITERION_TKE_PROBES.into());
                         set_stop_at_write_now(case)?;
+                        stop_requested_at = Some(last.time);
                     }
                 }
             }
             if let Some(c) = probe_change {
                 note.push_str(&format!(", probes Δ {:.2} %", 100.0 * c));
+            }
+        }
+        // Belt and braces: repeat the request if the solver has not stopped.
+        if let Some(t) = stop_requested_at {
+            if last.time > t && (last.time - t) % 10 == 0 {
+                backdate(&case.join("system/controlDict"))?;
+                set_stop_at_write_now(case)?;
             }
         }
         progress(Progress { iteration: &last, note: &note });
