@@ -37,6 +37,7 @@ pub fn read_internal_field(
 ) -> Result<Vec<f64>, FoamError> {
     let f = FoamFile::open(path)?;
     let mut c = f.after_keyword("internalField")?;
+    let list_line = f.line_of(c.pos);
     let kind = c.word()?;
     let vals = match kind.as_str() {
         "uniform" => {
@@ -78,7 +79,7 @@ pub fn read_internal_field(
     if let Some(bad) = vals.iter().position(|v| !v.is_finite()) {
         return Err(FoamError::Parse {
             path: f.path.clone(),
-            line: 0,
+            line: list_line,
             expected: "finite values".into(),
             found: format!("non-finite value at item {}", bad / n_comp),
         });
@@ -105,6 +106,7 @@ impl PolyMesh {
         let points: Vec<[f64; 3]> = p.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
         let ff = FoamFile::open(&dir.join("faces"))?;
         let mut c = ff.cursor();
+        let faces_line = ff.line_of(ff.body);
         let (face_offsets, face_labels) = if ff.class == "faceCompactList" {
             let offsets = c.label_list()?;
             let labels = c.label_list()?;
@@ -118,7 +120,7 @@ impl PolyMesh {
         {
             return Err(FoamError::Parse {
                 path: ff.path.clone(),
-                line: 0,
+                line: faces_line,
                 expected: "face offsets rising by at least 3 and ending at the label count".into(),
                 found: format!("{} offsets for {} labels", face_offsets.len(), face_labels.len()),
             });
@@ -126,7 +128,7 @@ impl PolyMesh {
         if let Some(bad) = face_labels.iter().find(|&&l| l >= points.len()) {
             return Err(FoamError::Parse {
                 path: ff.path.clone(),
-                line: 0,
+                line: faces_line,
                 expected: format!("point labels below {}", points.len()),
                 found: bad.to_string(),
             });
@@ -138,7 +140,7 @@ impl PolyMesh {
         if owner.len() != n_faces || neighbour.len() > n_faces {
             return Err(FoamError::Parse {
                 path: of.path.clone(),
-                line: 0,
+                line: of.line_of(of.body),
                 expected: format!("{n_faces} owners (one per face) and at most as many neighbours"),
                 found: format!("{} owners, {} neighbours", owner.len(), neighbour.len()),
             });
