@@ -285,3 +285,61 @@ fn truncated_and_malformed_real_files_name_file_line_and_expectation() {
     let e = read_case(&dir, None).unwrap_err().to_string();
     assert!(e.contains("/k:") && e.contains("a number") && e.contains("not-a-number"), "{e}");
 }
+
+#[test]
+fn cli_import_info_and_export_work_on_a_real_case() {
+    let f = fixture();
+    let bin = env!("CARGO_BIN_EXE_teevtol");
+    let out = f.dir.join("imported.h5");
+    let grid = f.dir.join("grid.json");
+    std::fs::write(&grid, serde_json::to_string(&f.grid).unwrap()).unwrap();
+    let run = |args: &[&str]| {
+        let o = Command::new(bin).args(args).output().unwrap();
+        assert!(o.status.success(), "teevtol {args:?}: {}", String::from_utf8_lossy(&o.stderr));
+        String::from_utf8_lossy(&o.stdout).into_owned()
+    };
+    let case = case("D000-S04");
+    let obj = f.dir.join("city.obj");
+    run(&[
+        "import",
+        case.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--grid",
+        grid.to_str().unwrap(),
+        "--obj",
+        obj.to_str().unwrap(),
+        "--speed",
+        "4",
+    ]);
+    let a = read_asset(&out).unwrap();
+    let b = read_asset(&f.dir.join("assets/D000-S04.h5")).unwrap();
+    assert_eq!((a.u.clone(), a.solid.clone()), (b.u, b.solid), "import and winds share one path");
+    // Without geometry, solid voxels are where the mesh has no cells: the
+    // voxels inside buildings must come out solid.
+    let bare = f.dir.join("bare.h5");
+    run(&[
+        "import",
+        case.to_str().unwrap(),
+        "--out",
+        bare.to_str().unwrap(),
+        "--grid",
+        grid.to_str().unwrap(),
+    ]);
+    let c = read_asset(&bare).unwrap();
+    let inside = (0..a.grid.n_cells()).filter(|&i| a.solid[i] == 1 && a.grid.centre(a.grid.cell(i))[2] > 0.0);
+    let (mut agree, mut n) = (0, 0);
+    for i in inside {
+        n += 1;
+        agree += usize::from(c.solid[i] == 1);
+    }
+    assert!(n > 0 && agree * 10 >= n * 8, "{agree} of {n} building voxels found solid without the OBJ");
+    let info = run(&["info", out.to_str().unwrap()]);
+    assert!(info.contains("teevtol-wind/1") && info.contains("resample_method"), "{info}");
+    let vti = f.dir.join("a.vti");
+    run(&["export", "vti", out.to_str().unwrap(), "--out", vti.to_str().unwrap()]);
+    assert!(std::fs::metadata(&vti).unwrap().len() > (a.grid.n_cells() * 21) as u64);
+    // A missing case names the directory.
+    let o = Command::new(bin).args(["import", "/nonexistent-case", "--out", "/tmp/x.h5"]).output().unwrap();
+    assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("/nonexistent-case"));
+}

@@ -168,7 +168,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if !args.no_baselines {
         use rayon::prelude::*;
         let bar = ProgressBar::new((field_names.len() * pairs.len()) as u64);
-        bar.set_style(ProgressStyle::with_template("baselines {bar:40} {pos}/{len}").expect("static template"));
+        bar.set_style(
+            ProgressStyle::with_template("baselines {bar:40} {pos}/{len}").expect("static template"),
+        );
         let keys: Vec<(usize, usize)> =
             (0..field_names.len()).flat_map(|f| (0..pairs.len()).map(move |k| (f, k))).collect();
         // Planner runs are independent and pure: one per (field, pair), in parallel.

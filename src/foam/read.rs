@@ -21,6 +21,8 @@ pub struct CellData {
     pub u: Vec<[f64; 3]>,
     pub k: Vec<f64>,
     pub epsilon: Vec<f64>,
+    /// Cube root of each cell's volume (m); empty when unknown.
+    pub sizes: Vec<f64>,
     pub time: String,
     pub decomposed: bool,
 }
@@ -154,9 +156,14 @@ impl PolyMesh {
     }
 
     /// Cell centres as OpenFOAM computes them.
+    pub fn cell_centres(&self) -> Vec<[f64; 3]> {
+        self.cell_centres_and_volumes().0
+    }
+
+    /// Cell centres and volumes as OpenFOAM computes them.
     // Five face-indexed arrays are walked together; an index reads clearest.
     #[allow(clippy::needless_range_loop)]
-    pub fn cell_centres(&self) -> Vec<[f64; 3]> {
+    pub fn cell_centres_and_volumes(&self) -> (Vec<[f64; 3]>, Vec<f64>) {
         let n_faces = self.owner.len();
         let mut fc = vec![[0.0; 3]; n_faces];
         let mut fa = vec![[0.0; 3]; n_faces];
@@ -201,7 +208,7 @@ impl PolyMesh {
                 ctr[i] = est[i];
             }
         }
-        ctr
+        (ctr, vol.into_iter().map(|v| v / 3.0).collect())
     }
 }
 
@@ -319,16 +326,19 @@ pub fn read_case(case: &Path, time: Option<&str>) -> Result<CellData, FoamError>
     for d in &dirs {
         let td = d.join(&t);
         let mesh_dir = d.join("constant/polyMesh");
+        // Volumes always come from the mesh (they tell the resampler where
+        // the mesh has no cells); centres from `C` when the case wrote it.
+        let (computed, volumes) = PolyMesh::read(&mesh_dir)?.cell_centres_and_volumes();
         let centres: Vec<[f64; 3]> = if existing(&td.join("C")).is_some() {
-            let n = super::run::mesh_cell_count(&mesh_dir).ok().map(|n| n as usize);
-            to_vec3(read_internal_field(&td.join("C"), 3, n)?)
+            to_vec3(read_internal_field(&td.join("C"), 3, Some(computed.len()))?)
         } else {
-            PolyMesh::read(&mesh_dir)?.cell_centres()
+            computed
         };
         let n = centres.len();
         let u = to_vec3(read_internal_field(&td.join("U"), 3, Some(n))?);
         let k = read_internal_field(&td.join("k"), 1, Some(n))?;
         let e = read_internal_field(&td.join("epsilon"), 1, Some(n))?;
+        out.sizes.extend(volumes.iter().map(|v| v.abs().cbrt()));
         out.centres.extend(centres);
         out.u.extend(u);
         out.k.extend(k);

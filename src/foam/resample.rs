@@ -4,9 +4,12 @@
 //! nearest CFD cell centres of each free voxel centre, found with a uniform
 //! bucket grid over the cell centres; a voxel centre that coincides with a
 //! cell centre takes its value. Voxels flagged solid by the mask get zero
-//! wind and zero turbulence. Without a mask, a voxel whose nearest cell
-//! centre is farther than `1.5 × max(voxel spacing)` is taken to be where
-//! the mesh has no cells (inside a building), i.e. solid.
+//! wind and zero turbulence. Without a mask, a voxel is taken to be where
+//! the mesh has no cells (inside a building), i.e. solid, when its nearest
+//! cell centre is farther than 0.9 × the largest size (cube root of volume)
+//! of its 8 nearest cells: any point inside a cell lies within half that
+//! cell's diagonal (0.87 × size for a cube) of its centre. Without cell
+//! volumes the bound is 1.5 × the voxel spacing.
 
 use rayon::prelude::*;
 
@@ -112,20 +115,22 @@ impl<'a> PointIndex<'a> {
 }
 
 /// (u, v, w, k, ε) at `q` by the stated method, with the squared distance
-/// to the nearest cell centre; `None` when the case has no cells.
+/// to the nearest cell centre and the largest size of the cells used
+/// (0 when sizes are unknown); `None` when the case has no cells.
 pub fn interpolate_with_distance(
     cells: &CellData,
     idx: &PointIndex<'_>,
     q: [f64; 3],
-) -> Option<([f64; 5], f64)> {
+) -> Option<([f64; 5], f64, f64)> {
     let nb = idx.nearest(q, K_NEAREST);
     let d0 = nb.first()?.0;
+    let h = nb.iter().filter_map(|(_, j)| cells.sizes.get(*j as usize)).cloned().fold(0.0, f64::max);
     let val = |j: usize| {
         let u = cells.u[j];
         [u[0], u[1], u[2], cells.k[j], cells.epsilon[j]]
     };
     if d0 < 1e-18 {
-        return Some((val(nb[0].1 as usize), d0));
+        return Some((val(nb[0].1 as usize), d0, h));
     }
     let mut acc = [0.0f64; 5];
     let mut wsum = 0.0;
@@ -137,12 +142,12 @@ pub fn interpolate_with_distance(
         }
         wsum += w;
     }
-    Some((acc.map(|v| v / wsum), d0))
+    Some((acc.map(|v| v / wsum), d0, h))
 }
 
 /// (u, v, w, k, ε) at `q` by the stated method.
 pub fn interpolate(cells: &CellData, idx: &PointIndex<'_>, q: [f64; 3]) -> Option<[f64; 5]> {
-    interpolate_with_distance(cells, idx, q).map(|(v, _)| v)
+    interpolate_with_distance(cells, idx, q).map(|(v, _, _)| v)
 }
 
 /// Resamples `cells` onto `grid`; `solid` (when given) marks building and
@@ -159,8 +164,15 @@ pub fn resample(cells: &CellData, grid: &Grid, solid: Option<&[u8]>, meta: WindM
             }
             let q = grid.centre(grid.cell(i));
             match interpolate_with_distance(cells, &idx, q) {
-                Some((v, d0)) if solid.is_some() || d0 <= far2 => (v.map(|x| x as f32), 0),
-                _ => ([0.0; 5], 1),
+                Some((v, d0, h)) => {
+                    let limit2 = if h > 0.0 { (0.9 * h).powi(2) } else { far2 };
+                    if solid.is_some() || d0 <= limit2 {
+                        (v.map(|x| x as f32), 0)
+                    } else {
+                        ([0.0; 5], 1)
+                    }
+                }
+                None => ([0.0; 5], 1),
             }
         })
         .collect();
