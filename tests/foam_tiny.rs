@@ -101,6 +101,7 @@ fn two_conditions_become_converged_assets_with_the_right_flow_direction() {
         let w = read_asset(asset).unwrap();
         assert!(w.meta.converged && w.meta.convergence_criterion == *criterion);
         assert_eq!(w.meta.iterations, *iterations);
+        assert!(*iterations < 1000, "{c}: ran to the cap although the gate was met");
         assert!(w.meta.n_cfd_cells > 10_000, "tiny is a few tens of thousands of cells");
         assert_eq!(w.grid, f.grid);
         // Top layer, away from the buildings: the wind blows where the name says.
@@ -283,4 +284,62 @@ fn truncated_and_malformed_real_files_name_file_line_and_expectation() {
     std::fs::write(&k, broken).unwrap();
     let e = read_case(&dir, None).unwrap_err().to_string();
     assert!(e.contains("/k:") && e.contains("a number") && e.contains("not-a-number"), "{e}");
+}
+
+#[test]
+fn cli_import_info_and_export_work_on_a_real_case() {
+    let f = fixture();
+    let bin = env!("CARGO_BIN_EXE_teevtol");
+    let out = f.dir.join("imported.h5");
+    let grid = f.dir.join("grid.json");
+    std::fs::write(&grid, serde_json::to_string(&f.grid).unwrap()).unwrap();
+    let run = |args: &[&str]| {
+        let o = Command::new(bin).args(args).output().unwrap();
+        assert!(o.status.success(), "teevtol {args:?}: {}", String::from_utf8_lossy(&o.stderr));
+        String::from_utf8_lossy(&o.stdout).into_owned()
+    };
+    let case = case("D000-S04");
+    let obj = f.dir.join("city.obj");
+    run(&[
+        "import",
+        case.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--grid",
+        grid.to_str().unwrap(),
+        "--obj",
+        obj.to_str().unwrap(),
+        "--speed",
+        "4",
+    ]);
+    let a = read_asset(&out).unwrap();
+    let b = read_asset(&f.dir.join("assets/D000-S04.h5")).unwrap();
+    assert_eq!((a.u.clone(), a.solid.clone()), (b.u, b.solid), "import and winds share one path");
+    // Without geometry, solid voxels are where the mesh has no cells: the
+    // voxels inside buildings must come out solid.
+    let bare = f.dir.join("bare.h5");
+    run(&[
+        "import",
+        case.to_str().unwrap(),
+        "--out",
+        bare.to_str().unwrap(),
+        "--grid",
+        grid.to_str().unwrap(),
+    ]);
+    let c = read_asset(&bare).unwrap();
+    let inside = (0..a.grid.n_cells()).filter(|&i| a.solid[i] == 1 && a.grid.centre(a.grid.cell(i))[2] > 0.0);
+    let (mut agree, mut n) = (0, 0);
+    for i in inside {
+        n += 1;
+        agree += usize::from(c.solid[i] == 1);
+    }
+    assert!(n > 0 && agree * 10 >= n * 8, "{agree} of {n} building voxels found solid without the OBJ");
+    let info = run(&["info", out.to_str().unwrap()]);
+    assert!(info.contains("teevtol-wind/1") && info.contains("resample_method"), "{info}");
+    let vti = f.dir.join("a.vti");
+    run(&["export", "vti", out.to_str().unwrap(), "--out", vti.to_str().unwrap()]);
+    assert!(std::fs::metadata(&vti).unwrap().len() > (a.grid.n_cells() * 21) as u64);
+    // A missing case names the directory.
+    let o = Command::new(bin).args(["import", "/nonexistent-case", "--out", "/tmp/x.h5"]).output().unwrap();
+    assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("/nonexistent-case"));
 }

@@ -21,6 +21,8 @@ pub struct CellData {
     pub u: Vec<[f64; 3]>,
     pub k: Vec<f64>,
     pub epsilon: Vec<f64>,
+    /// Cube root of each cell's volume (m); empty when unknown.
+    pub sizes: Vec<f64>,
     pub time: String,
     pub decomposed: bool,
 }
@@ -37,6 +39,7 @@ pub fn read_internal_field(
 ) -> Result<Vec<f64>, FoamError> {
     let f = FoamFile::open(path)?;
     let mut c = f.after_keyword("internalField")?;
+    let list_line = f.line_of(c.pos);
     let kind = c.word()?;
     let vals = match kind.as_str() {
         "uniform" => {
@@ -78,7 +81,7 @@ pub fn read_internal_field(
     if let Some(bad) = vals.iter().position(|v| !v.is_finite()) {
         return Err(FoamError::Parse {
             path: f.path.clone(),
-            line: 0,
+            line: list_line,
             expected: "finite values".into(),
             found: format!("non-finite value at item {}", bad / n_comp),
         });
@@ -105,6 +108,7 @@ impl PolyMesh {
         let points: Vec<[f64; 3]> = p.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
         let ff = FoamFile::open(&dir.join("faces"))?;
         let mut c = ff.cursor();
+        let faces_line = ff.line_of(ff.body);
         let (face_offsets, face_labels) = if ff.class == "faceCompactList" {
             let offsets = c.label_list()?;
             let labels = c.label_list()?;
@@ -118,7 +122,7 @@ impl PolyMesh {
         {
             return Err(FoamError::Parse {
                 path: ff.path.clone(),
-                line: 0,
+                line: faces_line,
                 expected: "face offsets rising by at least 3 and ending at the label count".into(),
                 found: format!("{} offsets for {} labels", face_offsets.len(), face_labels.len()),
             });
@@ -126,7 +130,7 @@ impl PolyMesh {
         if let Some(bad) = face_labels.iter().find(|&&l| l >= points.len()) {
             return Err(FoamError::Parse {
                 path: ff.path.clone(),
-                line: 0,
+                line: faces_line,
                 expected: format!("point labels below {}", points.len()),
                 found: bad.to_string(),
             });
@@ -138,7 +142,7 @@ impl PolyMesh {
         if owner.len() != n_faces || neighbour.len() > n_faces {
             return Err(FoamError::Parse {
                 path: of.path.clone(),
-                line: 0,
+                line: of.line_of(of.body),
                 expected: format!("{n_faces} owners (one per face) and at most as many neighbours"),
                 found: format!("{} owners, {} neighbours", owner.len(), neighbour.len()),
             });
@@ -152,9 +156,14 @@ impl PolyMesh {
     }
 
     /// Cell centres as OpenFOAM computes them.
+    pub fn cell_centres(&self) -> Vec<[f64; 3]> {
+        self.cell_centres_and_volumes().0
+    }
+
+    /// Cell centres and volumes as OpenFOAM computes them.
     // Five face-indexed arrays are walked together; an index reads clearest.
     #[allow(clippy::needless_range_loop)]
-    pub fn cell_centres(&self) -> Vec<[f64; 3]> {
+    pub fn cell_centres_and_volumes(&self) -> (Vec<[f64; 3]>, Vec<f64>) {
         let n_faces = self.owner.len();
         let mut fc = vec![[0.0; 3]; n_faces];
         let mut fa = vec![[0.0; 3]; n_faces];
@@ -199,7 +208,7 @@ impl PolyMesh {
                 ctr[i] = est[i];
             }
         }
-        ctr
+        (ctr, vol.into_iter().map(|v| v / 3.0).collect())
     }
 }
 
@@ -317,16 +326,19 @@ pub fn read_case(case: &Path, time: Option<&str>) -> Result<CellData, FoamError>
     for d in &dirs {
         let td = d.join(&t);
         let mesh_dir = d.join("constant/polyMesh");
+        // Volumes always come from the mesh (they tell the resampler where
+        // the mesh has no cells); centres from `C` when the case wrote it.
+        let (computed, volumes) = PolyMesh::read(&mesh_dir)?.cell_centres_and_volumes();
         let centres: Vec<[f64; 3]> = if existing(&td.join("C")).is_some() {
-            let n = super::run::mesh_cell_count(&mesh_dir).ok().map(|n| n as usize);
-            to_vec3(read_internal_field(&td.join("C"), 3, n)?)
+            to_vec3(read_internal_field(&td.join("C"), 3, Some(computed.len()))?)
         } else {
-            PolyMesh::read(&mesh_dir)?.cell_centres()
+            computed
         };
         let n = centres.len();
         let u = to_vec3(read_internal_field(&td.join("U"), 3, Some(n))?);
         let k = read_internal_field(&td.join("k"), 1, Some(n))?;
         let e = read_internal_field(&td.join("epsilon"), 1, Some(n))?;
+        out.sizes.extend(volumes.iter().map(|v| v.abs().cbrt()));
         out.centres.extend(centres);
         out.u.extend(u);
         out.k.extend(k);
