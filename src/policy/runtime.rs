@@ -94,12 +94,12 @@ pub fn environment() -> Result<&'static ort::environment::Environment, PolicyErr
     });
     match entry {
         Ok((env, _)) => Ok(env),
-        Err(message) => Err(PolicyError::RuntimeLoad {
-            path: std::env::var_os(ORT_DYLIB_ENV)
-                .map(PathBuf::from)
-                .unwrap_or_else(|| PathBuf::from("libonnxruntime.so")),
-            message: message.clone(),
-        }),
+        Err(message) => {
+            // A missing library is reported as such (with the places searched);
+            // anything else failed while loading the library that was found.
+            let path = find_runtime_library()?;
+            Err(PolicyError::RuntimeLoad { path, message: message.clone() })
+        }
     }
 }
 
