@@ -140,13 +140,8 @@ fn dijkstra_matches_bellman_ford_on_a_synthetic_city() {
                 break;
             }
         }
-        for v in 0..n {
-            assert!(
-                (sp.dist[v] - bf[v]).abs() < 1e-6 || sp.dist[v] == bf[v],
-                "{obj:?} node {v}: dijkstra {} vs bellman-ford {}",
-                sp.dist[v],
-                bf[v]
-            );
+        for (v, (&d, &b)) in sp.dist.iter().zip(&bf).enumerate() {
+            assert!((d - b).abs() < 1e-6 || d == b, "{obj:?} node {v}: dijkstra {d} vs bellman-ford {b}");
         }
         // Reverse search gives costs to the source over incoming edges.
         let rev = dijkstra(&g, obj, src, None, true);
