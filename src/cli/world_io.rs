@@ -5,41 +5,32 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use anyhow::{bail, Context};
-use serde::Deserialize;
-use teevtol::city::ObstacleDistances;
+use teevtol::city::{ObstacleDistances, OdSet};
 use teevtol::flight::{EnergyConfig, OdPools, Scene, World};
 use teevtol::foam::Condition;
 use teevtol::plan::{pareto_front, shortest_path, CellGraph, Objective, PlannedPath};
 use teevtol::report::Reference;
 
-/// An evaluation pair as the OD set (`teevtol-od/1`, `eval` list) stores it.
-#[derive(Debug, Clone, Deserialize)]
+/// An evaluation pair of the OD set, as `teevtol eval` reports it.
+#[derive(Debug, Clone)]
 pub struct EvalPairSpec {
     pub name: String,
-    #[serde(default)]
     pub class: String,
     pub origin: [usize; 3],
     pub dest: [usize; 3],
 }
 
-#[derive(Deserialize)]
-struct OdFile {
-    #[serde(default)]
-    schema: String,
-    #[serde(default)]
-    eval: Vec<EvalPairSpec>,
-}
-
-/// The `eval` pairs of an OD set.
+/// The `eval` pairs of an OD set, read (and schema-checked) by the city
+/// stage's own loader so there is one reader of the format.
 pub fn read_eval_pairs(path: &Path) -> anyhow::Result<Vec<EvalPairSpec>> {
-    let text = std::fs::read_to_string(path)
-        .with_context(|| format!("reading OD set {} (make city writes it)", path.display()))?;
-    let od: OdFile =
-        serde_json::from_str(&text).with_context(|| format!("parsing OD set {}", path.display()))?;
-    if !od.schema.is_empty() && od.schema != "teevtol-od/1" {
-        bail!("{}: schema: expected teevtol-od/1, found {:?}", path.display(), od.schema);
-    }
-    Ok(od.eval)
+    let set = OdSet::load(path).context("reading the OD set (make city writes it)")?;
+    set.eval
+        .into_iter()
+        .map(|p| {
+            let class = serde_json::to_value(p.class)?.as_str().unwrap_or_default().to_owned();
+            Ok(EvalPairSpec { name: p.name, class, origin: p.origin, dest: p.dest })
+        })
+        .collect()
 }
 
 /// Paths for `--wind` arguments: an existing file, or a condition name
