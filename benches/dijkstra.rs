@@ -13,22 +13,15 @@ use teevtol::flight::synthetic::{synthetic_world, SyntheticSpec};
 use teevtol::flight::EnergyConfig;
 use teevtol::plan::{dijkstra, CellGraph, Objective};
 
+mod common;
+use common::cpu_s;
+
 fn write_raw<T: Copy>(path: &PathBuf, data: &[T]) {
     // Plain little-endian arrays for numpy.fromfile; x86-64 is little-endian.
     let bytes =
         unsafe { std::slice::from_raw_parts(data.as_ptr() as *const u8, std::mem::size_of_val(data)) };
     let mut f = std::io::BufWriter::new(std::fs::File::create(path).expect("create export file"));
     f.write_all(bytes).expect("write export file");
-}
-
-/// CPU seconds of this process (user + system) from /proc; the machine is
-/// shared, so CPU time is the steadier measure of what the code costs.
-fn cpu_s() -> f64 {
-    let Ok(stat) = std::fs::read_to_string("/proc/self/stat") else { return 0.0 };
-    let after = stat.rsplit(')').next().unwrap_or("");
-    let f: Vec<&str> = after.split_whitespace().collect();
-    let ticks = |i: usize| f.get(i).and_then(|v| v.parse::<f64>().ok()).unwrap_or(0.0);
-    (ticks(11) + ticks(12)) / 100.0
 }
 
 fn main() {

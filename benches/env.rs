@@ -11,16 +11,8 @@ use rand_chacha::ChaCha8Rng;
 use teevtol::flight::synthetic::{synthetic_world, SyntheticSpec};
 use teevtol::flight::{BatchEnv, EnergyConfig, EnvConfig, FlightEnv, StepBuffers};
 
-/// CPU seconds this process has used (user + system, from /proc; 0 where
-/// unavailable). The machine is shared, so wall-clock throughput under load
-/// understates the code; steps per CPU-second shows what it costs.
-fn cpu_s() -> f64 {
-    let Ok(stat) = std::fs::read_to_string("/proc/self/stat") else { return 0.0 };
-    let after = stat.rsplit(')').next().unwrap_or("");
-    let f: Vec<&str> = after.split_whitespace().collect();
-    let ticks = |i: usize| f.get(i).and_then(|v| v.parse::<f64>().ok()).unwrap_or(0.0);
-    (ticks(11) + ticks(12)) / 100.0
-}
+mod common;
+use common::cpu_s;
 
 fn main() {
     // The shipped Helsinki grid is 106 × 170 × 10 cells at 10 m.
