@@ -15,7 +15,24 @@ def _spaces(world):
     return obs, gym.spaces.Discrete(_teevtol.N_ACTIONS)
 
 
-class UrbanWindEnv(gym.Env):
+class _CurriculumView:
+    """Curriculum stage and rolling success rate of the wrapped Rust env
+    (`self._env`), shared by the single and the vector env."""
+
+    @property
+    def stage(self):
+        return self._env.stage
+
+    @stage.setter
+    def stage(self, value):
+        self._env.stage = int(value)
+
+    @property
+    def success_rate(self):
+        return self._env.success_rate
+
+
+class UrbanWindEnv(_CurriculumView, gym.Env):
     """One eVTOL episode over a ``teevtol.World`` (Rust ``FlightEnv``)."""
 
     metadata = {"render_modes": []}
@@ -48,20 +65,8 @@ class UrbanWindEnv(gym.Env):
         """Path of the current episode: cells [M+1, 3], energy_j [M], time_s [M], totals."""
         return self._env.path()
 
-    @property
-    def stage(self):
-        return self._env.stage
 
-    @stage.setter
-    def stage(self, value):
-        self._env.stage = int(value)
-
-    @property
-    def success_rate(self):
-        return self._env.success_rate
-
-
-class UrbanWindVectorEnv(VectorEnv):
+class UrbanWindVectorEnv(_CurriculumView, VectorEnv):
     """``num_envs`` Rust envs stepped in parallel with the GIL released.
 
     Auto-reset happens in the same step (``AutoresetMode.SAME_STEP``): the
@@ -122,19 +127,7 @@ class UrbanWindVectorEnv(VectorEnv):
     def episode_info(self):
         return self._env.episode_info()
 
-    # Curriculum and statistics -----------------------------------------------
-
-    @property
-    def stage(self):
-        return self._env.stage
-
-    @stage.setter
-    def stage(self, value):
-        self._env.stage = int(value)
-
-    @property
-    def success_rate(self):
-        return self._env.success_rate
+    # Curriculum and statistics (stage, success_rate: _CurriculumView) --------
 
     @property
     def promotions(self):
