@@ -6,7 +6,7 @@
 use std::sync::Arc;
 
 use teevtol::flight::synthetic::{scene_of, synthetic_field, synthetic_world, SyntheticSpec};
-use teevtol::flight::{EnergyConfig, EnvConfig, FlightEnv, OdPair, OdPools, Termination, World};
+use teevtol::flight::{EnergyConfig, EnergyMode, EnvConfig, FlightEnv, OdPair, OdPools, Termination, World};
 use teevtol::plan::{dijkstra, pareto_front, shortest_path, CellGraph, Objective, PlannedPath};
 use teevtol::Grid;
 
@@ -102,52 +102,56 @@ fn dijkstra_and_pareto_match_exhaustive_search_on_a_tiny_grid() {
 
 #[test]
 fn dijkstra_matches_bellman_ford_on_a_synthetic_city() {
+    // Both energy modes (extended adds climb energy, which widens the spread
+    // of edge weights the bucket queue's ring must span), every objective.
     let spec = SyntheticSpec { shape: [14, 10, 5], wind_m_s: [8.0, 3.0], ..Default::default() };
-    let world = synthetic_world(&spec, &EnergyConfig::default());
-    let g = CellGraph::new(&world.scenes[0], &world.model);
-    let src = world.grid().index(world.pools.stages[0][0].origin);
-    for obj in [Objective::Energy, Objective::Time] {
-        let sp = dijkstra(&g, obj, src, None, false);
-        let n = g.n_cells();
-        let mut bf = vec![f64::INFINITY; n];
-        bf[src] = 0.0;
-        let grid = world.grid();
-        loop {
-            let mut changed = false;
-            for u in 0..n {
-                if !bf[u].is_finite() {
-                    continue;
-                }
-                let c = grid.cell(u);
-                for a in teevtol::flight::move_actions() {
-                    let off = teevtol::flight::ACTION_OFFSETS[a];
-                    let nb = [0, 1, 2].map(|i| c[i] as i64 + off[i] as i64);
-                    if !grid.contains(nb) {
+    for mode in [EnergyMode::Paper, EnergyMode::Extended] {
+        let world = synthetic_world(&spec, &EnergyConfig { mode, ..EnergyConfig::default() });
+        let g = CellGraph::new(&world.scenes[0], &world.model);
+        let src = world.grid().index(world.pools.stages[0][0].origin);
+        for obj in [Objective::Energy, Objective::Time, Objective::Weighted(0.3)] {
+            let sp = dijkstra(&g, obj, src, None, false);
+            let n = g.n_cells();
+            let mut bf = vec![f64::INFINITY; n];
+            bf[src] = 0.0;
+            let grid = world.grid();
+            loop {
+                let mut changed = false;
+                for u in 0..n {
+                    if !bf[u].is_finite() {
                         continue;
                     }
-                    let v = grid.index(nb.map(|x| x as usize));
-                    if !g.is_free(v) {
-                        continue;
-                    }
-                    let nd = bf[u] + g.weight(obj, a, u, v);
-                    if nd < bf[v] - 1e-12 {
-                        bf[v] = nd;
-                        changed = true;
+                    let c = grid.cell(u);
+                    for a in teevtol::flight::move_actions() {
+                        let off = teevtol::flight::ACTION_OFFSETS[a];
+                        let nb = [0, 1, 2].map(|i| c[i] as i64 + off[i] as i64);
+                        if !grid.contains(nb) {
+                            continue;
+                        }
+                        let v = grid.index(nb.map(|x| x as usize));
+                        if !g.is_free(v) {
+                            continue;
+                        }
+                        let nd = bf[u] + g.weight(obj, a, u, v);
+                        if nd < bf[v] - 1e-12 {
+                            bf[v] = nd;
+                            changed = true;
+                        }
                     }
                 }
+                if !changed {
+                    break;
+                }
             }
-            if !changed {
-                break;
+            for (v, (&d, &b)) in sp.dist.iter().zip(&bf).enumerate() {
+                assert!((d - b).abs() < 1e-6 || d == b, "{obj:?} node {v}: dijkstra {d} vs bellman-ford {b}");
             }
+            // Reverse search gives costs to the source over incoming edges.
+            let rev = dijkstra(&g, obj, src, None, true);
+            let some = (0..n).find(|&v| v != src && rev.dist[v].is_finite()).unwrap();
+            let fwd = dijkstra(&g, obj, some, Some(src), false);
+            assert!((fwd.dist[src] - rev.dist[some]).abs() < 1e-9);
         }
-        for (v, (&d, &b)) in sp.dist.iter().zip(&bf).enumerate() {
-            assert!((d - b).abs() < 1e-6 || d == b, "{obj:?} node {v}: dijkstra {d} vs bellman-ford {b}");
-        }
-        // Reverse search gives costs to the source over incoming edges.
-        let rev = dijkstra(&g, obj, src, None, true);
-        let some = (0..n).find(|&v| v != src && rev.dist[v].is_finite()).unwrap();
-        let fwd = dijkstra(&g, obj, some, Some(src), false);
-        assert!((fwd.dist[src] - rev.dist[some]).abs() < 1e-9);
     }
 }
 
@@ -215,4 +219,65 @@ fn pareto_fronts_are_non_dominated_and_hold_both_optima() {
         some_front_has_interior_points |= pts.len() > 2;
     }
     assert!(some_front_has_interior_points);
+}
+
+/// Textbook Dijkstra (binary heap, one pop at a time) with the same edge
+/// weights and the same in-order float sums: every label-setting order must
+/// end at bit-identical distances.
+fn heap_dijkstra(g: &CellGraph<'_>, grid: &Grid, obj: Objective, src: usize) -> Vec<f64> {
+    use std::cmp::Reverse;
+    use std::collections::BinaryHeap;
+    let mut dist = vec![f64::INFINITY; g.n_cells()];
+    let mut heap = BinaryHeap::new();
+    dist[src] = 0.0;
+    heap.push(Reverse((0u64, src)));
+    while let Some(Reverse((bits, u))) = heap.pop() {
+        let d = f64::from_bits(bits);
+        if d > dist[u] {
+            continue;
+        }
+        let c = grid.cell(u);
+        for a in teevtol::flight::move_actions() {
+            let off = teevtol::flight::ACTION_OFFSETS[a];
+            let nb = [0, 1, 2].map(|i| c[i] as i64 + off[i] as i64);
+            if !grid.contains(nb) {
+                continue;
+            }
+            let v = grid.index(nb.map(|x| x as usize));
+            if !g.is_free(v) {
+                continue;
+            }
+            let nd = d + g.weight(obj, a, u, v);
+            if nd < dist[v] {
+                dist[v] = nd;
+                heap.push(Reverse((nd.to_bits(), v)));
+            }
+        }
+    }
+    dist
+}
+
+#[test]
+fn bucket_dijkstra_equals_textbook_dijkstra_bit_for_bit() {
+    // Strong wind over a larger city: many near-equal labels share a bucket,
+    // which a bucket width above the least edge weight would get wrong.
+    let spec = SyntheticSpec {
+        shape: [40, 32, 12],
+        wind_m_s: [14.0, -6.0],
+        building_cover: 0.2,
+        seed: 7,
+        ..Default::default()
+    };
+    for mode in [EnergyMode::Paper, EnergyMode::Extended] {
+        let world = synthetic_world(&spec, &EnergyConfig { mode, ..EnergyConfig::default() });
+        let g = CellGraph::new(&world.scenes[0], &world.model);
+        let src = world.grid().index(world.pools.stages[2][0].origin);
+        for obj in [Objective::Energy, Objective::Time, Objective::Weighted(0.02)] {
+            let want = heap_dijkstra(&g, world.grid(), obj, src);
+            let got = dijkstra(&g, obj, src, None, false);
+            let differ = want.iter().zip(&got.dist).filter(|(a, b)| a.to_bits() != b.to_bits()).count();
+            assert_eq!(differ, 0, "{mode:?} {obj:?}: {differ} distances differ from the textbook Dijkstra");
+            assert_eq!(got.settled, want.iter().filter(|d| d.is_finite()).count());
+        }
+    }
 }

@@ -1,9 +1,10 @@
-//! Single-objective Dijkstra over the implicit graph (monotone radix heap,
-//! lazy deletion, flat `f64` distance and `u32` parent arrays).
+//! Single-objective Dijkstra over the implicit graph: Dinitz's bucket queue
+//! (every edge weighs at least the bucket width, so a bucket is settled as a
+//! whole, in memory order), lazy deletion, one flat record per node.
 
+use super::buckets::Buckets;
 use super::graph::{CellGraph, Objective};
 use super::path::PlannedPath;
-use super::radix_heap::RadixHeap;
 
 /// Distances and parents of a (possibly early-stopped) search.
 #[derive(Clone, Debug)]
@@ -91,60 +92,87 @@ pub fn dijkstra(
             Objective::Weighted(w) => (w * lo_e + (1.0 - w) * t) * (1.0 - 1e-12),
         }
     });
-    let mut heap = RadixHeap::new();
+    // Bucket width a hair below the least edge weight, so a relaxation out of
+    // a bucket lands in a later one despite rounding (see buckets.rs).
+    let delta = lower.iter().copied().fold(f64::INFINITY, f64::min) * (1.0 - 1e-9);
+    let max_weight = match objective {
+        Objective::Energy => graph.model.max_move_energy_j(),
+        Objective::Time => {
+            graph.edges.iter().map(|e| graph.model.time_s(e.action as usize)).fold(0.0, f64::max)
+        }
+        Objective::Weighted(w) => {
+            let t = graph.edges.iter().map(|e| graph.model.time_s(e.action as usize)).fold(0.0, f64::max);
+            w * graph.model.max_move_energy_j() + (1.0 - w) * t
+        }
+    };
+    let mut queue = Buckets::new(delta, max_weight);
+    let mut done = vec![0u64; n.div_ceil(64)];
+    let mut bucket: Vec<u32> = Vec::new();
     let mut settled = 0;
     if solid[source] == 0 {
         nodes[source].dist = 0.0;
-        heap.push(0.0, source as u32);
+        queue.push_source(0.0, source as u32);
     }
-    while let Some((cost, node)) = heap.pop() {
-        let u = node as usize;
-        if let Some(next) = heap.peek_value() {
-            prefetch(nodes.as_ptr().wrapping_add(next as usize));
-        }
-        let me = nodes[u];
-        if cost > me.dist {
-            continue;
-        }
-        settled += 1;
-        if stop_at == Some(u) {
-            break;
-        }
-        let c = [u % nx, (u / nx) % ny, u / (nx * ny)];
-        let interior = c[0] >= 1 && c[0] + 1 < nx && c[1] >= 1 && c[1] + 1 < ny && c[2] >= 1 && c[2] + 1 < nz;
-        if interior {
-            for d in &deltas {
-                prefetch(nodes.as_ptr().wrapping_offset(u as isize + d));
-            }
-        }
-        for ((e, d), lo) in graph.edges.iter().zip(&deltas).zip(&lower) {
-            if !interior {
-                let inside = (0..3).all(|a| {
-                    let v = c[a] as isize + sign * e.d[a] as isize;
-                    v >= 0 && (v as usize) < graph.shape[a]
-                });
-                if !inside {
-                    continue;
+    // How far ahead in a bucket a node's neighbourhood is prefetched.
+    const AHEAD: usize = 8;
+    let (sy, sz) = (nx as isize, (nx * ny) as isize);
+    let rows: [isize; 9] = std::array::from_fn(|k| (k as isize % 3 - 1) * sy + (k as isize / 3 - 1) * sz);
+    'search: while queue.pop_bucket(&mut bucket) {
+        for (i, &node) in bucket.iter().enumerate() {
+            if let Some(&next) = bucket.get(i + AHEAD) {
+                // The node's record and the ends of the nine rows (dy, dz)
+                // that hold its neighbours, so their misses overlap.
+                let base = nodes.as_ptr().wrapping_add(next as usize);
+                for r in &rows {
+                    prefetch(base.wrapping_offset(r - 1));
+                    prefetch(base.wrapping_offset(r + 1));
                 }
             }
-            let v = u.wrapping_add_signed(*d);
-            let nv = &mut nodes[v];
-            // Weights are >= 0: a neighbour already at or below `cost`
-            // (settled, as good, or solid at -inf) cannot improve.
-            if nv.dist <= cost + lo {
+            let u = node as usize;
+            let (word, bit) = (u / 64, 1u64 << (u % 64));
+            if done[word] & bit != 0 {
                 continue;
             }
-            let a = e.action as usize;
-            let w = if reverse {
-                graph.weight_in(objective, a, nv.wind, me.wind)
-            } else {
-                graph.weight_in(objective, a, me.wind, nv.wind)
-            };
-            let nd = cost + w;
-            if nd < nv.dist {
-                nv.dist = nd;
-                nv.parent = node;
-                heap.push(nd, v as u32);
+            done[word] |= bit;
+            settled += 1;
+            if stop_at == Some(u) {
+                break 'search;
+            }
+            let me = nodes[u];
+            let cost = me.dist;
+            let c = [u % nx, (u / nx) % ny, u / (nx * ny)];
+            let interior =
+                c[0] >= 1 && c[0] + 1 < nx && c[1] >= 1 && c[1] + 1 < ny && c[2] >= 1 && c[2] + 1 < nz;
+            for ((e, d), lo) in graph.edges.iter().zip(&deltas).zip(&lower) {
+                if !interior {
+                    let inside = (0..3).all(|a| {
+                        let v = c[a] as isize + sign * e.d[a] as isize;
+                        v >= 0 && (v as usize) < graph.shape[a]
+                    });
+                    if !inside {
+                        continue;
+                    }
+                }
+                let v = u.wrapping_add_signed(*d);
+                let nv = &mut nodes[v];
+                // Weights are >= lo: a neighbour already at or below
+                // `cost + lo` (settled, as good, or solid at -inf) cannot
+                // improve, and its (costly) move cost is never computed.
+                if nv.dist <= cost + lo {
+                    continue;
+                }
+                let a = e.action as usize;
+                let w = if reverse {
+                    graph.weight_in(objective, a, nv.wind, me.wind)
+                } else {
+                    graph.weight_in(objective, a, me.wind, nv.wind)
+                };
+                let nd = cost + w;
+                if nd < nv.dist {
+                    nv.dist = nd;
+                    nv.parent = node;
+                    queue.push(nd, v as u32);
+                }
             }
         }
     }

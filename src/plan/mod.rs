@@ -24,6 +24,7 @@
 //! assert!((front.points.last().unwrap().time_s - t.time_s()).abs() < 1e-9);
 //! ```
 
+mod buckets;
 mod dijkstra;
 mod export;
 mod graph;

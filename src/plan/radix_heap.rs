@@ -39,13 +39,6 @@ impl RadixHeap {
         self.len += 1;
     }
 
-    /// Value of the item [`RadixHeap::pop`] returns next, when that is
-    /// already known without redistributing (for prefetching).
-    #[inline]
-    pub fn peek_value(&self) -> Option<u32> {
-        self.buckets[0].last().map(|e| e.1)
-    }
-
     #[inline]
     pub fn pop(&mut self) -> Option<(f64, u32)> {
         if self.len == 0 {
