@@ -5,6 +5,7 @@
 //!   weighted sum); the path's in-order cost sums equal what the
 //!   environment adds up when the path is replayed.
 //! - [`pareto_front`]: the exact (energy, time) front, BOA*.
+//! - [`CostToGo`]: the optimal next move from any cell to one destination.
 //!
 //! Invariants: pure, no IO, no edge list (neighbours come from precomputed
 //! offsets), the only cost is the flight stage's move cost.
@@ -26,6 +27,7 @@
 
 mod buckets;
 mod dijkstra;
+mod expert;
 mod export;
 mod graph;
 mod pareto;
@@ -33,6 +35,7 @@ mod path;
 mod radix_heap;
 
 pub use dijkstra::{dijkstra, shortest_path, ShortestPaths};
+pub use expert::CostToGo;
 pub use export::{path_json, path_vtk, PATH_SCHEMA};
 pub use graph::{CellGraph, Objective};
 pub use pareto::{pareto_front, ParetoFront, ParetoPoint};

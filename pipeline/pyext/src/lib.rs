@@ -287,6 +287,23 @@ impl PyWorld {
         plan::dijkstra(py, &self.world, field, origin, dest, objective, weight)
     }
 
+    /// The optimal next action from each of `cells` (int64 [N, 3]) towards
+    /// `dest`, int64 [N] (-1 at `dest` or where it cannot be reached): labels
+    /// for imitation learning at any state, from one reverse Dijkstra.
+    #[pyo3(signature = (field, dest, cells, objective="energy", weight=None))]
+    fn expert_actions<'py>(
+        &self,
+        py: Python<'py>,
+        field: usize,
+        dest: (usize, usize, usize),
+        cells: numpy::PyReadonlyArray2<'py, i64>,
+        objective: &str,
+        weight: Option<f64>,
+    ) -> PyResult<Bound<'py, PyArray1<i64>>> {
+        self.check_field(field)?;
+        plan::expert_actions(py, &self.world, field, dest, cells, objective, weight)
+    }
+
     /// Exact (energy_j, time_s) Pareto front, float64 [P, 2] sorted by energy.
     fn pareto<'py>(
         &self,

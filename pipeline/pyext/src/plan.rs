@@ -1,11 +1,11 @@
-//! `World.dijkstra` / `World.pareto`: the crate's planners, wrapped (run
+//! `World.dijkstra` / `World.pareto` / `World.expert_actions`: the crate's planners, wrapped (run
 //! with the GIL released).
 
-use numpy::{PyArray1, PyArray2, PyArrayMethods};
+use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use teevtol::flight::World;
-use teevtol::plan::{pareto_front, shortest_path, CellGraph, Objective};
+use teevtol::plan::{pareto_front, shortest_path, CellGraph, CostToGo, Objective};
 
 use crate::{path_dict, value_err};
 
@@ -19,6 +19,50 @@ fn endpoints(world: &World, o: (usize, usize, usize), d: (usize, usize, usize)) 
     Ok((g.index([o.0, o.1, o.2]), g.index([d.0, d.1, d.2])))
 }
 
+fn objective_of(objective: &str, weight: Option<f64>) -> PyResult<Objective> {
+    match (objective, weight) {
+        ("energy", None) => Ok(Objective::Energy),
+        ("time", None) => Ok(Objective::Time),
+        ("weighted", Some(w)) if (0.0..=1.0).contains(&w) => Ok(Objective::Weighted(w)),
+        _ => Err(value_err(format!(
+            "objective must be \"energy\", \"time\" or \"weighted\" with weight in [0, 1]; got {objective:?}, {weight:?}"
+        ))),
+    }
+}
+
+/// The optimal next action from each of `cells` ([N, 3]) towards `dest`
+/// (one reverse Dijkstra); -1 at the destination or where it is unreachable.
+pub(crate) fn expert_actions<'py>(
+    py: Python<'py>,
+    world: &World,
+    field: usize,
+    dest: (usize, usize, usize),
+    cells: PyReadonlyArray2<'py, i64>,
+    objective: &str,
+    weight: Option<f64>,
+) -> PyResult<Bound<'py, PyArray1<i64>>> {
+    let obj = objective_of(objective, weight)?;
+    let (_, d) = endpoints(world, dest, dest)?;
+    let cells = cells.as_array();
+    if cells.ncols() != 3 {
+        return Err(value_err(format!("cells must have shape [N, 3], found {:?}", cells.shape())));
+    }
+    let g = world.grid();
+    let mut idx = Vec::with_capacity(cells.nrows());
+    for (r, c) in cells.rows().into_iter().enumerate() {
+        if !(0..3).all(|a| c[a] >= 0 && (c[a] as usize) < g.shape[a]) {
+            return Err(value_err(format!("cells[{r}] = {c} outside the grid of shape {:?}", g.shape)));
+        }
+        idx.push(g.index([c[0] as usize, c[1] as usize, c[2] as usize]));
+    }
+    let actions: Vec<i64> = py.detach(|| {
+        let graph = CellGraph::new(&world.scenes[field], &world.model);
+        let ctg = CostToGo::new(&graph, obj, d);
+        idx.iter().map(|&i| ctg.best_move(&graph, i).map_or(-1, |a| a as i64)).collect()
+    });
+    Ok(PyArray1::from_vec(py, actions))
+}
+
 pub(crate) fn dijkstra<'py>(
     py: Python<'py>,
     world: &World,
@@ -28,16 +72,7 @@ pub(crate) fn dijkstra<'py>(
     objective: &str,
     weight: Option<f64>,
 ) -> PyResult<Option<Bound<'py, PyDict>>> {
-    let obj = match (objective, weight) {
-        ("energy", None) => Objective::Energy,
-        ("time", None) => Objective::Time,
-        ("weighted", Some(w)) if (0.0..=1.0).contains(&w) => Objective::Weighted(w),
-        _ => {
-            return Err(value_err(format!(
-                "objective must be \"energy\", \"time\" or \"weighted\" with weight in [0, 1]; got {objective:?}, {weight:?}"
-            )))
-        }
-    };
+    let obj = objective_of(objective, weight)?;
     let (o, d) = endpoints(world, origin, dest)?;
     let path = py.detach(|| {
         let g = CellGraph::new(&world.scenes[field], &world.model);
