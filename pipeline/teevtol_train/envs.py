@@ -127,6 +127,7 @@ class TrainEnv:
 
     def __init__(self, args):
         od = "" if args.synthetic else training_od(args.od, args.eval_pair_fraction, Path(args.out))
+        self.od_path = od
         cfg = env_config(args)
         self.world = make_world(args.winds, od, cfg, args.synthetic)
         self.venv = teevtol.UrbanWindVectorEnv(
