@@ -5,9 +5,11 @@
 # make train-ablations  ours w/o stage training and vanilla PPO (energy), for the paper's training figure
 # TRAIN_BUDGET_S / ABLATION_BUDGET_S: seconds of training per run (time-boxed; 2 cores).
 
-# The shipped policies: 780 s per strategy, then 1800 s of the γ = 0.999 phase for energy.
+# The shipped policies: 780 s per strategy; for energy a second 780 s run warm-started from Dijkstra
+# demonstrations (teevtol_train.expert), the better of the two shipped. ENERGY_PHASE2_S > 0 adds the
+# older γ = 0.999 second phase of the plain energy run.
 TRAIN_BUDGET_S ?= 780
-ENERGY_PHASE2_S ?= 1800
+ENERGY_PHASE2_S ?= 0
 ABLATION_BUDGET_S ?= 330
 TRAIN_PY := cd pipeline && ../$(PY)
 

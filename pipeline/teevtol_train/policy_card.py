@@ -58,12 +58,13 @@ def main() -> None:
         "inside the graph; metadata `teevtol.strategy`, `teevtol.wind_fields`). Beside each: `args.json` "
         "(every hyperparameter), `progress.csv` (per iteration: return, success rate, remaining distance, "
         "losses), `eval.csv` (greedy evaluation pairs during training, with the Dijkstra references), "
-        "`curves.png`, `summary.json` (wall time, fields).",
+        "`curves.png`, `summary.json` (wall time, fields), and for a policy warm-started from Dijkstra "
+        "demonstrations `bc.csv` (behaviour cloning and DAgger rounds: states, loss, agreement with the expert).",
         "",
         "## Training",
         "",
-        "| policy | wall time (s) on the shared 2 cores | env steps | training fields | held out during training |",
-        "|---|---|---|---|---|",
+        "| policy | wall time (s) on the shared 2 cores | env steps | warm start | training fields | held out during training |",
+        "|---|---|---|---|---|---|",
     ]
     for s in ("energy", "time", "all"):
         side = pol / s
@@ -74,8 +75,30 @@ def main() -> None:
         if (side / "progress.csv").exists():
             rows = list(csv.DictReader(open(side / "progress.csv")))
             steps = f"{int(rows[-1]['global_step']):,}" if rows else "?"
-        lines.append(f"| {s} | {summ['wall_s']:.0f} | {steps} | {', '.join(summ['train_fields'])} | "
+        warm = "none (PPO from scratch)"
+        demo = summ.get("demonstrations")
+        if demo:
+            warm = (f"{demo['episodes']} Dijkstra demonstrations ({demo['states']:,} states, "
+                    f"{demo.get('wall_s', 0):.0f} s to collect)")
+            if (side / "bc.csv").exists():
+                bc = list(csv.DictReader(open(side / "bc.csv")))
+                if bc:
+                    warm += (f", cloning + {int(bc[-1]['round'])} DAgger rounds ({int(bc[-1]['states']):,} states, "
+                             f"{100 * float(bc[-1]['accuracy']):.0f} % agreement)")
+        wall = summ["wall_s"] + (demo.get("wall_s", 0) if demo else 0)
+        lines.append(f"| {s} | {wall:.0f} | {steps} | {warm} | {', '.join(summ['train_fields'])} | "
                      f"{', '.join(summ['heldout_fields']) or '–'} |")
+    for s in ("energy", "time", "all"):
+        side = pol / s
+        if not (side / "summary.json").exists():
+            continue
+        sel = json.loads((side / "summary.json").read_text()).get("selection")
+        if sel:
+            fs, ws = sel["from_scratch"], sel["warm_started"]
+            lines += ["", f"`{s}`: two runs, {sel['rule']} decides (last greedy evaluation during training): "
+                      f"PPO from scratch {100 * fs['success']:.0f} % success, {fs['gap_pct']:.1f} % gap; "
+                      f"warm-started from demonstrations {100 * ws['success']:.0f} % success, "
+                      f"{ws['gap_pct']:.1f} % gap. Shipped: {sel['shipped'].replace('_', ' ')}."]
     lines += [
         "",
         f"## Reached (Rust evaluation through ort, greedy, `{os.path.relpath(a.eval, pol)}`)",

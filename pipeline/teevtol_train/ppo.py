@@ -44,6 +44,16 @@ Deviations from the paper's hyperparameter table, and why:
   between behaviour and update log-probs is absorbed by the clip; dropout is
   kept small (0.02) for that reason.
 
+Beyond the paper (``--expert DEMOS.npz``, used by ``make train`` for
+``energy``): the actor is first cloned from Dijkstra demonstrations
+(teevtol_train.expert) and refined by DAgger rounds, then PPO runs with a
+cloning term added to each minibatch (DAPG, Rajeswaran et al. 2018) and the
+observation statistics frozen at the demonstrations'. Pure PPO's energy
+policy flew near the time-optimal route in strong wind (measured 11-13 %
+above Dijkstra-energy on the training fields), because the energy optimum
+dives into the street canyons at ground level, a detour its exploration did
+not find.
+
     python -m teevtol_train.ppo --strategy energy --winds a.h5 b.h5 --od od.json --out runs/energy
 """
 
@@ -155,6 +165,20 @@ class Args:
     """warm start: take the weights and observation statistics of this checkpoint (a new run otherwise)"""
     progress: bool = True
     """tqdm progress bar"""
+    expert: str = ""
+    """demonstrations (.npz from teevtol_train.expert): behaviour cloning before PPO, then the DAPG term"""
+    bc_epochs: int = 20
+    """behaviour-cloning epochs over the demonstrations before the first rollout"""
+    bc_coef: float = 0.5
+    """weight of the cloning loss added to each PPO minibatch"""
+    bc_until: float = 1.0
+    """fraction of the budget over which the cloning weight decays linearly to 0 (DAPG); 0: constant"""
+    dagger_rounds: int = 0
+    """after cloning: rounds of DAgger (fly the cloned policy, label its states with the expert, refit)"""
+    dagger_pairs_per_field: int = 200
+    """training OD pairs flown per field in each DAgger round"""
+    critic_warmup_iters: int = 10
+    """after cloning: iterations that train only the critic, so the first policy updates see sane advantages"""
 
     def apply_variant(self) -> "Args":
         if self.variant == "nostage":
@@ -192,6 +216,25 @@ def parse_args(argv: list[str] | None = None) -> Args:
 def atomic_torch_save(obj, path: Path) -> None:
     tmp = path.with_name(f".{path.name}.tmp")
     torch.save(obj, tmp)
+    os.replace(tmp, path)
+
+
+def drop_rows_after(path: Path, global_step: int) -> None:
+    """Rewrites a CsvLog without its rows past ``global_step`` (atomically)."""
+    if not path.exists():
+        return
+    with open(path, newline="") as f:
+        rows = list(csv.DictReader(f))
+    if not rows:
+        return
+    keep = [r for r in rows if int(r["global_step"]) <= global_step]
+    if len(keep) == len(rows):
+        return
+    tmp = path.with_name(f".{path.name}.tmp")
+    with open(tmp, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
+        w.writeheader()
+        w.writerows(keep)
     os.replace(tmp, path)
 
 
@@ -306,11 +349,27 @@ def train(args: Args) -> Path:
         env.set_stage(ck.get("stage", 0))
         torch.set_rng_state(ck["torch_rng"])
         print(f"resumed from {ckpt_path} at step {global_step} (the env restarts its episodes)")
+        # Rows logged after the checkpoint belong to iterations that will run again.
+        for log in ("progress.csv", "eval.csv"):
+            drop_rows_after(out / log, global_step)
     elif args.init_from:
         ck = torch.load(args.init_from, map_location="cpu", weights_only=False)
         agent.load_state_dict(ck["agent"])
         obs_rms.load_state_dict(ck["obs_rms"])
         print(f"warm start from {args.init_from} (trained {ck['global_step']} steps)")
+    expert = None
+    if args.expert:
+        # The demonstrations aggregated by DAgger are kept beside the run, so a
+        # resumed run's cloning term sees the same data.
+        aggregated = out / "demonstrations.npz"
+        expert = load_expert(str(aggregated) if aggregated.exists() and global_step > 0 else args.expert)
+        if global_step == 0 and not args.init_from:
+            obs_rms.update(expert[0].numpy())
+            agent.obs_norm.set_stats(obs_rms)
+            expert = behaviour_clone(agent, expert, args, out, env)
+            tmp = out / ".demonstrations.tmp.npz"
+            np.savez_compressed(tmp, obs=expert[0].numpy(), action=expert[1].numpy())
+            os.replace(tmp, aggregated)
     progress_log = CsvLog(out / "progress.csv", PROGRESS_FIELDS)
     eval_log = CsvLog(out / "eval.csv", EVAL_FIELDS)
 
@@ -430,17 +489,27 @@ def train(args: Args) -> Path:
                     v_loss = 0.5 * ((newvalue - b_returns[mb_inds]) ** 2).mean()
                 entropy_loss = entropy.mean()
                 loss = pg_loss - args.ent_coef * entropy_loss + v_loss * args.vf_coef
+                if expert is not None and args.bc_coef > 0:
+                    e_inds = torch.randint(0, expert[1].shape[0], (minibatch_size // 4,))
+                    bc_loss = nn.functional.cross_entropy(agent.logits(expert[0][e_inds]), expert[1][e_inds])
+                    decay = max(1.0 - progress_frac() / args.bc_until, 0.0) if args.bc_until > 0 else 1.0
+                    loss = loss + args.bc_coef * decay * bc_loss
                 actor_opt.zero_grad()
                 critic_opt.zero_grad()
                 loss.backward()
                 nn.utils.clip_grad_norm_(agent.actor.parameters(), args.max_grad_norm)
                 nn.utils.clip_grad_norm_(agent.critic.parameters(), args.max_grad_norm)
-                actor_opt.step()
+                if expert is None or iteration > args.critic_warmup_iters:
+                    actor_opt.step()
                 critic_opt.step()
 
-        # Observation statistics move only between iterations.
-        obs_rms.update(b_obs.numpy())
-        agent.obs_norm.set_stats(obs_rms)
+        # Observation statistics move only between iterations, and not at all
+        # after cloning: the cloned actor's inputs would shift under it
+        # (measured: success on the training pairs fell from 12/18 to 2/18
+        # after one rollout's update of the statistics).
+        if expert is None:
+            obs_rms.update(b_obs.numpy())
+            agent.obs_norm.set_stats(obs_rms)
 
         # ---- log
         now = time.time()
@@ -487,6 +556,68 @@ def train(args: Args) -> Path:
     onnx_path = export_agent(agent, out / "policy.onnx", export_metadata(args, global_step))
     print(f"wrote {onnx_path} after {global_step} steps in {time.time() - start:.0f} s")
     return onnx_path
+
+
+def load_expert(path: str) -> tuple[torch.Tensor, torch.Tensor]:
+    d = np.load(path)
+    obs, act = torch.as_tensor(d["obs"], dtype=torch.float32), torch.as_tensor(d["action"], dtype=torch.long)
+    if obs.ndim != 2 or obs.shape[0] != act.shape[0] or obs.shape[0] == 0:
+        raise SystemExit(f"--expert {path}: expected obs [N, 22] and action [N] with N > 0, "
+                         f"found {tuple(obs.shape)} and {tuple(act.shape)}")
+    return obs, act
+
+
+def behaviour_clone(agent: Agent, expert: tuple[torch.Tensor, torch.Tensor], args: Args, out: Path,
+                    env: TrainEnv | None = None) -> tuple[torch.Tensor, torch.Tensor]:
+    """Cross-entropy on the expert's actions (actor only), then ``args.dagger_rounds`` of DAgger.
+
+    Each DAgger round flies the cloned policy (greedy) over training OD pairs
+    in the Rust env, labels every state it visits with the expert's action
+    there (``expert.dagger_states``) and refits on the aggregate. Logged to
+    ``out/bc.csv``; returns the aggregated demonstrations.
+    """
+    from . import expert as demos
+
+    obs, act = expert
+    opt = optim.Adam(agent.actor.parameters(), lr=1e-3, eps=args.adam_eps)
+    log = CsvLog(out / "bc.csv", ["round", "epoch", "states", "loss", "accuracy"])
+    pairs = []
+    if args.dagger_rounds > 0 and env is not None and env.od_path:
+        pairs = demos.training_pairs(env.od_path, env.world, args.dagger_pairs_per_field, args.seed + 1)
+        # The evaluation pairs are in every round, as they are in PPO's own
+        # draw (eval_pair_fraction): the far one is where the cloned policy
+        # crashed (measured: 3 of 18 training-field evaluation episodes).
+        pairs += [(f, tuple(p["origin"]), tuple(p["dest"])) for f in range(env.world.n_fields)
+                  for p in env.world.eval_pairs] * 4
+    batch = 2048
+    for rnd in range(args.dagger_rounds + 1 if pairs else 1):
+        if rnd > 0:
+            new_obs, new_act = demos.dagger_states(env.world, pairs, args.strategy, lambda o: greedy_actions(agent, o))
+            obs = torch.cat([obs, torch.as_tensor(new_obs)])
+            act = torch.cat([act, torch.as_tensor(new_act)])
+        n = obs.shape[0]
+        epochs = args.bc_epochs if rnd == 0 else max(args.bc_epochs // 3, 1)
+        for epoch in range(epochs):
+            agent.train()
+            perm = torch.randperm(n)
+            total = 0.0
+            for s in range(0, n, batch):
+                idx = perm[s : s + batch]
+                if idx.shape[0] < 2:  # BatchNorm needs two rows
+                    continue
+                loss = nn.functional.cross_entropy(agent.logits(obs[idx]), act[idx])
+                opt.zero_grad()
+                loss.backward()
+                nn.utils.clip_grad_norm_(agent.actor.parameters(), args.max_grad_norm)
+                opt.step()
+                total += loss.item() * idx.shape[0]
+            agent.eval()
+            with torch.no_grad():
+                acc = float((agent.logits(obs).argmax(1) == act).float().mean())
+            log.row(round=rnd, epoch=epoch + 1, states=n, loss=total / n, accuracy=acc)
+        print(f"behaviour cloning round {rnd}: {n} expert states, {epochs} epochs, loss {total / n:.3f}, "
+              f"greedy agreement {acc:.1%}")
+    return obs, act
 
 
 def save_checkpoint(path, args, agent, actor_opt, critic_opt, obs_rms, scaler, global_step, iteration, elapsed,

@@ -48,9 +48,22 @@ def run_one(args: Args, dest: Path | None, ship_onnx: bool = True) -> dict:
     subprocess.run(
         [sys.executable, str(ROOT / "pipeline/plots/train_curves.py"), str(out / "curves.png"), str(out)], check=False
     )
-    summary = {"strategy": args.strategy, "variant": args.variant, "wall_s": round(wall, 1),
+    # A resumed run's wall time is this call's; its PPO loop time (elapsed_s
+    # of the last progress row) spans every call.
+    import csv
+
+    rows = list(csv.DictReader(open(out / "progress.csv"))) if (out / "progress.csv").exists() else []
+    ppo_s = float(rows[-1]["elapsed_s"]) if rows else 0.0
+    summary = {"strategy": args.strategy, "variant": args.variant, "wall_s": round(max(wall, ppo_s), 1),
+               "ppo_s": round(ppo_s, 1),
                "train_fields": [Path(w).stem for w in args.winds],
                "heldout_fields": [Path(w).stem for w in args.eval_winds]}
+    if args.expert:
+        import numpy as np
+
+        demo = np.load(args.expert)
+        summary["demonstrations"] = {"file": Path(args.expert).name, "states": int(demo["action"].shape[0]),
+                                     **json.loads(str(demo["stats"]))}
     (out / "summary.json").write_text(json.dumps(summary, indent=2))
     if dest is not None:
         dest.mkdir(parents=True, exist_ok=True)
@@ -60,10 +73,59 @@ def run_one(args: Args, dest: Path | None, ship_onnx: bool = True) -> dict:
         else:
             side = dest / "ablations" / Path(args.out).name
         side.mkdir(parents=True, exist_ok=True)
-        for name in ("args.json", "progress.csv", "eval.csv", "curves.png", "summary.json"):
+        # A previous run's second-phase files must not sit beside this run's policy.
+        for stale in list(side.glob("phase2_*")) + [side / "bc.csv"]:
+            stale.unlink(missing_ok=True)
+        for name in ("args.json", "progress.csv", "eval.csv", "bc.csv", "curves.png", "summary.json"):
             if (out / name).exists():
                 shutil.copy2(out / name, side / name)
     return summary
+
+
+def demonstrations(strategy: str, base: dict, runs: Path, pairs_per_field: int, detour_prob: float,
+                   seed: int) -> str:
+    """The strategy's Dijkstra demonstrations on the training fields (``runs/<strategy>-expert.npz``, reused when present)."""
+    from . import expert
+    from .envs import make_world, training_od
+
+    path = runs / f"{strategy}-expert.npz"
+    if path.exists():
+        print(f"demonstrations: reusing {path}")
+        return str(path)
+    od = training_od(base["od"], Args().eval_pair_fraction, runs / f"{strategy}-expert")
+    world = make_world(base["winds"], od, {}, "")
+    data = expert.collect(world, expert.training_pairs(od, world, pairs_per_field, seed), strategy, seed, detour_prob)
+    return str(expert.save(data, path))
+
+
+def ship_better(plain: Path, warm: Path, dest: Path, strategy: str) -> bool:
+    """Ships the demonstration-warm-started run instead of the plain one when it is better.
+
+    Better = a higher success rate on the training fields' evaluation pairs,
+    or the same with a lower mean gap (the criterion ship_phase2 uses). The
+    shipped summary.json records both runs either way.
+    """
+    (s1, g1), (s2, g2) = last_eval(plain), last_eval(warm)
+    keep = s2 > s1 or (s2 == s1 and g2 < g1)
+    print(f"{strategy}: PPO from scratch success {s1:.0%}, gap {g1:.2f} %; warm-started from demonstrations "
+          f"success {s2:.0%}, gap {g2:.2f} % -> {'warm-started' if keep else 'from scratch'} shipped")
+    side = dest / strategy
+    if keep:
+        shutil.copy2(warm / "policy.onnx", dest / f"{strategy}.onnx")
+        for stale in side.glob("*"):
+            stale.unlink()
+        for name in ("args.json", "progress.csv", "eval.csv", "bc.csv", "curves.png", "summary.json"):
+            if (warm / name).exists():
+                shutil.copy2(warm / name, side / name)
+    summary = json.loads((side / "summary.json").read_text())
+    summary["selection"] = {
+        "rule": "higher success on the training fields' evaluation pairs, then lower mean gap",
+        "from_scratch": {"run": plain.name, "success": s1, "gap_pct": g1},
+        "warm_started": {"run": warm.name, "success": s2, "gap_pct": g2},
+        "shipped": "warm_started" if keep else "from_scratch",
+    }
+    (side / "summary.json").write_text(json.dumps(summary, indent=2))
+    return keep
 
 
 def last_eval(out: Path, split: str = "train") -> tuple[float, float]:
@@ -140,6 +202,17 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--energy-phase2-s", type=float, default=0.0,
                     help="seconds of the γ = 0.999 second phase for `energy` (0: none)")
     ap.add_argument("--only-energy-phase2", action="store_true")
+    ap.add_argument("--expert-strategies", nargs="*", default=["energy"],
+                    help="strategies warm-started from Dijkstra demonstrations (teevtol_train.expert); none: pure PPO")
+    ap.add_argument("--expert-pairs-per-field", type=int, default=400)
+    ap.add_argument("--expert-detour-prob", type=float, default=0.1)
+    ap.add_argument("--bc-epochs", type=int, default=60)
+    ap.add_argument("--dagger-rounds", type=int, default=5)
+    ap.add_argument("--expert-hidden", type=int, default=256,
+                    help="hidden width of the warm-started run (cloning needs more than PPO's 64: "
+                         "82 %% vs 92 %% agreement with the expert, measured)")
+    ap.add_argument("--bc-until", type=float, default=0.0,
+                    help="fraction of the budget over which the cloning term decays to 0 (0: constant)")
     a = ap.parse_args(argv)
     winds_dir = Path(a.winds_dir)
     train_w = existing(TRAIN_FIELDS, winds_dir)
@@ -158,6 +231,13 @@ def main(argv: list[str] | None = None) -> None:
             args = Args(strategy=s, variant="ours", out=str(runs / s), time_budget_s=a.budget_s, init_from=init,
                         **base).apply_variant()
             summaries.append(run_one(args, Path(a.dest)))
+            if s in a.expert_strategies:
+                demo = demonstrations(s, base, runs, a.expert_pairs_per_field, a.expert_detour_prob, a.seed)
+                eargs = Args(strategy=s, variant="ours", out=str(runs / f"{s}-expert"), time_budget_s=a.budget_s,
+                             expert=demo, bc_epochs=a.bc_epochs, dagger_rounds=a.dagger_rounds, bc_until=a.bc_until,
+                             hidden=a.expert_hidden, **base).apply_variant()
+                summaries.append(run_one(eargs, None))
+                ship_better(runs / s, runs / f"{s}-expert", Path(a.dest), s)
         if "energy" in a.strategies and a.energy_phase2_s > 0:
             finetune_energy(base, runs, Path(a.dest), a.energy_phase2_s)
     if a.ablations or a.only_ablations:

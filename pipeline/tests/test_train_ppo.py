@@ -72,3 +72,14 @@ def test_variant_presets():
     assert n.curriculum is False and n.layer_norm and n.reward_scaling
     with pytest.raises(SystemExit):
         Args(variant="nope").apply_variant()
+
+
+def test_resume_drops_rows_logged_after_the_checkpoint(inputs, tmp_path):
+    # A run killed between checkpoints logged iterations the resumed run repeats.
+    args = small_args(inputs, tmp_path / "k", total_timesteps=64 * 16 * 2)
+    train(args)
+    with open(tmp_path / "k" / "progress.csv", "a") as f:
+        f.write("3,3072,9.9,1,0,0,0,0,0,0,0,0,0,0,0\n")
+    train(small_args(inputs, tmp_path / "k", total_timesteps=64 * 16 * 3))
+    steps = [int(r["global_step"]) for r in csv.DictReader(open(tmp_path / "k" / "progress.csv"))]
+    assert steps == [1024, 2048, 3072]

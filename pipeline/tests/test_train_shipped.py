@@ -1,0 +1,57 @@
+"""`make train`'s choice between the plain and the demonstration-warm-started run (train_shipped.ship_better)."""
+
+from __future__ import annotations
+
+import csv
+import json
+import sys
+from pathlib import Path
+
+import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from teevtol_train import train_shipped  # noqa: E402
+from teevtol_train.ppo import EVAL_FIELDS  # noqa: E402
+
+
+def fake_run(d: Path, outcomes: list[tuple[bool, float]], tag: str) -> Path:
+    d.mkdir(parents=True)
+    with open(d / "eval.csv", "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=EVAL_FIELDS)
+        w.writeheader()
+        for step in (100, 200):  # only the last evaluation counts
+            for i, (ok, gap) in enumerate(outcomes):
+                w.writerow({"iteration": 1, "global_step": step, "elapsed_s": 1.0, "split": "train",
+                            "field": "F", "od": f"OD{i + 1}", "success": ok if step == 200 else False,
+                            "cause": "success" if ok else "collision", "gap_pct": gap})
+    (d / "policy.onnx").write_text(tag)
+    (d / "summary.json").write_text(json.dumps({"strategy": "energy", "run": tag}))
+    (d / "args.json").write_text("{}")
+    return d
+
+
+@pytest.mark.parametrize(
+    "plain,warm,shipped",
+    [
+        ([(True, 12.0), (True, 11.0)], [(True, 2.0), (True, 3.0)], "warm_started"),  # same success, lower gap
+        ([(True, 12.0), (True, 11.0)], [(True, 1.0), (False, 0.0)], "from_scratch"),  # lower success loses
+        ([(True, 12.0), (False, 0.0)], [(True, 30.0), (True, 30.0)], "warm_started"),  # higher success wins
+    ],
+)
+def test_ship_better_prefers_success_then_gap(tmp_path, plain, warm, shipped):
+    p = fake_run(tmp_path / "runs" / "energy", plain, "plain")
+    w = fake_run(tmp_path / "runs" / "energy-expert", warm, "warm")
+    dest = tmp_path / "policies"
+    (dest / "energy").mkdir(parents=True)
+    (dest / "energy.onnx").write_text("plain")
+    (dest / "energy" / "summary.json").write_text((p / "summary.json").read_text())
+    (dest / "energy" / "phase2_eval.csv").write_text("stale")
+    kept = train_shipped.ship_better(p, w, dest, "energy")
+    assert kept == (shipped == "warm_started")
+    assert (dest / "energy.onnx").read_text() == ("warm" if kept else "plain")
+    summary = json.loads((dest / "energy" / "summary.json").read_text())
+    assert summary["run"] == ("warm" if kept else "plain")
+    assert summary["selection"]["shipped"] == shipped
+    assert summary["selection"]["warm_started"]["success"] == sum(ok for ok, _ in warm) / len(warm)
+    assert (dest / "energy" / "phase2_eval.csv").exists() == (not kept)
