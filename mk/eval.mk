@@ -17,7 +17,7 @@ eval: build
 paper-figures: build/.venv-stamp
 	$(PY) pipeline/plots/report_paths.py results/eval/eval.json results/figures --winds-dir assets/winds --od OD3
 	@if [ -f assets/policies/ablations/energy-vanilla/progress.csv ]; then \
-		$(PY) pipeline/plots/train_curves.py --paper results/figures/training.png assets/policies/energy \
+		$(PY) pipeline/plots/train_curves.py --paper results/figures/training.png $(OURS_RUN) \
 			assets/policies/ablations/energy-nostage assets/policies/ablations/energy-vanilla; \
 	else echo "no ablation logs (make train-ablations); training figure skipped"; fi
 

@@ -23,7 +23,9 @@ train-ablations: build/.venv-stamp pyext
 	$(TRAIN_PY) -m teevtol_train.train_shipped --only-ablations --ablation-budget-s $(ABLATION_BUDGET_S) \
 		--winds-dir ../assets/winds --od ../assets/od/helsinki.json --runs ../runs/train
 
-# The paper's training figure from the shipped energy run and the two ablations.
+# The paper's training figure: PPO from scratch (the shipped energy run, or its archived copy when
+# the demonstration-warm-started run was shipped) and the two ablations.
+OURS_RUN = $(if $(wildcard assets/policies/ablations/energy/progress.csv),assets/policies/ablations/energy,assets/policies/energy)
 train-figure:
 	$(PY) pipeline/plots/train_curves.py --paper results/figures/training.png \
-		assets/policies/energy assets/policies/ablations/energy-nostage assets/policies/ablations/energy-vanilla
+		$(OURS_RUN) assets/policies/ablations/energy-nostage assets/policies/ablations/energy-vanilla

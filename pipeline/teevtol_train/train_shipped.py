@@ -117,6 +117,7 @@ def ship_better(plain: Path, warm: Path, dest: Path, strategy: str) -> bool:
         for name in ("args.json", "progress.csv", "eval.csv", "bc.csv", "curves.png", "summary.json"):
             if (warm / name).exists():
                 shutil.copy2(warm / name, side / name)
+    archive_alternative(warm if not keep else plain, dest)
     summary = json.loads((side / "summary.json").read_text())
     summary["selection"] = {
         "rule": "higher success on the training fields' evaluation pairs, then lower mean gap",
@@ -126,6 +127,17 @@ def ship_better(plain: Path, warm: Path, dest: Path, strategy: str) -> bool:
     }
     (side / "summary.json").write_text(json.dumps(summary, indent=2))
     return keep
+
+
+def archive_alternative(run: Path, dest: Path) -> Path:
+    """The small files of the run not shipped, in ``dest/ablations/<run name>/`` (the paper's training
+    figure takes PPO from scratch from there when the warm-started run is shipped)."""
+    side = dest / "ablations" / run.name
+    side.mkdir(parents=True, exist_ok=True)
+    for name in ("args.json", "progress.csv", "eval.csv", "bc.csv", "curves.png", "summary.json"):
+        if (run / name).exists():
+            shutil.copy2(run / name, side / name)
+    return side
 
 
 def last_eval(out: Path, split: str = "train") -> tuple[float, float]:

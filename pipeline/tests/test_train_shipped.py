@@ -55,3 +55,6 @@ def test_ship_better_prefers_success_then_gap(tmp_path, plain, warm, shipped):
     assert summary["selection"]["shipped"] == shipped
     assert summary["selection"]["warm_started"]["success"] == sum(ok for ok, _ in warm) / len(warm)
     assert (dest / "energy" / "phase2_eval.csv").exists() == (not kept)
+    # The run not shipped is kept for the record (and the paper's training figure).
+    other = dest / "ablations" / ("energy" if kept else "energy-expert")
+    assert json.loads((other / "summary.json").read_text())["run"] == ("plain" if kept else "warm")
