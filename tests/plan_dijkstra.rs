@@ -121,17 +121,7 @@ fn dijkstra_matches_bellman_ford_on_a_synthetic_city() {
                     if !bf[u].is_finite() {
                         continue;
                     }
-                    let c = grid.cell(u);
-                    for a in teevtol::flight::move_actions() {
-                        let off = teevtol::flight::ACTION_OFFSETS[a];
-                        let nb = [0, 1, 2].map(|i| c[i] as i64 + off[i] as i64);
-                        if !grid.contains(nb) {
-                            continue;
-                        }
-                        let v = grid.index(nb.map(|x| x as usize));
-                        if !g.is_free(v) {
-                            continue;
-                        }
+                    for (a, v) in free_moves(&g, grid, u) {
                         let nd = bf[u] + g.weight(obj, a, u, v);
                         if nd < bf[v] - 1e-12 {
                             bf[v] = nd;
@@ -221,6 +211,22 @@ fn pareto_fronts_are_non_dominated_and_hold_both_optima() {
     assert!(some_front_has_interior_points);
 }
 
+/// (action, neighbour) of every move from `u` into a free cell, written out
+/// independently of the planner's own neighbour walk.
+fn free_moves(g: &CellGraph<'_>, grid: &Grid, u: usize) -> Vec<(usize, usize)> {
+    let c = grid.cell(u);
+    teevtol::flight::move_actions()
+        .filter_map(|a| {
+            let off = teevtol::flight::ACTION_OFFSETS[a];
+            let nb = [0, 1, 2].map(|i| c[i] as i64 + off[i] as i64);
+            grid.contains(nb)
+                .then(|| grid.index(nb.map(|x| x as usize)))
+                .filter(|&v| g.is_free(v))
+                .map(|v| (a, v))
+        })
+        .collect()
+}
+
 /// Textbook Dijkstra (binary heap, one pop at a time) with the same edge
 /// weights and the same in-order float sums: every label-setting order must
 /// end at bit-identical distances.
@@ -236,17 +242,7 @@ fn heap_dijkstra(g: &CellGraph<'_>, grid: &Grid, obj: Objective, src: usize) -> 
         if d > dist[u] {
             continue;
         }
-        let c = grid.cell(u);
-        for a in teevtol::flight::move_actions() {
-            let off = teevtol::flight::ACTION_OFFSETS[a];
-            let nb = [0, 1, 2].map(|i| c[i] as i64 + off[i] as i64);
-            if !grid.contains(nb) {
-                continue;
-            }
-            let v = grid.index(nb.map(|x| x as usize));
-            if !g.is_free(v) {
-                continue;
-            }
+        for (a, v) in free_moves(g, grid, u) {
             let nd = d + g.weight(obj, a, u, v);
             if nd < dist[v] {
                 dist[v] = nd;
