@@ -58,8 +58,12 @@ def collect(world, pairs: list[tuple[int, tuple, tuple]], strategy: str, seed: i
         from tqdm import tqdm
 
         it = tqdm(pairs, desc=f"expert {strategy}", unit="ep")
+
+    def plan_from(field, cell, dest):
+        return world.dijkstra(field, tuple(int(x) for x in cell), dest, objective=objective, weight=weight)
+
     for field, origin, dest in it:
-        plan = world.dijkstra(field, origin, dest, objective=objective, weight=weight)
+        plan = plan_from(field, origin, dest)
         if plan is None:
             stats["unreachable"] += 1
             continue
@@ -89,7 +93,7 @@ def collect(world, pairs: list[tuple[int, tuple, tuple]], strategy: str, seed: i
             if expert:
                 k += 1
             else:
-                plan = world.dijkstra(field, tuple(int(x) for x in cell), dest, objective=objective, weight=weight)
+                plan = plan_from(field, cell, dest)
                 stats["replans"] += 1
                 if plan is None:
                     break
@@ -112,8 +116,11 @@ def relabel(world, fields: np.ndarray, obs: np.ndarray, strategy: str) -> np.nda
     labels = np.full(len(obs), -1, np.int64)
     keys = np.concatenate([fields[:, None], dests], axis=1)
     uniq, inverse = np.unique(keys, axis=0, return_inverse=True)
+    # Rows of each (field, destination) group as slices of one stable sort.
+    order = np.argsort(inverse.ravel(), kind="stable")
+    bounds = np.searchsorted(inverse.ravel()[order], np.arange(len(uniq) + 1))
     for g, (f, dx, dy, dz) in enumerate(uniq):
-        rows = np.nonzero(inverse.ravel() == g)[0]
+        rows = order[bounds[g]:bounds[g + 1]]
         labels[rows] = world.expert_actions(int(f), (int(dx), int(dy), int(dz)), cells[rows], objective=objective,
                                             weight=weight)
     return labels

@@ -66,11 +66,19 @@ def main() -> None:
         "| policy | wall time (s) on the shared 2 cores | env steps | warm start | training fields | held out during training |",
         "|---|---|---|---|---|---|",
     ]
+    selections = []
     for s in ("energy", "time", "all"):
         side = pol / s
         if not (side / "summary.json").exists():
             continue
         summ = json.loads((side / "summary.json").read_text())
+        sel = summ.get("selection")
+        if sel:
+            fs, ws = sel["from_scratch"], sel["warm_started"]
+            selections += ["", f"`{s}`: two runs, {sel['rule']} decides (last greedy evaluation during training): "
+                           f"PPO from scratch {100 * fs['success']:.0f} % success, {fs['gap_pct']:.1f} % gap; "
+                           f"warm-started from demonstrations {100 * ws['success']:.0f} % success, "
+                           f"{ws['gap_pct']:.1f} % gap. Shipped: {sel['shipped'].replace('_', ' ')}."]
         steps = "?"
         if (side / "progress.csv").exists():
             rows = list(csv.DictReader(open(side / "progress.csv")))
@@ -88,17 +96,7 @@ def main() -> None:
         wall = summ["wall_s"] + (demo.get("wall_s", 0) if demo else 0)
         lines.append(f"| {s} | {wall:.0f} | {steps} | {warm} | {', '.join(summ['train_fields'])} | "
                      f"{', '.join(summ['heldout_fields']) or '–'} |")
-    for s in ("energy", "time", "all"):
-        side = pol / s
-        if not (side / "summary.json").exists():
-            continue
-        sel = json.loads((side / "summary.json").read_text()).get("selection")
-        if sel:
-            fs, ws = sel["from_scratch"], sel["warm_started"]
-            lines += ["", f"`{s}`: two runs, {sel['rule']} decides (last greedy evaluation during training): "
-                      f"PPO from scratch {100 * fs['success']:.0f} % success, {fs['gap_pct']:.1f} % gap; "
-                      f"warm-started from demonstrations {100 * ws['success']:.0f} % success, "
-                      f"{ws['gap_pct']:.1f} % gap. Shipped: {sel['shipped'].replace('_', ' ')}."]
+    lines += selections
     lines += [
         "",
         f"## Reached (Rust evaluation through ort, greedy, `{os.path.relpath(a.eval, pol)}`)",

@@ -367,9 +367,10 @@ def train(args: Args) -> Path:
             obs_rms.update(expert[0].numpy())
             agent.obs_norm.set_stats(obs_rms)
             expert = behaviour_clone(agent, expert, args, out, env)
-            tmp = out / ".demonstrations.tmp.npz"
-            np.savez_compressed(tmp, obs=expert[0].numpy(), action=expert[1].numpy())
-            os.replace(tmp, aggregated)
+            from .expert import save as save_demonstrations
+
+            save_demonstrations({"obs": expert[0].numpy(), "action": expert[1].numpy(),
+                                 "stats": {"aggregated_from": args.expert}}, aggregated)
     progress_log = CsvLog(out / "progress.csv", PROGRESS_FIELDS)
     eval_log = CsvLog(out / "eval.csv", EVAL_FIELDS)
 

@@ -15,6 +15,7 @@ the script works while the wind stage is still producing assets.
 from __future__ import annotations
 
 import argparse
+import csv
 import dataclasses
 import json
 import shutil
@@ -50,8 +51,6 @@ def run_one(args: Args, dest: Path | None, ship_onnx: bool = True) -> dict:
     )
     # A resumed run's wall time is this call's; its PPO loop time (elapsed_s
     # of the last progress row) spans every call.
-    import csv
-
     rows = list(csv.DictReader(open(out / "progress.csv"))) if (out / "progress.csv").exists() else []
     ppo_s = float(rows[-1]["elapsed_s"]) if rows else 0.0
     summary = {"strategy": args.strategy, "variant": args.variant, "wall_s": round(max(wall, ppo_s), 1),
@@ -76,9 +75,7 @@ def run_one(args: Args, dest: Path | None, ship_onnx: bool = True) -> dict:
         # A previous run's second-phase files must not sit beside this run's policy.
         for stale in list(side.glob("phase2_*")) + [side / "bc.csv"]:
             stale.unlink(missing_ok=True)
-        for name in ("args.json", "progress.csv", "eval.csv", "bc.csv", "curves.png", "summary.json"):
-            if (out / name).exists():
-                shutil.copy2(out / name, side / name)
+        copy_run_files(out, side)
     return summary
 
 
@@ -114,9 +111,7 @@ def ship_better(plain: Path, warm: Path, dest: Path, strategy: str) -> bool:
         shutil.copy2(warm / "policy.onnx", dest / f"{strategy}.onnx")
         for stale in side.glob("*"):
             stale.unlink()
-        for name in ("args.json", "progress.csv", "eval.csv", "bc.csv", "curves.png", "summary.json"):
-            if (warm / name).exists():
-                shutil.copy2(warm / name, side / name)
+        copy_run_files(warm, side)
     archive_alternative(warm if not keep else plain, dest)
     summary = json.loads((side / "summary.json").read_text())
     summary["selection"] = {
@@ -134,15 +129,22 @@ def archive_alternative(run: Path, dest: Path) -> Path:
     figure takes PPO from scratch from there when the warm-started run is shipped)."""
     side = dest / "ablations" / run.name
     side.mkdir(parents=True, exist_ok=True)
-    for name in ("args.json", "progress.csv", "eval.csv", "bc.csv", "curves.png", "summary.json"):
+    copy_run_files(run, side)
+    return side
+
+
+# What of a run sits beside its ONNX file (checkpoints stay under runs/).
+RUN_FILES = ("args.json", "progress.csv", "eval.csv", "bc.csv", "curves.png", "summary.json")
+
+
+def copy_run_files(run: Path, side: Path) -> None:
+    for name in RUN_FILES:
         if (run / name).exists():
             shutil.copy2(run / name, side / name)
-    return side
 
 
 def last_eval(out: Path, split: str = "train") -> tuple[float, float]:
     """(success rate, mean own-objective gap %) of the last evaluation in ``out/eval.csv``."""
-    import csv
     import math
 
     rows = list(csv.DictReader(open(out / "eval.csv")))

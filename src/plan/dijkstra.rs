@@ -95,15 +95,11 @@ pub fn dijkstra(
     // Bucket width a hair below the least edge weight, so a relaxation out of
     // a bucket lands in a later one despite rounding (see buckets.rs).
     let delta = lower.iter().copied().fold(f64::INFINITY, f64::min) * (1.0 - 1e-9);
+    let max_t = graph.edges.iter().map(|e| graph.model.time_s(e.action as usize)).fold(0.0, f64::max);
     let max_weight = match objective {
         Objective::Energy => graph.model.max_move_energy_j(),
-        Objective::Time => {
-            graph.edges.iter().map(|e| graph.model.time_s(e.action as usize)).fold(0.0, f64::max)
-        }
-        Objective::Weighted(w) => {
-            let t = graph.edges.iter().map(|e| graph.model.time_s(e.action as usize)).fold(0.0, f64::max);
-            w * graph.model.max_move_energy_j() + (1.0 - w) * t
-        }
+        Objective::Time => max_t,
+        Objective::Weighted(w) => w * graph.model.max_move_energy_j() + (1.0 - w) * max_t,
     };
     let mut queue = Buckets::new(delta, max_weight);
     let mut done = vec![0u64; n.div_ceil(64)];

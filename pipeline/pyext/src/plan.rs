@@ -9,14 +9,17 @@ use teevtol::plan::{pareto_front, shortest_path, CellGraph, CostToGo, Objective}
 
 use crate::{path_dict, value_err};
 
-fn endpoints(world: &World, o: (usize, usize, usize), d: (usize, usize, usize)) -> PyResult<(usize, usize)> {
+fn cell_index(world: &World, c: (usize, usize, usize)) -> PyResult<usize> {
     let g = world.grid();
-    for c in [[o.0, o.1, o.2], [d.0, d.1, d.2]] {
-        if !(0..3).all(|a| c[a] < g.shape[a]) {
-            return Err(value_err(format!("cell {c:?} outside the grid of shape {:?}", g.shape)));
-        }
+    let c = [c.0, c.1, c.2];
+    if !(0..3).all(|a| c[a] < g.shape[a]) {
+        return Err(value_err(format!("cell {c:?} outside the grid of shape {:?}", g.shape)));
     }
-    Ok((g.index([o.0, o.1, o.2]), g.index([d.0, d.1, d.2])))
+    Ok(g.index(c))
+}
+
+fn endpoints(world: &World, o: (usize, usize, usize), d: (usize, usize, usize)) -> PyResult<(usize, usize)> {
+    Ok((cell_index(world, o)?, cell_index(world, d)?))
 }
 
 fn objective_of(objective: &str, weight: Option<f64>) -> PyResult<Objective> {
@@ -42,7 +45,7 @@ pub(crate) fn expert_actions<'py>(
     weight: Option<f64>,
 ) -> PyResult<Bound<'py, PyArray1<i64>>> {
     let obj = objective_of(objective, weight)?;
-    let (_, d) = endpoints(world, dest, dest)?;
+    let d = cell_index(world, dest)?;
     let cells = cells.as_array();
     if cells.ncols() != 3 {
         return Err(value_err(format!("cells must have shape [N, 3], found {:?}", cells.shape())));
