@@ -12,11 +12,6 @@ use teevtol::plan::{shortest_path, CellGraph, Objective};
 use teevtol::wind::{write_asset, WriteOptions};
 use teevtol::Grid;
 
-/// HDF5 opens files without O_CLOEXEC: a CLI child spawned by one test
-/// inherits another test's half-written file and its lock, so these tests
-/// take turns.
-static SERIAL: std::sync::Mutex<()> = std::sync::Mutex::new(());
-
 fn write_fixture(dir: &Path) -> (Vec<PathBuf>, PathBuf) {
     let grid = Grid { origin: [-300.0, -200.0, 0.0], spacing: [10.0; 3], shape: [60, 40, 8] };
     let solid = synthetic_solid(&grid, 0.1, 5);
@@ -45,7 +40,6 @@ fn write_fixture(dir: &Path) -> (Vec<PathBuf>, PathBuf) {
 
 #[test]
 fn assets_load_into_a_world_whose_paths_replay_exactly() {
-    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     let dir = tempfile::tempdir().unwrap();
     let (winds, od_path) = write_fixture(dir.path());
     let aw = load_world(&winds, &od_path, &EnergyConfig::default()).unwrap();
@@ -77,7 +71,6 @@ fn assets_load_into_a_world_whose_paths_replay_exactly() {
 
 #[test]
 fn baselines_cli_writes_tables_paths_vtk_and_fronts() {
-    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     let dir = tempfile::tempdir().unwrap();
     let (_winds, od_path) = write_fixture(dir.path());
     let out = dir.path().join("out");

@@ -15,7 +15,7 @@ use std::str::FromStr;
 use hdf5::types::VarLenUnicode;
 
 use super::error::WindError;
-use super::h5ds;
+use super::{h5ds, h5file};
 use super::{WindField, WindMeta};
 use crate::Grid;
 
@@ -130,7 +130,7 @@ pub fn write_asset(path: &Path, field: &WindField, opts: &WriteOptions) -> Resul
 fn write_to(path: &Path, field: &WindField, opts: &WriteOptions) -> Result<(), WindError> {
     let g = &field.grid;
     let [nx, ny, nz] = g.shape;
-    let file = hdf5::File::create(path).map_err(h5err(path, "creating the file"))?;
+    let file = h5file::open(path, h5file::Mode::Create).map_err(h5err(path, "creating the file"))?;
 
     // Coordinates first: they become the dimension scales.
     let mut scales = Vec::with_capacity(3);
@@ -374,7 +374,7 @@ fn open(path: &Path) -> Result<hdf5::File, WindError> {
             cause: std::io::Error::new(std::io::ErrorKind::NotFound, "no such file"),
         });
     }
-    hdf5::File::open(path).map_err(h5err(path, "opening (is it an HDF5 file?)"))
+    h5file::open(path, h5file::Mode::Read).map_err(h5err(path, "opening (is it an HDF5 file?)"))
 }
 
 fn header_of(file: &hdf5::File, path: &Path) -> Result<AssetHeader, WindError> {
@@ -576,7 +576,7 @@ mod tests {
         let p = dir.path().join("x.h5");
         write_asset(&p, &sample(), &WriteOptions::default()).unwrap();
         {
-            let f = hdf5::File::open_rw(&p).unwrap();
+            let f = h5file::open(&p, h5file::Mode::ReadWrite).unwrap();
             f.delete_attr("schema").unwrap();
             f.new_attr::<VarLenUnicode>()
                 .shape(())
@@ -591,7 +591,7 @@ mod tests {
         let p2 = dir.path().join("y.h5");
         write_asset(&p2, &sample(), &WriteOptions::default()).unwrap();
         {
-            let f = hdf5::File::open_rw(&p2).unwrap();
+            let f = h5file::open(&p2, h5file::Mode::ReadWrite).unwrap();
             f.unlink("w").unwrap();
             f.new_dataset::<f32>().shape((1, 2, 3)).create("w").unwrap();
         }

@@ -8,6 +8,7 @@ mod asset;
 mod error;
 mod field;
 mod h5ds;
+mod h5file;
 mod vti;
 
 pub use asset::{
