@@ -108,10 +108,7 @@ def ship_better(plain: Path, warm: Path, dest: Path, strategy: str) -> bool:
           f"success {s2:.0%}, gap {g2:.2f} % -> {'warm-started' if keep else 'from scratch'} shipped")
     side = dest / strategy
     if keep:
-        shutil.copy2(warm / "policy.onnx", dest / f"{strategy}.onnx")
-        for stale in side.glob("*"):
-            stale.unlink()
-        copy_run_files(warm, side)
+        ship_run(warm, dest, strategy)
     archive_alternative(warm if not keep else plain, dest)
     summary = json.loads((side / "summary.json").read_text())
     summary["selection"] = {
@@ -122,6 +119,16 @@ def ship_better(plain: Path, warm: Path, dest: Path, strategy: str) -> bool:
     }
     (side / "summary.json").write_text(json.dumps(summary, indent=2))
     return keep
+
+
+def ship_run(run: Path, dest: Path, strategy: str) -> None:
+    """``run``'s policy becomes ``dest/<strategy>.onnx``, its small files ``dest/<strategy>/``."""
+    side = dest / strategy
+    side.mkdir(parents=True, exist_ok=True)
+    shutil.copy2(run / "policy.onnx", dest / f"{strategy}.onnx")
+    for stale in side.glob("*"):
+        stale.unlink()
+    copy_run_files(run, side)
 
 
 def archive_alternative(run: Path, dest: Path) -> Path:
@@ -227,12 +234,20 @@ def main(argv: list[str] | None = None) -> None:
                          "82 %% vs 92 %% agreement with the expert, measured)")
     ap.add_argument("--bc-until", type=float, default=0.0,
                     help="fraction of the budget over which the cloning term decays to 0 (0: constant)")
+    ap.add_argument("--train-fields", nargs="+", default=TRAIN_FIELDS,
+                    help="wind fields trained on (default: the paper's Table I fields)")
+    ap.add_argument("--heldout-fields", nargs="*", default=HELDOUT_FIELDS,
+                    help="wind fields evaluated during training but never trained on")
+    ap.add_argument("--expert-only", action="store_true",
+                    help="for the --expert-strategies, skip PPO from scratch and ship the warm-started run")
     a = ap.parse_args(argv)
+    if overlap := set(a.train_fields) & set(a.heldout_fields):
+        sys.exit(f"fields both trained on and held out: {' '.join(sorted(overlap))}")
     winds_dir = Path(a.winds_dir)
-    train_w = existing(TRAIN_FIELDS, winds_dir)
-    held_w = existing(HELDOUT_FIELDS, winds_dir)
+    train_w = existing(a.train_fields, winds_dir)
+    held_w = existing(a.heldout_fields, winds_dir)
     if not train_w:
-        sys.exit(f"no training fields in {winds_dir} (expected {' '.join(TRAIN_FIELDS)}); run `make winds` first")
+        sys.exit(f"no training fields in {winds_dir} (expected {' '.join(a.train_fields)}); run `make winds` first")
     runs = Path(a.runs)
     summaries = []
     base = dict(winds=train_w, eval_winds=held_w, od=a.od, num_envs=a.num_envs, seed=a.seed)
@@ -242,16 +257,21 @@ def main(argv: list[str] | None = None) -> None:
     if not a.only_ablations:
         for s in a.strategies:
             init = a.init_from.format(strategy=s) if a.init_from else ""
-            args = Args(strategy=s, variant="ours", out=str(runs / s), time_budget_s=a.budget_s, init_from=init,
-                        **base).apply_variant()
-            summaries.append(run_one(args, Path(a.dest)))
+            warm_only = a.expert_only and s in a.expert_strategies
+            if not warm_only:
+                args = Args(strategy=s, variant="ours", out=str(runs / s), time_budget_s=a.budget_s,
+                            init_from=init, **base).apply_variant()
+                summaries.append(run_one(args, Path(a.dest)))
             if s in a.expert_strategies:
                 demo = demonstrations(s, base, runs, a.expert_pairs_per_field, a.expert_detour_prob, a.seed)
                 eargs = Args(strategy=s, variant="ours", out=str(runs / f"{s}-expert"), time_budget_s=a.budget_s,
                              expert=demo, bc_epochs=a.bc_epochs, dagger_rounds=a.dagger_rounds, bc_until=a.bc_until,
                              hidden=a.expert_hidden, **base).apply_variant()
                 summaries.append(run_one(eargs, None))
-                ship_better(runs / s, runs / f"{s}-expert", Path(a.dest), s)
+                if warm_only:
+                    ship_run(runs / f"{s}-expert", Path(a.dest), s)
+                else:
+                    ship_better(runs / s, runs / f"{s}-expert", Path(a.dest), s)
         if "energy" in a.strategies and a.energy_phase2_s > 0:
             finetune_energy(base, runs, Path(a.dest), a.energy_phase2_s)
     if a.ablations or a.only_ablations:

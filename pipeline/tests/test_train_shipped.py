@@ -1,4 +1,4 @@
-"""`make train`'s choice between the plain and the demonstration-warm-started run (train_shipped.ship_better)."""
+"""`make train`'s choice between the plain and the demonstration-warm-started run, and its field options."""
 
 from __future__ import annotations
 
@@ -58,3 +58,21 @@ def test_ship_better_prefers_success_then_gap(tmp_path, plain, warm, shipped):
     # The run not shipped is kept for the record (and the paper's training figure).
     other = dest / "ablations" / ("energy" if kept else "energy-expert")
     assert json.loads((other / "summary.json").read_text())["run"] == ("plain" if kept else "warm")
+
+
+def test_a_field_cannot_be_trained_on_and_held_out(tmp_path):
+    with pytest.raises(SystemExit, match="both trained on and held out: D090-S08"):
+        train_shipped.main(["--train-fields", "D000-S04", "D090-S08", "--heldout-fields", "D090-S08",
+                            "--winds-dir", str(tmp_path)])
+
+
+def test_ship_run_replaces_policy_and_side_files(tmp_path):
+    w = fake_run(tmp_path / "runs" / "energy-expert", [(True, 1.0)], "warm")
+    dest = tmp_path / "policies"
+    (dest / "energy").mkdir(parents=True)
+    (dest / "energy.onnx").write_text("old")
+    (dest / "energy" / "bc.csv").write_text("stale")
+    train_shipped.ship_run(w, dest, "energy")
+    assert (dest / "energy.onnx").read_text() == "warm"
+    assert not (dest / "energy" / "bc.csv").exists()
+    assert json.loads((dest / "energy" / "summary.json").read_text())["run"] == "warm"
