@@ -3,6 +3,7 @@
 # make train            energy, time, all on the training fields -> assets/policies/{energy,time,all}.onnx
 #                       (+ assets/policies/<strategy>/{args.json,progress.csv,eval.csv,curves.png,summary.json})
 # make train-ablations  ours w/o stage training and vanilla PPO (energy), for the paper's training figure
+# make train-broad      energy on 12 fields instead of 6 (held-out experiment, not shipped)
 # TRAIN_BUDGET_S / ABLATION_BUDGET_S: seconds of training per run (time-boxed; 2 cores).
 
 # The shipped policies: 780 s per strategy; for energy a second 780 s run warm-started from Dijkstra
@@ -13,7 +14,7 @@ ENERGY_PHASE2_S ?= 0
 ABLATION_BUDGET_S ?= 330
 TRAIN_PY := cd pipeline && ../$(PY)
 
-.PHONY: train train-ablations train-figure
+.PHONY: train train-ablations train-figure train-broad
 
 train: build/.venv-stamp pyext
 	$(TRAIN_PY) -m teevtol_train.train_shipped --budget-s $(TRAIN_BUDGET_S) --energy-phase2-s $(ENERGY_PHASE2_S) \
@@ -29,3 +30,17 @@ OURS_RUN = $(if $(wildcard assets/policies/ablations/energy/progress.csv),assets
 train-figure:
 	$(PY) pipeline/plots/train_curves.py --paper results/figures/training.png \
 		$(OURS_RUN) assets/policies/ablations/energy-nostage assets/policies/ablations/energy-vanilla
+
+# Beyond the paper: the warm-started energy recipe on all four directions at 4, 8 and 12 m/s (12 fields)
+# instead of Table I's six, evaluated on all 20 fields. It measures how much of the shipped energy
+# policy's held-out failures comes from the training split. Not shipped; its card says what it reaches.
+BROAD_FIELDS := $(foreach s,S04 S08 S12,$(foreach d,D000 D090 D180 D270,$(d)-$(s)))
+BROAD_DEST := assets/policies/ablations/energy-broad
+train-broad: build/.venv-stamp pyext build
+	$(TRAIN_PY) -m teevtol_train.train_shipped --budget-s $(TRAIN_BUDGET_S) --strategies energy --expert-only \
+		--train-fields $(BROAD_FIELDS) --winds-dir ../assets/winds --od ../assets/od/helsinki.json \
+		--runs ../runs/broad --dest ../$(BROAD_DEST)
+	$(TEEVTOL) eval --policy $(BROAD_DEST)/energy.onnx --wind $(EVAL_WINDS) \
+		--od assets/od/helsinki.json --greedy --out $(BROAD_DEST)/eval
+	cd pipeline && ../$(PY) -m teevtol_train.policy_card --eval ../$(BROAD_DEST)/eval/eval.json \
+		--policies ../$(BROAD_DEST) --title "energy trained on 12 fields (all directions, 4-12 m/s)"

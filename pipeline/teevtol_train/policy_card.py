@@ -46,13 +46,15 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--eval", default=str(ROOT / "results/eval/eval.json"))
     ap.add_argument("--policies", default=str(ROOT / "assets/policies"))
+    ap.add_argument("--title", default="Shipped policies")
     a = ap.parse_args()
     pol = Path(a.policies)
     run = json.loads(Path(a.eval).read_text())
+    names = ", ".join(f"`{s}.onnx`" for s in ("energy", "time", "all") if (pol / f"{s}.onnx").exists())
     lines = [
-        "# Shipped policies",
+        f"# {a.title}",
         "",
-        "`energy.onnx`, `time.onnx`, `all.onnx`: PPO policies (pipeline/teevtol_train/ppo.py, `make train`) "
+        f"{names}: PPO policies (pipeline/teevtol_train/ppo.py, `make train`) "
         "trained against the Rust environment on the real OpenFOAM wind fields, exported to the ONNX contract "
         "of DESIGN.md (`obs` float32 [N, 22] → `logits` [N, 27] + `value` [N, 1]; observation normalisation "
         "inside the graph; metadata `teevtol.strategy`, `teevtol.wind_fields`). Beside each: `args.json` "
