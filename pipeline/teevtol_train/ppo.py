@@ -177,6 +177,9 @@ class Args:
     """after cloning: rounds of DAgger (fly the cloned policy, label its states with the expert, refit)"""
     dagger_pairs_per_field: int = 200
     """training OD pairs flown per field in each DAgger round"""
+    dagger_sample: bool = False
+    """DAgger rounds fly the cloned policy by sampling its softmax, not its argmax, so the states beside its
+    greedy route (where an unseen wind field pushes it) get expert labels too"""
     critic_warmup_iters: int = 10
     """after cloning: iterations that train only the critic, so the first policy updates see sane advantages"""
 
@@ -295,6 +298,12 @@ def export_metadata(args: Args, global_step: int) -> dict[str, str]:
 @torch.no_grad()
 def greedy_actions(agent: Agent, obs: np.ndarray) -> np.ndarray:
     return agent.logits(torch.as_tensor(obs)).argmax(1).numpy()
+
+
+def sampled_actions(agent: Agent, obs: np.ndarray, gen: torch.Generator) -> np.ndarray:
+    with torch.no_grad():
+        p = torch.softmax(agent.logits(torch.as_tensor(obs)), 1)
+    return torch.multinomial(p, 1, generator=gen).squeeze(1).numpy()
 
 
 def evaluate(agent: Agent, evalset: EvalSet) -> list[dict]:
@@ -572,7 +581,8 @@ def behaviour_clone(agent: Agent, expert: tuple[torch.Tensor, torch.Tensor], arg
                     env: TrainEnv | None = None) -> tuple[torch.Tensor, torch.Tensor]:
     """Cross-entropy on the expert's actions (actor only), then ``args.dagger_rounds`` of DAgger.
 
-    Each DAgger round flies the cloned policy (greedy) over training OD pairs
+    Each DAgger round flies the cloned policy (greedy, or sampled with
+    ``args.dagger_sample``) over training OD pairs
     in the Rust env, labels every state it visits with the expert's action
     there (``expert.dagger_states``) and refits on the aggregate. Logged to
     ``out/bc.csv``; returns the aggregated demonstrations.
@@ -591,9 +601,11 @@ def behaviour_clone(agent: Agent, expert: tuple[torch.Tensor, torch.Tensor], arg
         pairs += [(f, tuple(p["origin"]), tuple(p["dest"])) for f in range(env.world.n_fields)
                   for p in env.world.eval_pairs] * 4
     batch = 2048
+    gen = torch.Generator().manual_seed(args.seed + 2)
+    fly = (lambda o: sampled_actions(agent, o, gen)) if args.dagger_sample else (lambda o: greedy_actions(agent, o))
     for rnd in range(args.dagger_rounds + 1 if pairs else 1):
         if rnd > 0:
-            new_obs, new_act = demos.dagger_states(env.world, pairs, args.strategy, lambda o: greedy_actions(agent, o))
+            new_obs, new_act = demos.dagger_states(env.world, pairs, args.strategy, fly)
             obs = torch.cat([obs, torch.as_tensor(new_obs)])
             act = torch.cat([act, torch.as_tensor(new_act)])
         n = obs.shape[0]

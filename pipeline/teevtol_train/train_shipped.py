@@ -232,6 +232,8 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--expert-hidden", type=int, default=256,
                     help="hidden width of the warm-started run (cloning needs more than PPO's 64: "
                          "82 %% vs 92 %% agreement with the expert, measured)")
+    ap.add_argument("--dagger-sample", action="store_true",
+                    help="DAgger rounds sample the cloned policy's actions instead of taking the argmax")
     ap.add_argument("--bc-until", type=float, default=0.0,
                     help="fraction of the budget over which the cloning term decays to 0 (0: constant)")
     ap.add_argument("--train-fields", nargs="+", default=TRAIN_FIELDS,
@@ -266,7 +268,7 @@ def main(argv: list[str] | None = None) -> None:
                 demo = demonstrations(s, base, runs, a.expert_pairs_per_field, a.expert_detour_prob, a.seed)
                 eargs = Args(strategy=s, variant="ours", out=str(runs / f"{s}-expert"), time_budget_s=a.budget_s,
                              expert=demo, bc_epochs=a.bc_epochs, dagger_rounds=a.dagger_rounds, bc_until=a.bc_until,
-                             hidden=a.expert_hidden, **base).apply_variant()
+                             hidden=a.expert_hidden, dagger_sample=a.dagger_sample, **base).apply_variant()
                 summaries.append(run_one(eargs, None))
                 if warm_only:
                     ship_run(runs / f"{s}-expert", Path(a.dest), s)

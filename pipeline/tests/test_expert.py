@@ -128,3 +128,22 @@ def test_dagger_labels_the_states_a_policy_visits(world):
     starts = {tuple(np.rint(o[:3]).astype(int)) for o in obs}
     assert all(tuple(c[1]) in starts for c in cases)
     assert act.min() >= 0 and act.max() < teevtol.N_ACTIONS
+
+
+def test_sampled_dagger_actions_follow_the_softmax_and_are_seeded():
+    from teevtol_train.ppo import sampled_actions
+
+    class Peaked:
+        """Logits with most mass on action 5 and the rest on action 20."""
+
+        def logits(self, obs):
+            lg = torch.full((obs.shape[0], 27), -30.0)
+            lg[:, 5], lg[:, 20] = np.log(0.8), np.log(0.2)
+            return lg
+
+    obs = np.zeros((20_000, 22), np.float32)
+    a = sampled_actions(Peaked(), obs, torch.Generator().manual_seed(7))
+    assert set(np.unique(a)) == {5, 20}
+    assert abs((a == 20).mean() - 0.2) < 0.01
+    b = sampled_actions(Peaked(), obs, torch.Generator().manual_seed(7))
+    assert (a == b).all()
