@@ -66,3 +66,29 @@ def teevtol_cli(*args: str, check: bool = True) -> subprocess.CompletedProcess:
         ["cargo", "run", "--release", "-q", "--bin", "teevtol", "--", *args],
         cwd=ROOT, check=check, capture_output=True, text=True,
     )
+
+
+def decisive_policy(world, seed: int, onnx_path: Path):
+    """A randomly initialised energy agent with decisive logits, and its ONNX export.
+
+    Random-init logits are near-uniform; the last layer is scaled so that the
+    argmax is decisive and greedy paths are long enough to mean something.
+    Observation statistics come from one reset of 16 envs.
+    """
+    import teevtol
+    import torch
+
+    from .agent import Agent, RunningMeanStd
+    from .export import export_agent
+
+    torch.manual_seed(seed)
+    agent = Agent(teevtol.OBS_DIM, teevtol.N_ACTIONS, 32, layer_norm=True, batch_norm=True, dropout=0.02)
+    rms = RunningMeanStd((teevtol.OBS_DIM,))
+    venv = teevtol.UrbanWindVectorEnv(world, num_envs=16, strategy="energy", seed=seed)
+    obs, _ = venv.reset(seed=seed)
+    rms.update(obs)
+    agent.obs_norm.set_stats(rms)
+    with torch.no_grad():
+        agent.actor[-1].weight.mul_(300.0)
+    agent.eval()
+    return agent, export_agent(agent, onnx_path, {"teevtol.strategy": "energy"})

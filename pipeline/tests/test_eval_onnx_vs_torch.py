@@ -15,8 +15,6 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 teevtol = pytest.importorskip("teevtol")
 
 from teevtol_train import testing  # noqa: E402
-from teevtol_train.agent import Agent, RunningMeanStd  # noqa: E402
-from teevtol_train.export import export_agent  # noqa: E402
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
@@ -24,19 +22,7 @@ def test_greedy_onnx_rollout_equals_pytorch_rollout(tmp_path, seed):
     wind = testing.write_sample_asset(tmp_path / "D000-S08.h5")
     od = testing.write_sample_od(tmp_path / "od.json")
     world = teevtol.World.from_assets([str(wind)], od=str(od))
-    torch.manual_seed(seed)
-    agent = Agent(teevtol.OBS_DIM, teevtol.N_ACTIONS, 32, layer_norm=True, batch_norm=True, dropout=0.02)
-    rms = RunningMeanStd((teevtol.OBS_DIM,))
-    venv = teevtol.UrbanWindVectorEnv(world, num_envs=16, strategy="energy", seed=seed)
-    obs, _ = venv.reset(seed=seed)
-    rms.update(obs)
-    agent.obs_norm.set_stats(rms)
-    # Random-init logits are near-uniform; scale the last layer so that the
-    # argmax is decisive and the paths are long enough to mean something.
-    with torch.no_grad():
-        agent.actor[-1].weight.mul_(300.0)
-    agent.eval()
-    onnx_path = export_agent(agent, tmp_path / "energy.onnx", {"teevtol.strategy": "energy"})
+    agent, onnx_path = testing.decisive_policy(world, seed, tmp_path / "energy.onnx")
 
     cases = [(0, tuple(p["origin"]), tuple(p["dest"])) for p in world.eval_pairs]
     ev = teevtol.UrbanWindVectorEnv.evaluation(world, cases, strategy="energy")
