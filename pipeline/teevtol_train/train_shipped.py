@@ -43,7 +43,7 @@ def existing(names: list[str], winds_dir: Path) -> list[str]:
 
 def run_one(args: Args, dest: Path | None, ship_onnx: bool = True) -> dict:
     t0 = time.time()
-    onnx = train(args)
+    train(args)
     wall = time.time() - t0
     out = Path(args.out)
     subprocess.run(
@@ -65,17 +65,10 @@ def run_one(args: Args, dest: Path | None, ship_onnx: bool = True) -> dict:
                                      **json.loads(str(demo["stats"]))}
     (out / "summary.json").write_text(json.dumps(summary, indent=2))
     if dest is not None:
-        dest.mkdir(parents=True, exist_ok=True)
         if ship_onnx:
-            shutil.copy2(onnx, dest / f"{args.strategy}.onnx")
-            side = dest / args.strategy
+            ship_run(out, dest, args.strategy)
         else:
-            side = dest / "ablations" / Path(args.out).name
-        side.mkdir(parents=True, exist_ok=True)
-        # A previous run's second-phase files must not sit beside this run's policy.
-        for stale in list(side.glob("phase2_*")) + [side / "bc.csv"]:
-            stale.unlink(missing_ok=True)
-        copy_run_files(out, side)
+            archive_alternative(out, dest)
     return summary
 
 
@@ -123,20 +116,16 @@ def ship_better(plain: Path, warm: Path, dest: Path, strategy: str) -> bool:
 
 def ship_run(run: Path, dest: Path, strategy: str) -> None:
     """``run``'s policy becomes ``dest/<strategy>.onnx``, its small files ``dest/<strategy>/``."""
-    side = dest / strategy
-    side.mkdir(parents=True, exist_ok=True)
+    dest.mkdir(parents=True, exist_ok=True)
     shutil.copy2(run / "policy.onnx", dest / f"{strategy}.onnx")
-    for stale in side.glob("*"):
-        stale.unlink()
-    copy_run_files(run, side)
+    replace_run_files(run, dest / strategy)
 
 
 def archive_alternative(run: Path, dest: Path) -> Path:
-    """The small files of the run not shipped, in ``dest/ablations/<run name>/`` (the paper's training
+    """The small files of a run not shipped, in ``dest/ablations/<run name>/`` (the paper's training
     figure takes PPO from scratch from there when the warm-started run is shipped)."""
     side = dest / "ablations" / run.name
-    side.mkdir(parents=True, exist_ok=True)
-    copy_run_files(run, side)
+    replace_run_files(run, side)
     return side
 
 
@@ -144,7 +133,12 @@ def archive_alternative(run: Path, dest: Path) -> Path:
 RUN_FILES = ("args.json", "progress.csv", "eval.csv", "bc.csv", "curves.png", "summary.json")
 
 
-def copy_run_files(run: Path, side: Path) -> None:
+def replace_run_files(run: Path, side: Path) -> None:
+    """``side`` holds ``run``'s small files and nothing else: an earlier run's second-phase or
+    cloning logs must not sit beside another run's."""
+    side.mkdir(parents=True, exist_ok=True)
+    for stale in side.glob("*"):
+        stale.unlink()
     for name in RUN_FILES:
         if (run / name).exists():
             shutil.copy2(run / name, side / name)

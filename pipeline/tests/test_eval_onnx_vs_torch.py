@@ -18,10 +18,8 @@ from teevtol_train import testing  # noqa: E402
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
-def test_greedy_onnx_rollout_equals_pytorch_rollout(tmp_path, seed):
-    wind = testing.write_sample_asset(tmp_path / "D000-S08.h5")
-    od = testing.write_sample_od(tmp_path / "od.json")
-    world = teevtol.World.from_assets([str(wind)], od=str(od))
+def test_greedy_onnx_rollout_equals_pytorch_rollout(tmp_path, inputs, world, seed):
+    wind, od = inputs
     agent, onnx_path = testing.decisive_policy(world, seed, tmp_path / "energy.onnx")
 
     cases = [(0, tuple(p["origin"]), tuple(p["dest"])) for p in world.eval_pairs]

@@ -13,20 +13,8 @@ import torch
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 teevtol = pytest.importorskip("teevtol")
 
-from teevtol_train import expert, testing  # noqa: E402
+from teevtol_train import expert  # noqa: E402
 from teevtol_train.ppo import Args, load_agent_from_checkpoint, train  # noqa: E402
-
-
-@pytest.fixture(scope="module")
-def inputs(tmp_path_factory):
-    d = tmp_path_factory.mktemp("expert")
-    return testing.write_sample_asset(d / "D000-S08.h5"), testing.write_sample_od(d / "od.json")
-
-
-@pytest.fixture(scope="module")
-def world(inputs):
-    wind, od = inputs
-    return teevtol.World.from_assets([str(wind)], od=str(od))
 
 
 def eval_cases(world):

@@ -14,16 +14,12 @@ import torch
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 teevtol = pytest.importorskip("teevtol")
 
-from teevtol_train import testing  # noqa: E402
 from teevtol_train.agent import Agent, RunningMeanStd  # noqa: E402
 from teevtol_train.export import export_agent  # noqa: E402
 
 
-def real_observations(tmp_path: Path, n_steps: int = 30) -> np.ndarray:
+def real_observations(world, n_steps: int = 30) -> np.ndarray:
     """Observations visited by random actions in the Rust vector env."""
-    wind = testing.write_sample_asset(tmp_path / "D000-S08.h5")
-    od = testing.write_sample_od(tmp_path / "od.json")
-    world = teevtol.World.from_assets([str(wind)], od=str(od))
     venv = teevtol.UrbanWindVectorEnv(world, num_envs=32, strategy="all", seed=0)
     obs, _ = venv.reset(seed=0)
     rng = np.random.default_rng(0)
@@ -34,8 +30,8 @@ def real_observations(tmp_path: Path, n_steps: int = 30) -> np.ndarray:
     return np.concatenate(seen).astype(np.float32)
 
 
-def test_onnx_matches_pytorch_on_real_observations(tmp_path):
-    obs = real_observations(tmp_path)
+def test_onnx_matches_pytorch_on_real_observations(tmp_path, world):
+    obs = real_observations(world)
     torch.manual_seed(0)
     agent = Agent(teevtol.OBS_DIM, teevtol.N_ACTIONS, 64, layer_norm=True, batch_norm=True, dropout=0.02)
     rms = RunningMeanStd((teevtol.OBS_DIM,))

@@ -30,12 +30,10 @@ def torch_outcomes(world, agent, factor: float) -> list[tuple[str, str, str, int
             for p, path, n in zip(world.eval_pairs, ev.paths(), steps)]
 
 
-def test_probe_flies_what_pytorch_flies_on_the_same_rescaled_observations(tmp_path, capsys):
+def test_probe_flies_what_pytorch_flies_on_the_same_rescaled_observations(tmp_path, capsys, inputs, world):
     import onnxruntime as ort
 
-    wind = testing.write_sample_asset(tmp_path / "D000-S08.h5")
-    od = testing.write_sample_od(tmp_path / "od.json")
-    world = teevtol.World.from_assets([str(wind)], od=str(od))
+    wind, od = inputs
     agent, onnx = testing.decisive_policy(world, 1, tmp_path / "energy.onnx")
     sess = ort.InferenceSession(str(onnx))
     flown = {f: probe_wind.outcomes(sess, world, ["D000-S08"], [f]) for f in (1.0, 0.5, 0.0)}

@@ -29,10 +29,8 @@ class OnnxableSB3Policy(th.nn.Module):
         return self.policy(observation, deterministic=True)
 
 
-def test_sb3_ppo_export_runs_through_teevtol_eval(tmp_path):
-    wind = testing.write_sample_asset(tmp_path / "D000-S08.h5")
-    od = testing.write_sample_od(tmp_path / "od.json")
-    world = teevtol.World.from_assets([str(wind)], od=str(od))
+def test_sb3_ppo_export_runs_through_teevtol_eval(tmp_path, inputs, world):
+    wind, od = inputs
     env = teevtol.UrbanWindEnv(world, strategy="energy")
     model = sb3.PPO("MlpPolicy", env, n_steps=128, batch_size=64, n_epochs=2, seed=0, device="cpu", verbose=0)
     model.learn(total_timesteps=256)

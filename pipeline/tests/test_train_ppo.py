@@ -13,14 +13,7 @@ import torch
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 teevtol = pytest.importorskip("teevtol")
 
-from teevtol_train import testing  # noqa: E402
 from teevtol_train.ppo import Args, load_agent_from_checkpoint, make_agent, train  # noqa: E402
-
-
-@pytest.fixture(scope="module")
-def inputs(tmp_path_factory):
-    d = tmp_path_factory.mktemp("train")
-    return testing.write_sample_asset(d / "D000-S08.h5"), testing.write_sample_od(d / "od.json")
 
 
 def small_args(inputs, out, **kw) -> Args:

@@ -88,7 +88,6 @@ mod tests {
         let mut seen = Vec::new();
         while b.pop_bucket(&mut out) {
             seen.push(out.clone());
-            // Pushes from a bucket land strictly later, as in Dijkstra.
         }
         assert_eq!(seen, vec![vec![4, 1], vec![9, 3], vec![0]]);
     }
