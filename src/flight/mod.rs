@@ -27,7 +27,10 @@ mod rng;
 mod scene;
 pub mod synthetic;
 
-pub use actions::{action_index, action_offset, move_actions, ACTION_OFFSETS, N_ACTIONS, STAY_ACTION};
+pub use actions::{
+    action_index, action_offset, legal_action_mask, move_actions, write_mask_bytes, ACTION_OFFSETS,
+    ALL_ACTIONS_MASK, N_ACTIONS, STAY_ACTION,
+};
 pub use assets::{load_world, pools_of, AssetWorld};
 pub use batch::{BatchEnv, CauseCounts, EvalEpisode, StepBuffers};
 pub use config::{CurriculumConfig, EnvConfig, FlightConfig, RewardConfig, Strategy};

@@ -479,6 +479,12 @@ impl PyFlightEnv {
         path_dict(py, self.env.path())
     }
 
+    /// Legal actions from the current cell, bool [27] (sb3-contrib's MaskablePPO name).
+    fn action_masks<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<bool>> {
+        let m = self.env.action_mask();
+        PyArray1::from_vec(py, (0..N_ACTIONS).map(|a| m >> a & 1 == 1).collect())
+    }
+
     #[getter]
     fn stage(&self) -> usize {
         self.env.curriculum().stage()
@@ -635,6 +641,14 @@ impl PyBatchEnv {
             out.append(d)?;
         }
         Ok(out)
+    }
+
+    /// Legal actions from every env's current cell, bool [N, 27].
+    fn action_masks<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<bool>>> {
+        let mut m = vec![0u8; self.env.num_envs() * N_ACTIONS];
+        self.env.action_masks_into(&mut m).map_err(value_err)?;
+        PyArray1::from_vec(py, m.into_iter().map(|b| b == 1).collect())
+            .reshape([self.env.num_envs(), N_ACTIONS])
     }
 
     #[getter]

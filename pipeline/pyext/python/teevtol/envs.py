@@ -65,6 +65,10 @@ class UrbanWindEnv(_CurriculumView, gym.Env):
         """Path of the current episode: cells [M+1, 3], energy_j [M], time_s [M], totals."""
         return self._env.path()
 
+    def action_masks(self):
+        """Legal actions from the current cell, bool [27] (MaskablePPO's method)."""
+        return self._env.action_masks()
+
 
 class UrbanWindVectorEnv(_CurriculumView, VectorEnv):
     """``num_envs`` Rust envs stepped in parallel with the GIL released.
@@ -110,6 +114,11 @@ class UrbanWindVectorEnv(_CurriculumView, VectorEnv):
             info["episode"] = self._env.episode_info()
             info["_episode"] = done
         return obs, rew, term, trunc, info
+
+    def action_masks(self):
+        """Legal actions from every env's current cell (after auto-reset: the
+        new origin), bool [N, 27] (MaskablePPO's method)."""
+        return self._env.action_masks()
 
     # Evaluation mode ---------------------------------------------------------
 
