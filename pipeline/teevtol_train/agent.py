@@ -163,3 +163,14 @@ class ExportedPolicy(nn.Module):
     def forward(self, obs: torch.Tensor):
         x = self.agent.obs_norm(obs)
         return self.agent.actor(x), self.agent.critic(x)
+
+
+@torch.no_grad()
+def greedy_actions(agent: Agent, obs: np.ndarray) -> np.ndarray:
+    return agent.logits(torch.as_tensor(obs)).argmax(1).numpy()
+
+
+def sampled_actions(agent: Agent, obs: np.ndarray, gen: torch.Generator) -> np.ndarray:
+    with torch.no_grad():
+        p = torch.softmax(agent.logits(torch.as_tensor(obs)), 1)
+    return torch.multinomial(p, 1, generator=gen).squeeze(1).numpy()

@@ -10,7 +10,6 @@ graph. ``metadata_props``: ``teevtol.obs_version``, ``teevtol.strategy``,
 
 from __future__ import annotations
 
-import io
 import os
 import sys
 import tempfile
@@ -20,8 +19,10 @@ import onnx
 import torch
 
 from .agent import Agent, ExportedPolicy
+from .checkpoint import load_agent_from_checkpoint
 
 OBS_VERSION = "1"
+OPSET = 18
 
 
 def export_agent(agent: Agent, path: str | Path, metadata: dict[str, str], obs_dim: int = 22) -> Path:
@@ -29,21 +30,20 @@ def export_agent(agent: Agent, path: str | Path, metadata: dict[str, str], obs_d
     path = Path(path)
     agent.eval()
     module = ExportedPolicy(agent).eval()
-    dummy = torch.zeros(2, obs_dim, dtype=torch.float32)
-    buf = io.BytesIO()
-    # The TorchScript exporter needs only `onnx`, keeps the batch dynamic and
-    # matched onnxruntime 1.31.1 to 3e-8 on this machine (DEPENDENCY_NOTES).
-    torch.onnx.export(
+    # torch's current (dynamo, torch.export-based) exporter; the batch dimension
+    # stays symbolic ("N"). The graph is fixed-shape float math (no distributions,
+    # so none of the argument checks that stop SB3's export, DEPENDENCY_NOTES).
+    program = torch.onnx.export(
         module,
-        (dummy,),
-        buf,
+        (torch.zeros(2, obs_dim, dtype=torch.float32),),
         input_names=["obs"],
         output_names=["logits", "value"],
-        dynamic_axes={"obs": {0: "N"}, "logits": {0: "N"}, "value": {0: "N"}},
-        opset_version=17,
-        dynamo=False,
+        dynamic_shapes=({0: torch.export.Dim("N")},),
+        opset_version=OPSET,
+        dynamo=True,
+        verbose=False,
     )
-    model = onnx.load_from_string(buf.getvalue())
+    model = program.model_proto
     meta = {"teevtol.obs_version": OBS_VERSION, **metadata}
     del model.metadata_props[:]
     for k, v in sorted(meta.items()):
@@ -64,8 +64,6 @@ def export_agent(agent: Agent, path: str | Path, metadata: dict[str, str], obs_d
 
 
 def main(argv: list[str]) -> None:
-    from .ppo import load_agent_from_checkpoint
-
     ckpt, out = argv
     agent, meta = load_agent_from_checkpoint(ckpt)
     export_agent(agent, out, meta)

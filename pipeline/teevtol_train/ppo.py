@@ -59,10 +59,9 @@ not find.
 
 from __future__ import annotations
 
-import csv
+import argparse
 import dataclasses
 import json
-import os
 import random
 import sys
 import time
@@ -73,8 +72,13 @@ import numpy as np
 import torch
 from torch import nn, optim
 
-from .agent import Agent, RewardScaler, RunningMeanStd
-from .envs import TrainEnv, EvalSet
+from .agent import Agent, RewardScaler, RunningMeanStd, greedy_actions
+from .checkpoint import export_metadata, make_agent, save_checkpoint
+from .cloning import behaviour_clone, load_expert
+from .envs import EvalSet, TrainEnv
+from .expert import save as save_demonstrations
+from .export import export_agent
+from .runlog import EVAL_FIELDS, PROGRESS_FIELDS, CsvLog, drop_rows_after
 
 
 @dataclass
@@ -196,114 +200,54 @@ class Args:
         return self
 
 
-def parse_args(argv: list[str] | None = None) -> Args:
-    """A small dataclass → argparse bridge (tyro is not a dependency)."""
-    import argparse
+def strict_bool(text: str) -> bool:
+    """``true/false``, ``yes/no``, ``on/off``, ``1/0``; anything else is a usage error (a typo must not read as False)."""
+    t = text.strip().lower()
+    if t in ("1", "true", "yes", "on"):
+        return True
+    if t in ("0", "false", "no", "off"):
+        return False
+    raise argparse.ArgumentTypeError(f"expected true or false, found {text!r}")
 
+
+def parse_args(argv: list[str] | None = None) -> Args:
+    """Every ``Args`` field as ``--kebab-case`` (help from the field's docstring in the source).
+
+    Bools take ``--flag`` (true), ``--flag false`` or ``--no-flag``; lists take ``nargs="*"``.
+    """
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    docs = _field_docs()
     for f in dataclasses.fields(Args):
         name = "--" + f.name.replace("_", "-")
         default = f.default if f.default is not dataclasses.MISSING else f.default_factory()
+        help_ = f"{docs.get(f.name, '')} (default: {default})"
         if isinstance(default, bool):
-            p.add_argument(name, type=lambda s: s.lower() in ("1", "true", "yes"), default=default, metavar="BOOL")
+            g = p.add_mutually_exclusive_group()
+            g.add_argument(name, type=strict_bool, nargs="?", const=True, default=default, metavar="BOOL", help=help_,
+                           dest=f.name)
+            g.add_argument("--no-" + f.name.replace("_", "-"), action="store_false", dest=f.name,
+                           help=argparse.SUPPRESS)
         elif isinstance(default, list):
-            p.add_argument(name, nargs="*", default=default)
+            p.add_argument(name, nargs="*", default=default, help=help_)
         else:
-            p.add_argument(name, type=type(default), default=default)
+            p.add_argument(name, type=type(default), default=default, help=help_)
     return Args(**vars(p.parse_args(argv))).apply_variant()
 
 
-# ---------------------------------------------------------------- plumbing --
+def _field_docs() -> dict[str, str]:
+    """The string under each ``Args`` field (the attribute docstrings, as tyro reads them)."""
+    import ast
+    import inspect
 
-
-def atomic_torch_save(obj, path: Path) -> None:
-    tmp = path.with_name(f".{path.name}.tmp")
-    torch.save(obj, tmp)
-    os.replace(tmp, path)
-
-
-def drop_rows_after(path: Path, global_step: int) -> None:
-    """Rewrites a CsvLog without its rows past ``global_step`` (atomically)."""
-    if not path.exists():
-        return
-    with open(path, newline="") as f:
-        rows = list(csv.DictReader(f))
-    if not rows:
-        return
-    keep = [r for r in rows if int(r["global_step"]) <= global_step]
-    if len(keep) == len(rows):
-        return
-    tmp = path.with_name(f".{path.name}.tmp")
-    with open(tmp, "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
-        w.writeheader()
-        w.writerows(keep)
-    os.replace(tmp, path)
-
-
-class CsvLog:
-    """Appends rows to a CSV (header once), flushing each row so a killed run keeps its log."""
-
-    def __init__(self, path: Path, fields: list[str]):
-        new = not path.exists() or path.stat().st_size == 0
-        self.f = open(path, "a", newline="")
-        self.w = csv.DictWriter(self.f, fieldnames=fields, extrasaction="ignore")
-        if new:
-            self.w.writeheader()
-
-    def row(self, **kw) -> None:
-        self.w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in kw.items()})
-        self.f.flush()
-
-
-PROGRESS_FIELDS = [
-    "iteration", "global_step", "elapsed_s", "episodes", "episode_return", "success_rate",
-    "remaining_frac", "stage", "lr_actor", "pg_loss", "v_loss", "entropy", "approx_kl", "clipfrac",
-    "steps_per_s",
-]
-EVAL_FIELDS = [
-    "iteration", "global_step", "elapsed_s", "split", "field", "od", "success", "cause", "energy_kj",
-    "time_s", "dijkstra_energy_kj", "dijkstra_time_s", "gap_pct",
-]
-
-
-def make_agent(args: Args, obs_dim: int, n_actions: int) -> Agent:
-    return Agent(
-        obs_dim, n_actions, args.hidden, layer_norm=args.layer_norm, batch_norm=args.batch_norm, dropout=args.dropout
-    )
-
-
-def load_agent_from_checkpoint(path: str | Path) -> tuple[Agent, dict[str, str]]:
-    ck = torch.load(path, map_location="cpu", weights_only=False)
-    args = Args(**ck["args"])
-    agent = make_agent(args, ck["obs_dim"], ck["n_actions"])
-    agent.load_state_dict(ck["agent"])
-    return agent, export_metadata(args, ck["global_step"])
-
-
-def export_metadata(args: Args, global_step: int) -> dict[str, str]:
-    return {
-        "teevtol.strategy": args.strategy,
-        "teevtol.wind_fields": ",".join(Path(w).stem for w in args.winds) or f"synthetic:{args.synthetic}",
-        "teevtol.variant": args.variant,
-        "teevtol.seed": str(args.seed),
-        "teevtol.global_step": str(global_step),
-        "teevtol.trainer": "pipeline/teevtol_train/ppo.py",
-    }
+    body = ast.parse(inspect.getsource(Args)).body[0].body
+    docs = {}
+    for prev, node in zip(body, body[1:]):
+        if isinstance(prev, ast.AnnAssign) and isinstance(node, ast.Expr) and isinstance(node.value, ast.Constant):
+            docs[prev.target.id] = " ".join(str(node.value.value).split()).replace("%", "%%")
+    return docs
 
 
 # --------------------------------------------------------------- evaluation --
-
-
-@torch.no_grad()
-def greedy_actions(agent: Agent, obs: np.ndarray) -> np.ndarray:
-    return agent.logits(torch.as_tensor(obs)).argmax(1).numpy()
-
-
-def sampled_actions(agent: Agent, obs: np.ndarray, gen: torch.Generator) -> np.ndarray:
-    with torch.no_grad():
-        p = torch.softmax(agent.logits(torch.as_tensor(obs)), 1)
-    return torch.multinomial(p, 1, generator=gen).squeeze(1).numpy()
 
 
 def evaluate(agent: Agent, evalset: EvalSet) -> list[dict]:
@@ -376,8 +320,6 @@ def train(args: Args) -> Path:
             obs_rms.update(expert[0].numpy())
             agent.obs_norm.set_stats(obs_rms)
             expert = behaviour_clone(agent, expert, args, out, env)
-            from .expert import save as save_demonstrations
-
             save_demonstrations({"obs": expert[0].numpy(), "action": expert[1].numpy(),
                                  "stats": {"aggregated_from": args.expert}}, aggregated)
     progress_log = CsvLog(out / "progress.csv", PROGRESS_FIELDS)
@@ -561,98 +503,9 @@ def train(args: Args) -> Path:
 
     if bar is not None:
         bar.close()
-    from .export import export_agent
-
     onnx_path = export_agent(agent, out / "policy.onnx", export_metadata(args, global_step))
     print(f"wrote {onnx_path} after {global_step} steps in {time.time() - start:.0f} s")
     return onnx_path
-
-
-def load_expert(path: str) -> tuple[torch.Tensor, torch.Tensor]:
-    d = np.load(path)
-    obs, act = torch.as_tensor(d["obs"], dtype=torch.float32), torch.as_tensor(d["action"], dtype=torch.long)
-    if obs.ndim != 2 or obs.shape[0] != act.shape[0] or obs.shape[0] == 0:
-        raise SystemExit(f"--expert {path}: expected obs [N, 22] and action [N] with N > 0, "
-                         f"found {tuple(obs.shape)} and {tuple(act.shape)}")
-    return obs, act
-
-
-def behaviour_clone(agent: Agent, expert: tuple[torch.Tensor, torch.Tensor], args: Args, out: Path,
-                    env: TrainEnv | None = None) -> tuple[torch.Tensor, torch.Tensor]:
-    """Cross-entropy on the expert's actions (actor only), then ``args.dagger_rounds`` of DAgger.
-
-    Each DAgger round flies the cloned policy (greedy, or sampled with
-    ``args.dagger_sample``) over training OD pairs
-    in the Rust env, labels every state it visits with the expert's action
-    there (``expert.dagger_states``) and refits on the aggregate. Logged to
-    ``out/bc.csv``; returns the aggregated demonstrations.
-    """
-    from . import expert as demos
-
-    obs, act = expert
-    opt = optim.Adam(agent.actor.parameters(), lr=1e-3, eps=args.adam_eps)
-    log = CsvLog(out / "bc.csv", ["round", "epoch", "states", "loss", "accuracy"])
-    pairs = []
-    if args.dagger_rounds > 0 and env is not None and env.od_path:
-        pairs = demos.training_pairs(env.od_path, env.world, args.dagger_pairs_per_field, args.seed + 1)
-        # The evaluation pairs are in every round, as they are in PPO's own
-        # draw (eval_pair_fraction): the far one is where the cloned policy
-        # crashed (measured: 3 of 18 training-field evaluation episodes).
-        pairs += [(f, tuple(p["origin"]), tuple(p["dest"])) for f in range(env.world.n_fields)
-                  for p in env.world.eval_pairs] * 4
-    batch = 2048
-    gen = torch.Generator().manual_seed(args.seed + 2)
-    fly = (lambda o: sampled_actions(agent, o, gen)) if args.dagger_sample else (lambda o: greedy_actions(agent, o))
-    for rnd in range(args.dagger_rounds + 1 if pairs else 1):
-        if rnd > 0:
-            new_obs, new_act = demos.dagger_states(env.world, pairs, args.strategy, fly)
-            obs = torch.cat([obs, torch.as_tensor(new_obs)])
-            act = torch.cat([act, torch.as_tensor(new_act)])
-        n = obs.shape[0]
-        epochs = args.bc_epochs if rnd == 0 else max(args.bc_epochs // 3, 1)
-        for epoch in range(epochs):
-            agent.train()
-            perm = torch.randperm(n)
-            total = 0.0
-            for s in range(0, n, batch):
-                idx = perm[s : s + batch]
-                if idx.shape[0] < 2:  # BatchNorm needs two rows
-                    continue
-                loss = nn.functional.cross_entropy(agent.logits(obs[idx]), act[idx])
-                opt.zero_grad()
-                loss.backward()
-                nn.utils.clip_grad_norm_(agent.actor.parameters(), args.max_grad_norm)
-                opt.step()
-                total += loss.item() * idx.shape[0]
-            agent.eval()
-            with torch.no_grad():
-                acc = float((agent.logits(obs).argmax(1) == act).float().mean())
-            log.row(round=rnd, epoch=epoch + 1, states=n, loss=total / n, accuracy=acc)
-        print(f"behaviour cloning round {rnd}: {n} expert states, {epochs} epochs, loss {total / n:.3f}, "
-              f"greedy agreement {acc:.1%}")
-    return obs, act
-
-
-def save_checkpoint(path, args, agent, actor_opt, critic_opt, obs_rms, scaler, global_step, iteration, elapsed,
-                    stage, obs_dim, n_actions) -> None:
-    atomic_torch_save(
-        {
-            "args": dataclasses.asdict(args),
-            "agent": agent.state_dict(),
-            "actor_opt": actor_opt.state_dict(),
-            "critic_opt": critic_opt.state_dict(),
-            "obs_rms": obs_rms.state_dict(),
-            "scaler": scaler.state_dict() if scaler is not None else None,
-            "global_step": global_step,
-            "iteration": iteration,
-            "elapsed_s": elapsed,
-            "stage": stage,
-            "torch_rng": torch.get_rng_state(),
-            "obs_dim": obs_dim,
-            "n_actions": n_actions,
-        },
-        path,
-    )
 
 
 if __name__ == "__main__":

@@ -14,7 +14,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 teevtol = pytest.importorskip("teevtol")
 
 from teevtol_train import expert  # noqa: E402
-from teevtol_train.ppo import Args, load_agent_from_checkpoint, train  # noqa: E402
+from teevtol_train.checkpoint import load_agent_from_checkpoint  # noqa: E402
+from teevtol_train.ppo import Args, train  # noqa: E402
 
 
 def eval_cases(world):
@@ -119,7 +120,7 @@ def test_dagger_labels_the_states_a_policy_visits(world):
 
 
 def test_sampled_dagger_actions_follow_the_softmax_and_are_seeded():
-    from teevtol_train.ppo import sampled_actions
+    from teevtol_train.agent import sampled_actions
 
     class Peaked:
         """Logits with most mass on action 5 and the rest on action 20."""

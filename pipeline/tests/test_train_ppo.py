@@ -13,7 +13,8 @@ import torch
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 teevtol = pytest.importorskip("teevtol")
 
-from teevtol_train.ppo import Args, load_agent_from_checkpoint, make_agent, train  # noqa: E402
+from teevtol_train.checkpoint import load_agent_from_checkpoint, make_agent  # noqa: E402
+from teevtol_train.ppo import Args, train  # noqa: E402
 
 
 def small_args(inputs, out, **kw) -> Args:
@@ -76,3 +77,23 @@ def test_resume_drops_rows_logged_after_the_checkpoint(inputs, tmp_path):
     train(small_args(inputs, tmp_path / "k", total_timesteps=64 * 16 * 3))
     steps = [int(r["global_step"]) for r in csv.DictReader(open(tmp_path / "k" / "progress.csv"))]
     assert steps == [1024, 2048, 3072]
+
+
+def test_bool_options_are_strict_and_take_no_forms():
+    from teevtol_train.ppo import parse_args
+
+    assert parse_args(["--anneal-lr", "false"]).anneal_lr is False
+    assert parse_args(["--no-anneal-lr"]).anneal_lr is False
+    assert parse_args(["--anneal-lr"]).anneal_lr is True
+    assert parse_args([]).anneal_lr is True
+    with pytest.raises(SystemExit):
+        parse_args(["--anneal-lr", "flase"])  # a typo is a usage error, not False
+    with pytest.raises(SystemExit):
+        parse_args(["--anneal-lrr"])
+
+
+def test_exporter_does_not_import_the_training_loop():
+    import subprocess
+
+    code = "import sys, teevtol_train.export; assert 'teevtol_train.ppo' not in sys.modules, sorted(sys.modules)"
+    subprocess.run([sys.executable, "-c", code], cwd=Path(__file__).resolve().parents[1], check=True)

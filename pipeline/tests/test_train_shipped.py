@@ -12,7 +12,7 @@ import pytest
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from teevtol_train import train_shipped  # noqa: E402
-from teevtol_train.ppo import EVAL_FIELDS  # noqa: E402
+from teevtol_train.runlog import EVAL_FIELDS  # noqa: E402
 
 
 def fake_run(d: Path, outcomes: list[tuple[bool, float]], tag: str) -> Path:
