@@ -19,6 +19,11 @@ pub enum WindError {
     Shape { path: PathBuf, field: String, expected: Vec<usize>, found: Vec<usize> },
     #[error("{path}: `{field}` is invalid: {reason}")]
     Invalid { path: PathBuf, field: String, reason: String },
+    #[error(
+        "{path}: wind field `{name}` is not converged ({criterion}, {iterations} iterations); \
+         pass --allow-unconverged (CLI) or allow_unconverged=True (Python) to use it anyway"
+    )]
+    Unconverged { path: PathBuf, name: String, criterion: String, iterations: u64 },
     #[error("wind field `{field}` has {found} values, the grid has {expected} cells")]
     FieldLength { field: String, expected: usize, found: usize },
 }

@@ -1,9 +1,11 @@
 //! In-memory voxel wind tensor: what every flight-stage consumer works on.
 
 use std::collections::BTreeMap;
+use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
+use super::WindError;
 use crate::Grid;
 
 /// Provenance and convergence record of one wind condition; stored as the
@@ -25,6 +27,39 @@ pub struct WindMeta {
     pub final_residuals: BTreeMap<String, f64>,
     pub generator_version: String,
     pub created: String,
+}
+
+impl WindMeta {
+    /// The one convergence rule every consumer applies (eval, baselines,
+    /// training, bindings): an asset whose `converged` attribute is 0 is
+    /// refused unless the user explicitly allowed unconverged fields.
+    ///
+    /// # Errors
+    /// [`WindError::Unconverged`] naming the file, the field and its criterion.
+    pub fn require_converged(&self, path: &Path, allow: bool) -> Result<(), WindError> {
+        if self.converged || allow {
+            return Ok(());
+        }
+        Err(WindError::Unconverged {
+            path: path.to_path_buf(),
+            name: self.name.clone(),
+            criterion: if self.convergence_criterion.is_empty() {
+                "no criterion recorded".into()
+            } else {
+                format!("criterion {}", self.convergence_criterion)
+            },
+            iterations: self.iterations,
+        })
+    }
+}
+
+/// [`WindMeta::require_converged`] as a free function, for consumers that
+/// hold a [`WindField`] or an [`AssetHeader`](super::AssetHeader).
+///
+/// # Errors
+/// As [`WindMeta::require_converged`].
+pub fn require_converged(path: &Path, meta: &WindMeta, allow: bool) -> Result<(), WindError> {
+    meta.require_converged(path, allow)
 }
 
 /// Cell-centred wind on a [`Grid`], each array of length `grid.n_cells()` in
@@ -65,5 +100,32 @@ impl WindField {
             solid,
             meta: WindMeta { name: "uniform".into(), ..Default::default() },
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn unconverged_is_refused_unless_allowed() {
+        let mut m = WindMeta {
+            name: "D090-S08".into(),
+            iterations: 1000,
+            convergence_criterion: "residuals<1e-5".into(),
+            ..Default::default()
+        };
+        let p = Path::new("assets/winds/D090-S08.h5");
+        let e = require_converged(p, &m, false).unwrap_err().to_string();
+        assert!(
+            e.contains("D090-S08.h5")
+                && e.contains("not converged")
+                && e.contains("residuals<1e-5")
+                && e.contains("--allow-unconverged"),
+            "{e}"
+        );
+        assert!(require_converged(p, &m, true).is_ok());
+        m.converged = true;
+        assert!(m.require_converged(p, false).is_ok());
     }
 }

@@ -16,5 +16,5 @@ pub use asset::{
     SCHEMA,
 };
 pub use error::WindError;
-pub use field::{WindField, WindMeta};
+pub use field::{require_converged, WindField, WindMeta};
 pub use vti::write_vti;
