@@ -7,7 +7,10 @@ use std::sync::Arc;
 
 use teevtol::flight::synthetic::{scene_of, synthetic_field, synthetic_world, SyntheticSpec};
 use teevtol::flight::{EnergyConfig, EnergyMode, EnvConfig, FlightEnv, OdPair, OdPools, Termination, World};
-use teevtol::plan::{dijkstra, pareto_front, shortest_path, CellGraph, Objective, PlannedPath};
+use teevtol::plan::{
+    astar, dijkstra, lexicographic_time_path, lexicographic_time_path_with, pareto_front, shortest_path,
+    CellGraph, LowerBound, Objective, PlannedPath, TimeToGo, Workspace, TIME_EPS_S,
+};
 use teevtol::Grid;
 
 /// 3×2×2 grid, one solid cell, sheared wind: 11 free cells (a few hundred
@@ -275,5 +278,189 @@ fn bucket_dijkstra_equals_textbook_dijkstra_bit_for_bit() {
             assert_eq!(differ, 0, "{mode:?} {obj:?}: {differ} distances differ from the textbook Dijkstra");
             assert_eq!(got.settled, want.iter().filter(|d| d.is_finite()).count());
         }
+    }
+}
+
+/// (time, energy) lexicographic minimum of a list of (energy, time) costs,
+/// times equal within TIME_EPS_S.
+fn lexicographic_min(all: &[(f64, f64)]) -> (f64, f64) {
+    let t_min = all.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
+    let e = all.iter().filter(|p| p.1 <= t_min + TIME_EPS_S).map(|p| p.0).fold(f64::INFINITY, f64::min);
+    (t_min, e)
+}
+
+#[test]
+fn lexicographic_time_matches_exhaustive_search_on_a_tiny_grid() {
+    // Spacing [10, 10, 5]: a body diagonal (15 m) lasts exactly as long as an
+    // x move plus a z move, so equally fast paths of different move mixes
+    // exist and their float times differ by rounding.
+    let world = tiny();
+    let g = CellGraph::new(&world.scenes[0], &world.model);
+    let grid = world.grid();
+    let mut some_tie_broken = false;
+    for (o, d) in
+        [([0, 0, 0], [2, 1, 1]), ([2, 0, 0], [0, 1, 0]), ([0, 1, 1], [2, 0, 1]), ([0, 0, 1], [2, 1, 0])]
+    {
+        let (o, d) = (grid.index(o), grid.index(d));
+        let all = all_simple_paths(&g, o, d);
+        let (t, e) = lexicographic_min(&all);
+        let p = lexicographic_time_path(&g, o, d).unwrap();
+        assert!((p.time_s() - t).abs() <= TIME_EPS_S, "time {} vs exhaustive {t}", p.time_s());
+        assert!((p.energy_j() - e).abs() <= 1e-9 * e, "energy {} vs exhaustive {e}", p.energy_j());
+        let n_fastest = all.iter().filter(|c| c.1 <= t + TIME_EPS_S).count();
+        let worst_fastest = all.iter().filter(|c| c.1 <= t + TIME_EPS_S).map(|c| c.0).fold(0.0, f64::max);
+        some_tie_broken |= n_fastest > 1 && worst_fastest > e * (1.0 + 1e-6);
+    }
+    assert!(some_tie_broken, "the scene must have equally fast paths of different energy");
+}
+
+/// Lexicographic (time, energy) Bellman–Ford from `src` over every cell.
+fn lexicographic_bellman_ford(g: &CellGraph<'_>, grid: &Grid, src: usize) -> Vec<(f64, f64)> {
+    let n = g.n_cells();
+    let mut best = vec![(f64::INFINITY, f64::INFINITY); n];
+    best[src] = (0.0, 0.0);
+    loop {
+        let mut changed = false;
+        for u in 0..n {
+            let (tu, eu) = best[u];
+            if !tu.is_finite() {
+                continue;
+            }
+            for (a, v) in free_moves(g, grid, u) {
+                let (e, t) = g.edge_cost(a, u, v);
+                let (nt, ne) = (tu + t, eu + e);
+                let (bt, be) = best[v];
+                if nt < bt - TIME_EPS_S || (nt <= bt + TIME_EPS_S && ne < be - 1e-9 * be) {
+                    best[v] = (nt, ne);
+                    changed = true;
+                }
+            }
+        }
+        if !changed {
+            return best;
+        }
+    }
+}
+
+#[test]
+fn lexicographic_time_matches_lexicographic_bellman_ford() {
+    let spec =
+        SyntheticSpec { shape: [16, 12, 5], wind_m_s: [11.0, -4.0], n_fields: 2, ..Default::default() };
+    let world = synthetic_world(&spec, &EnergyConfig::default());
+    let grid = world.grid();
+    let mut gains = 0;
+    for field in 0..2 {
+        let g = CellGraph::new(&world.scenes[field], &world.model);
+        for p in world.pools.stages.iter().flat_map(|s| s.iter().take(2)) {
+            let o = grid.index(p.origin);
+            let bf = lexicographic_bellman_ford(&g, grid, o);
+            for q in world.pools.stages.iter().flat_map(|s| s.iter().take(3)) {
+                let d = grid.index(q.dest);
+                let (t, e) = bf[d];
+                let lex = lexicographic_time_path(&g, o, d).unwrap();
+                assert!((lex.time_s() - t).abs() <= TIME_EPS_S, "time {} vs {t}", lex.time_s());
+                assert!((lex.energy_j() - e).abs() <= 1e-9 * e, "energy {} vs {e}", lex.energy_j());
+                // A complete time-to-go serves every origin the same way.
+                let ttg = TimeToGo::new(&g, d, None);
+                let again = lexicographic_time_path_with(&g, &ttg, o).unwrap();
+                assert!((again.energy_j() - e).abs() <= 1e-9 * e);
+                let plain = shortest_path(&g, Objective::Time, o, d).unwrap();
+                assert!((plain.time_s() - t).abs() <= TIME_EPS_S);
+                assert!(plain.energy_j() >= e * (1.0 - 1e-12), "no time-optimal path is cheaper");
+                gains += usize::from(plain.energy_j() > e * (1.0 + 1e-6));
+            }
+        }
+    }
+    assert!(gains > 0, "plain Dijkstra-time must pick a costlier fastest path somewhere");
+}
+
+#[test]
+fn astar_equals_dijkstra_on_many_random_pairs() {
+    use rand::{Rng, SeedableRng};
+    let spec = SyntheticSpec {
+        shape: [40, 30, 8],
+        wind_m_s: [14.0, -6.0],
+        building_cover: 0.2,
+        n_fields: 2,
+        seed: 3,
+        ..Default::default()
+    };
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+    for mode in [EnergyMode::Paper, EnergyMode::Extended] {
+        let world = synthetic_world(&spec, &EnergyConfig { mode, ..EnergyConfig::default() });
+        let grid = world.grid();
+        let free: Vec<usize> = (0..grid.n_cells()).filter(|&i| !world.scenes[0].is_solid(i)).collect();
+        let mut ws = Workspace::new(grid.n_cells());
+        for field in 0..2 {
+            let g = CellGraph::new(&world.scenes[field], &world.model);
+            for obj in [Objective::Energy, Objective::Time, Objective::Weighted(0.01)] {
+                let bound = LowerBound::new(&g, obj);
+                for _ in 0..40 {
+                    let (o, d) =
+                        (free[rng.random_range(0..free.len())], free[rng.random_range(0..free.len())]);
+                    let want = dijkstra(&g, obj, o, Some(d), false).dist[d];
+                    let got = astar(&g, obj, &bound, o, d, &mut ws);
+                    match got {
+                        None => {
+                            assert!(!want.is_finite(), "{obj:?} {o}->{d}: A* found nothing, Dijkstra {want}")
+                        }
+                        Some(p) => {
+                            let cost = match obj {
+                                Objective::Energy => p.energy_j(),
+                                Objective::Time => p.time_s(),
+                                Objective::Weighted(w) => w * p.energy_j() + (1.0 - w) * p.time_s(),
+                            };
+                            assert!(
+                                (cost - want).abs() <= 1e-10 * want.max(1.0),
+                                "{mode:?} {obj:?} {o}->{d}: A* {cost} vs Dijkstra {want}"
+                            );
+                            assert_eq!(p.record.cells.first(), Some(&grid.cell(o)));
+                            assert_eq!(p.record.cells.last(), Some(&grid.cell(d)));
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn the_lower_bound_is_admissible_everywhere_and_exact_for_time_in_empty_space() {
+    let spec = SyntheticSpec {
+        shape: [24, 18, 6],
+        wind_m_s: [16.0, 5.0],
+        building_cover: 0.2,
+        ..Default::default()
+    };
+    for mode in [EnergyMode::Paper, EnergyMode::Extended] {
+        let world = synthetic_world(&spec, &EnergyConfig { mode, ..EnergyConfig::default() });
+        let grid = world.grid();
+        let g = CellGraph::new(&world.scenes[0], &world.model);
+        for obj in [Objective::Energy, Objective::Time, Objective::Weighted(0.3)] {
+            let bound = LowerBound::new(&g, obj);
+            for p in world.pools.stages.iter().flat_map(|s| s.iter().take(2)) {
+                let d = grid.index(p.dest);
+                let to_go = dijkstra(&g, obj, d, None, true).dist;
+                for (v, &c) in to_go.iter().enumerate() {
+                    if c.is_finite() {
+                        let h = bound.h(grid.cell(v), p.dest);
+                        assert!(h <= c, "{mode:?} {obj:?}: h {h} > cost-to-go {c} at {:?}", grid.cell(v));
+                    }
+                }
+            }
+        }
+    }
+    // Free space above the buildings: the lattice length is the exact
+    // shortest path length, so the time bound is tight.
+    let grid = Grid { origin: [0.0; 3], spacing: [10.0, 10.0, 5.0], shape: [9, 7, 5] };
+    let field = synthetic_field(grid, vec![0u8; grid.n_cells()], [3.0, 1.0], "empty");
+    let world = World::new(vec![scene_of(&field)], &EnergyConfig::default(), OdPools::default()).unwrap();
+    let g = CellGraph::new(&world.scenes[0], &world.model);
+    let bound = LowerBound::new(&g, Objective::Time);
+    let src = [1, 2, 0];
+    let sp = dijkstra(&g, Objective::Time, grid.index(src), None, false);
+    for (v, &t) in sp.dist.iter().enumerate() {
+        let h = bound.h(src, grid.cell(v));
+        assert!(h <= t && t - h <= 1e-9 * t.max(1.0), "{:?}: time {t} vs bound {h}", grid.cell(v));
     }
 }

@@ -256,18 +256,36 @@ impl EnergyModel {
         self.length_m[a]
     }
 
+    /// Electric power at airspeed `v` (no clamping), W.
+    #[inline]
+    pub fn electric_power_w(&self, v: f64) -> f64 {
+        (self.parasitic_coef * v * v * v + self.induced_coef / v) * self.inv_eta
+    }
+
+    /// The airspeed of least power, V* with V*⁴ = induced / (3 parasitic)
+    /// (P is convex in V > 0); unclamped. V_max when there is no parasitic drag.
+    pub fn min_power_airspeed(&self) -> f64 {
+        if self.parasitic_coef > 0.0 {
+            (self.induced_coef / (3.0 * self.parasitic_coef)).powf(0.25)
+        } else {
+            self.v_max
+        }
+    }
+
+    /// Climb energy per metre of upward move, J/m (0 in paper mode).
+    pub fn climb_j_per_m(&self) -> f64 {
+        match self.config.mode {
+            EnergyMode::Paper => 0.0,
+            EnergyMode::Extended => self.config.mass_kg * self.config.g_m_s2 * self.inv_eta,
+        }
+    }
+
     /// Lower bound of action `a`'s energy in any wind, J: its time at the
     /// least electric power over the clamped airspeed range (the power is
     /// convex in V with its minimum at V⁴ = induced/(3·parasitic)), plus
     /// its climb energy. Planners use it to skip costing hopeless edges.
     pub fn min_move_energy_j(&self, a: usize) -> f64 {
-        let p = |v: f64| (self.parasitic_coef * v * v * v + self.induced_coef / v) * self.inv_eta;
-        let v_star = if self.parasitic_coef > 0.0 {
-            (self.induced_coef / (3.0 * self.parasitic_coef)).powf(0.25)
-        } else {
-            self.v_max
-        };
-        let pmin = p(v_star.clamp(self.v_min, self.v_max));
+        let pmin = self.electric_power_w(self.min_power_airspeed().clamp(self.v_min, self.v_max));
         // A hair below the exact bound so rounding never makes it exceed a real cost.
         (self.time_s[a] * pmin + self.climb_j[a]) * (1.0 - 1e-12)
     }

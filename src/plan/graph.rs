@@ -3,6 +3,11 @@
 
 use crate::flight::{move_actions, EnergyModel, Scene, ACTION_OFFSETS};
 
+/// Two path times closer than this are one time value: sums of the same
+/// move times in another order differ by rounding only (see lexi.rs for
+/// why 1e-9 s separates equal from different times).
+pub const TIME_EPS_S: f64 = 1e-9;
+
 /// What a planner minimises.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Objective {

@@ -25,18 +25,22 @@
 //! assert!((front.points.last().unwrap().time_s - t.time_s()).abs() < 1e-9);
 //! ```
 
+mod astar;
 mod buckets;
 mod dijkstra;
 mod expert;
 mod export;
 mod graph;
+mod lexi;
 mod pareto;
 mod path;
 mod radix_heap;
 
+pub use astar::{astar, astar_cost, LowerBound, Workspace};
 pub use dijkstra::{dijkstra, shortest_path, ShortestPaths};
 pub use expert::CostToGo;
 pub use export::{path_json, path_vtk, PATH_SCHEMA};
-pub use graph::{CellGraph, Objective};
+pub use graph::{CellGraph, Objective, TIME_EPS_S};
+pub use lexi::{lexicographic_time_path, lexicographic_time_path_with, TimeToGo};
 pub use pareto::{pareto_front, ParetoFront, ParetoPoint};
 pub use path::PlannedPath;

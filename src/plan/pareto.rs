@@ -12,13 +12,9 @@
 //! a weakly dominated goal label; the front is filtered for that at the end.
 
 use super::dijkstra::dijkstra;
-use super::graph::{CellGraph, Objective};
+use super::graph::{CellGraph, Objective, TIME_EPS_S};
 use super::path::PlannedPath;
 use super::radix_heap::RadixHeap;
-
-/// Two labels whose times differ by less than this are one time value:
-/// sums of the same move times in another order differ by rounding only.
-const TIME_EPS_S: f64 = 1e-9;
 
 /// One point of the front with its path.
 #[derive(Clone, Debug, PartialEq)]
