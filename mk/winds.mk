@@ -1,6 +1,8 @@
 # winds stage targets (owned by the winds stage).
 # `make cases`  writes openfoam_cases/ (shared mesh case + one case per condition)
 # `make winds`  meshes once, solves all 20 conditions (2 at once), writes assets/winds/*.h5 (resumable)
+# `make winds-unseen` solves the two unseen-direction conditions (not among the 20 the policies
+#                   see) on the same mesh, preset and grid: assets/winds/D030-S14.h5, D225-S18.h5
 # `make winds-tiny` the same end to end on the tiny preset for two conditions (what CI exercises)
 WIND_PRESET ?= coarse
 WIND_JOBS ?= 2
@@ -11,7 +13,10 @@ WIND_ARGS = --obj $(CITY_OBJ) --grid $(CITY_GRID) --preset $(WIND_PRESET)
 
 BENCH_TARGETS += bench-foam-parse bench-wind-compress
 
-.PHONY: cases winds winds-tiny winds-slurm wind-plots bench-foam-parse bench-wind-compress
+comma := ,
+UNSEEN_CONDITIONS := D030-S14,D225-S18
+
+.PHONY: cases winds winds-unseen winds-tiny winds-slurm wind-plots bench-foam-parse bench-wind-compress
 
 cases: build
 	$(TEEVTOL) cases $(WIND_ARGS) --np $(WIND_NP)
@@ -19,6 +24,11 @@ cases: build
 winds: build
 	nice -n 5 $(TEEVTOL) winds $(WIND_ARGS) --jobs $(WIND_JOBS) --np $(WIND_NP)
 	$(MAKE) wind-plots
+
+winds-unseen: build
+	nice -n 5 $(TEEVTOL) winds $(WIND_ARGS) --conditions $(UNSEEN_CONDITIONS) --jobs $(WIND_JOBS) --np $(WIND_NP)
+	$(PY) pipeline/plots/wind_fields.py $(foreach c,$(subst $(comma), ,$(UNSEEN_CONDITIONS)),assets/winds/$(c).h5) --out assets/winds/png
+	$(PY) pipeline/plots/wind_residuals.py openfoam_cases --conditions $(UNSEEN_CONDITIONS) --out assets/winds/png
 
 winds-tiny: build
 	$(TEEVTOL) winds --obj $(CITY_OBJ) --grid $(CITY_GRID) --preset tiny --cases build/winds-tiny/cases \

@@ -1,6 +1,6 @@
 """|U| at flight altitude with wind vectors, one PNG per wind asset.
 
-Usage: python pipeline/plots/wind_fields.py assets/winds --out assets/winds/png [--z 45]
+Usage: python pipeline/plots/wind_fields.py assets/winds|FILE.h5 ... --out assets/winds/png [--z 45]
 Reads the teevtol-wind/1 assets with xarray (h5netcdf), the same way users do.
 """
 
@@ -55,12 +55,13 @@ def plot_one(path: pathlib.Path, out: pathlib.Path, z_m: float) -> pathlib.Path:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("assets", type=pathlib.Path)
+    ap.add_argument("assets", type=pathlib.Path, nargs="+", help="asset folders (every *.h5) or asset files")
     ap.add_argument("--out", type=pathlib.Path, required=True)
     ap.add_argument("--z", type=float, default=25.0, help="flight altitude (m); nearest voxel level")
     a = ap.parse_args()
     a.out.mkdir(parents=True, exist_ok=True)
-    for p in sorted(a.assets.glob("*.h5")):
+    files = [f for p in a.assets for f in (sorted(p.glob("*.h5")) if p.is_dir() else [p])]
+    for p in files:
         print(plot_one(p, a.out, a.z))
 
 

@@ -1,7 +1,7 @@
 """Residual history of every solved condition, one PNG per case, from the
 run records (`<case>/teevtol-run.json`) the runner writes.
 
-Usage: python pipeline/plots/wind_residuals.py openfoam_cases --out assets/winds/png
+Usage: python pipeline/plots/wind_residuals.py openfoam_cases --out assets/winds/png [--conditions D030-S14,...]
 """
 
 import argparse
@@ -41,9 +41,13 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("cases", type=pathlib.Path)
     ap.add_argument("--out", type=pathlib.Path, required=True)
+    ap.add_argument("--conditions", default="", help="comma-separated case names; default every case with a run record")
     a = ap.parse_args()
     a.out.mkdir(parents=True, exist_ok=True)
+    only = {c for c in a.conditions.split(",") if c}
     for rec in sorted(a.cases.glob("*/teevtol-run.json")):
+        if only and rec.parent.name not in only:
+            continue
         print(plot_one(rec, a.out))
 
 
