@@ -1,10 +1,10 @@
 //! The OpenFOAM dictionary texts. Kept as plain templates so a CFD engineer
 //! reading this file sees exactly what lands in the case.
 
-use super::case::{
+use super::condition::Condition;
+use super::spec::{
     fmt_num, inflow_turbulence, roles, vec3, CaseSet, Domain, Role, C_MU, NU, TURBULENCE_INTENSITY,
 };
-use super::condition::Condition;
 
 fn header(class: &str, location: &str, object: &str) -> String {
     format!(
@@ -313,7 +313,7 @@ else\n\
     simpleFoam > log.simpleFoam 2>&1\n\
 fi\n",
         name = c.name(),
-        mesh = super::case::MESH_CASE,
+        mesh = super::spec::MESH_CASE,
     )
 }
 

@@ -16,9 +16,10 @@ mod geometry;
 pub mod read;
 pub mod resample;
 pub mod run;
+mod spec;
 pub mod winds;
 
-pub use case::{inflow_turbulence, roles, CaseSet, Domain, Preset, PresetParams, Role, MESH_CASE};
 pub use condition::{Condition, DIRECTIONS_DEG, SPEEDS_MS};
 pub use error::FoamError;
 pub use geometry::{write_boxes_obj, Surface};
+pub use spec::{inflow_turbulence, roles, CaseSet, Domain, Preset, PresetParams, Role, MESH_CASE};

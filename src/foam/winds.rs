@@ -9,7 +9,6 @@ use std::sync::Mutex;
 
 use indicatif::{MultiProgress, ProgressBar, ProgressStyle};
 
-use super::case::{CaseSet, MESH_CASE};
 use super::condition::Condition;
 use super::error::FoamError;
 use super::gate::{GateConfig, Verdict};
@@ -17,6 +16,7 @@ use super::geometry::Surface;
 use super::read;
 use super::resample;
 use super::run::{self, SolveOutcome};
+use super::spec::{CaseSet, MESH_CASE};
 use crate::wind::{self, WindMeta, WriteOptions};
 use crate::Grid;
 
