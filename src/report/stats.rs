@@ -1,132 +1,30 @@
 //! Student's t distribution and the unpaired two-sample t-tests of the paper.
 //!
-//! The CDF goes through the regularised incomplete beta function
-//! (`P(|T| > t) = I_{ν/(ν+t²)}(ν/2, 1/2)`), evaluated with Lentz's continued
-//! fraction; the quantile (for confidence intervals) by bisection on the CDF,
-//! which is monotone and cheap enough for report-sized use.
+//! The distribution itself (CDF, quantile) is `statrs`'s `StudentsT`; this
+//! module only forms the test statistics and their degrees of freedom.
 
-/// ln Γ(x) for x > 0 (Lanczos, g = 7, 9 terms; ~1e-15 relative).
-pub fn ln_gamma(x: f64) -> f64 {
-    const G: f64 = 7.0;
-    const C: [f64; 9] = [
-        0.999_999_999_999_809_9,
-        676.520_368_121_885_1,
-        -1_259.139_216_722_402_8,
-        771.323_428_777_653_1,
-        -176.615_029_162_140_6,
-        12.507_343_278_686_905,
-        -0.138_571_095_265_720_12,
-        9.984_369_578_019_572e-6,
-        1.505_632_735_149_311_6e-7,
-    ];
-    if x < 0.5 {
-        // Reflection keeps the series in its accurate range.
-        let pi = std::f64::consts::PI;
-        return (pi / (pi * x).sin()).ln() - ln_gamma(1.0 - x);
-    }
-    let x = x - 1.0;
-    let mut a = C[0];
-    let t = x + G + 0.5;
-    for (i, c) in C.iter().enumerate().skip(1) {
-        a += c / (x + i as f64);
-    }
-    0.5 * (2.0 * std::f64::consts::PI).ln() + (x + 0.5) * t.ln() - t + a.ln()
+use statrs::distribution::{ContinuousCDF, StudentsT};
+
+/// The standard t distribution with `df` degrees of freedom (df > 0, may be
+/// fractional); `None` for a df statrs refuses (NaN, <= 0).
+fn student(df: f64) -> Option<StudentsT> {
+    StudentsT::new(0.0, 1.0, df).ok()
 }
 
-/// Continued fraction of the incomplete beta function (modified Lentz).
-fn beta_cf(a: f64, b: f64, x: f64) -> f64 {
-    const TINY: f64 = 1e-300;
-    let (qab, qap, qam) = (a + b, a + 1.0, a - 1.0);
-    let mut c = 1.0;
-    let mut d = 1.0 - qab * x / qap;
-    if d.abs() < TINY {
-        d = TINY;
-    }
-    d = 1.0 / d;
-    let mut h = d;
-    for m in 1..=300 {
-        let m = f64::from(m);
-        let m2 = 2.0 * m;
-        let aa = m * (b - m) * x / ((qam + m2) * (a + m2));
-        d = 1.0 + aa * d;
-        d = if d.abs() < TINY { TINY } else { d };
-        c = 1.0 + aa / c;
-        c = if c.abs() < TINY { TINY } else { c };
-        d = 1.0 / d;
-        h *= d * c;
-        let aa = -(a + m) * (qab + m) * x / ((a + m2) * (qap + m2));
-        d = 1.0 + aa * d;
-        d = if d.abs() < TINY { TINY } else { d };
-        c = 1.0 + aa / c;
-        c = if c.abs() < TINY { TINY } else { c };
-        d = 1.0 / d;
-        let del = d * c;
-        h *= del;
-        if (del - 1.0).abs() < 1e-15 {
-            break;
-        }
-    }
-    h
-}
-
-/// Regularised incomplete beta I_x(a, b) for a, b > 0 and x in [0, 1].
-pub fn inc_beta(a: f64, b: f64, x: f64) -> f64 {
-    if x <= 0.0 {
-        return 0.0;
-    }
-    if x >= 1.0 {
-        return 1.0;
-    }
-    let ln_front = ln_gamma(a + b) - ln_gamma(a) - ln_gamma(b) + a * x.ln() + b * (1.0 - x).ln();
-    // The continued fraction converges fast only below the mean; use the
-    // symmetry I_x(a,b) = 1 − I_{1−x}(b,a) above it.
-    if x < (a + 1.0) / (a + b + 2.0) {
-        ln_front.exp() * beta_cf(a, b, x) / a
-    } else {
-        1.0 - ln_front.exp() * beta_cf(b, a, 1.0 - x) / b
-    }
-}
-
-/// P(T ≤ t) for Student's t with `df` degrees of freedom (df > 0, may be fractional).
+/// P(T ≤ t) for Student's t with `df` degrees of freedom; NaN where undefined.
 pub fn t_cdf(t: f64, df: f64) -> f64 {
-    if t.is_nan() || df.is_nan() || df <= 0.0 {
+    if t.is_nan() {
         return f64::NAN;
     }
-    if t.is_infinite() {
-        return if t > 0.0 { 1.0 } else { 0.0 };
-    }
-    let tail = 0.5 * inc_beta(0.5 * df, 0.5, df / (df + t * t));
-    if t >= 0.0 {
-        1.0 - tail
-    } else {
-        tail
-    }
+    student(df).map_or(f64::NAN, |d| d.cdf(t))
 }
 
-/// The t value with P(T ≤ t) = p (0 < p < 1).
+/// The t value with P(T ≤ t) = p (0 < p < 1); NaN outside.
 pub fn t_quantile(p: f64, df: f64) -> f64 {
-    if !(p > 0.0 && p < 1.0) || df.is_nan() || df <= 0.0 {
+    if !(p > 0.0 && p < 1.0) {
         return f64::NAN;
     }
-    let (mut lo, mut hi) = (-1.0, 1.0);
-    while t_cdf(lo, df) > p {
-        lo *= 2.0;
-    }
-    while t_cdf(hi, df) < p {
-        hi *= 2.0;
-    }
-    for _ in 0..200 {
-        let mid = 0.5 * (lo + hi);
-        if t_cdf(mid, df) < p {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-        if hi - lo < 1e-12 * (1.0 + mid.abs()) {
-            break;
-        }
-    }
-    0.5 * (lo + hi)
+    student(df).map_or(f64::NAN, |d| d.inverse_cdf(p))
 }
 
 /// Which variance assumption an unpaired test makes.
@@ -205,14 +103,6 @@ mod tests {
 
     fn close(got: f64, want: f64, tol: f64) {
         assert!((got - want).abs() <= tol * want.abs().max(1e-300), "got {got}, want {want} (rel tol {tol})");
-    }
-
-    #[test]
-    fn ln_gamma_known_values() {
-        assert!(ln_gamma(1.0).abs() < 1e-14);
-        close(ln_gamma(5.0), 24.0_f64.ln(), 1e-13);
-        close(ln_gamma(0.5), std::f64::consts::PI.sqrt().ln(), 1e-13);
-        close(ln_gamma(17.3), 31.515_624_178_175_294, 1e-12);
     }
 
     #[test]
