@@ -4,8 +4,8 @@
 //! Writes into `--out` (default `results/baselines/`):
 //! `baselines.csv`, `baselines.md` (the table), `summary.json` (every case
 //! with its files, for the plot script), `paths/<field>_<od>_<energy|time>.json`
-//! (schema `teevtol-path/1`, see `plan::path_json`), `vtk/…vtk` (VTK legacy
-//! polydata, per-segment `energy_j`/`time_s`), `pareto/<field>_<od>.csv`.
+//! (schema `teevtol-path/1`, see `plan::path_json`), `vtk/…vtp` (VTK XML
+//! PolyData with every per-move array, see `plan::path_vtp`), `pareto/<field>_<od>.csv`.
 //! Wind slices for the plots go to `--slices` (default
 //! `build/baselines/slices/`, not shipped).
 
@@ -21,7 +21,7 @@ use serde::Serialize;
 use serde_json::json;
 use teevtol::city::OdSet;
 use teevtol::flight::{pools_of, Scene, World};
-use teevtol::plan::{pareto_front, path_json, path_vtk, shortest_path, CellGraph, Objective, PlannedPath};
+use teevtol::plan::{pareto_front, path_json, shortest_path, CellGraph, Objective, PlannedPath};
 use teevtol::util::{sha256_file, write_atomic};
 use teevtol::wind::read_asset;
 
@@ -30,15 +30,16 @@ pub struct Args {
     /// Folder of wind assets (`*.h5`), used when no --wind is given.
     #[arg(long, default_value = "assets/winds")]
     winds: PathBuf,
-    /// Explicit wind assets (repeatable); overrides --winds.
+    /// Explicit wind assets (repeatable): paths, or condition names (D090-S08, D90-8) in --winds; overrides --winds.
     #[arg(long = "wind")]
-    wind: Vec<PathBuf>,
+    wind: Vec<String>,
     /// OD set (`teevtol-od/1`); its `eval` pairs are planned.
     #[arg(long, default_value = "assets/od/helsinki.json")]
     od: PathBuf,
     /// Only these eval pairs (comma separated names, e.g. OD1,OD3).
     #[arg(long, value_delimiter = ',')]
     pairs: Vec<String>,
+    /// Output folder (tables, paths, VTK, Pareto fronts).
     #[arg(long, default_value = "results/baselines")]
     out: PathBuf,
     /// Where the wind slices for the plots go.
@@ -163,7 +164,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
 
 fn wind_files(args: &Args) -> anyhow::Result<Vec<PathBuf>> {
     if !args.wind.is_empty() {
-        return Ok(args.wind.clone());
+        return args.wind.iter().map(|w| super::args::resolve_wind(w, &args.winds)).collect();
     }
     let mut v: Vec<PathBuf> = std::fs::read_dir(&args.winds)
         .with_context(|| format!("listing wind assets in {} (run `make winds` first)", args.winds.display()))?
@@ -195,7 +196,7 @@ fn plan_case(
     let stem = format!("{field}_{}", p.name);
     let mut files = Vec::new();
     for (obj, path) in [("energy", &pe), ("time", &pt)] {
-        files.extend(write_path(&args.out, &stem, obj, path, grid, field, &p.name)?);
+        files.extend(write_path(&args.out, &stem, obj, path, world, field, &p.name)?);
     }
     let (mut min_e, mut n_pareto) = (None, None);
     if pareto {
@@ -236,17 +237,18 @@ fn write_path(
     stem: &str,
     obj: &str,
     path: &PlannedPath,
-    grid: &teevtol::Grid,
+    world: &World,
     field: &str,
     od: &str,
 ) -> anyhow::Result<Vec<String>> {
+    let grid = world.grid();
     let json_rel = format!("paths/{stem}_{obj}.json");
     let doc = path_json(&path.record, grid, field, od, &format!("dijkstra-{obj}"));
     write_atomic(&out.join(&json_rel), serde_json::to_string(&doc)?.as_bytes())
         .with_context(|| format!("writing {json_rel}"))?;
-    let vtk_rel = format!("vtk/{stem}_{obj}.vtk");
-    let vtk = path_vtk(&path.record, grid, &format!("teevtol dijkstra-{obj} path {field} {od}"));
-    write_atomic(&out.join(&vtk_rel), vtk.as_bytes()).with_context(|| format!("writing {vtk_rel}"))?;
+    let vtk_rel = format!("vtk/{stem}_{obj}.vtp");
+    let title = format!("teevtol dijkstra-{obj} path {field} {od}");
+    super::export::write_path_vtp(&out.join(&vtk_rel), &path.record, &world.scenes[0], &world.model, &title)?;
     Ok(vec![json_rel, vtk_rel])
 }
 

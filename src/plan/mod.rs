@@ -36,7 +36,7 @@ mod radix_heap;
 
 pub use dijkstra::{dijkstra, shortest_path, ShortestPaths};
 pub use expert::CostToGo;
-pub use export::{path_json, path_vtk, PATH_SCHEMA};
+pub use export::{path_json, path_vtp, PATH_SCHEMA};
 pub use graph::{CellGraph, Objective};
 pub use pareto::{pareto_front, ParetoFront, ParetoPoint};
 pub use path::PlannedPath;
