@@ -14,6 +14,7 @@ pub struct Args {
     /// Asset voxel grid (JSON `Grid`); the domain is widened to contain it.
     #[arg(long)]
     pub grid: Option<PathBuf>,
+    /// Mesh/solver preset (coarse = the shipped assets).
     #[arg(long, value_enum, default_value = "coarse")]
     pub preset: Preset,
     /// Output root: `<out>/mesh` plus `<out>/<NAME>` per condition.

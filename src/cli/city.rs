@@ -53,7 +53,7 @@ pub struct Args {
     #[arg(long, value_name = "assets/city/NAME.obj")]
     out: PathBuf,
     /// Voxel size in metres.
-    #[arg(long, default_value_t = DEFAULT_SPACING_M)]
+    #[arg(long, default_value_t = DEFAULT_SPACING_M, value_parser = super::args::spacing_m)]
     spacing: f64,
     /// Also sample the OD-pair set and write it here.
     #[arg(long, value_name = "assets/od/NAME.json")]
@@ -75,9 +75,6 @@ fn sibling(obj: &Path, suffix: &str) -> PathBuf {
 }
 
 pub fn run(args: Args) -> Result<()> {
-    if !(args.spacing.is_finite() && args.spacing > 0.0) {
-        bail!("--spacing must be a positive number of metres, got {}", args.spacing);
-    }
     let name = args.name.clone().unwrap_or_else(|| {
         args.out.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "city".into())
     });
@@ -124,6 +121,10 @@ pub fn run(args: Args) -> Result<()> {
         );
     }
     let obj_sha = sha256_file(&args.out)?;
+    super::args::check_voxels(
+        &teevtol::city::grid_for_mesh(&mesh_on_disk, args.spacing),
+        &format!("{} at --spacing {}", args.out.display(), args.spacing),
+    )?;
     let city = City::from_mesh(&name, mesh_on_disk, args.spacing, args.out.clone(), obj_sha.clone());
     let grid_path = sibling(&args.out, ".grid.json");
     let grid_file =

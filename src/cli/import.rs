@@ -12,12 +12,14 @@ use teevtol::wind::{Compression, WindMeta, WriteOptions};
 pub struct Args {
     /// The OpenFOAM case directory.
     pub case: PathBuf,
+    /// The wind asset (.h5) to write.
     #[arg(long)]
     pub out: PathBuf,
     /// Voxel grid JSON; default: the mesh's cell-centre box at --spacing.
     #[arg(long)]
     pub grid: Option<PathBuf>,
-    #[arg(long, default_value_t = 10.0)]
+    /// Voxel size (m) of the derived grid when --grid is not given.
+    #[arg(long, default_value_t = 10.0, value_parser = super::args::spacing_m)]
     pub spacing: f64,
     /// City OBJ for the solid mask; without it, voxels far from every cell centre are solid.
     #[arg(long)]
@@ -26,10 +28,12 @@ pub struct Args {
     #[arg(long)]
     pub time: Option<String>,
     /// Inflow speed and direction recorded in the asset (the case does not know them).
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, default_value_t = 0.0, value_parser = super::args::finite)]
     pub speed: f64,
-    #[arg(long, default_value_t = 0.0)]
+    /// Inflow direction (degrees, the direction the wind blows towards, from +X) recorded in the asset.
+    #[arg(long, default_value_t = 0.0, value_parser = super::args::finite)]
     pub direction: f64,
+    /// Asset compression: deflate[:L] (default, readable everywhere), zstd[:L], blosclz[:L], none.
     #[arg(long, default_value = "deflate:4")]
     pub compression: Compression,
 }
@@ -41,6 +45,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         Some(p) => super::cases::read_grid(p)?,
         None => resample::grid_for_cells(&cells, args.spacing),
     };
+    let what = match &args.grid {
+        Some(p) => p.display().to_string(),
+        None => format!("{} at --spacing {}", args.case.display(), args.spacing),
+    };
+    super::args::check_voxels(&grid, &what)?;
     let (solid, sha) = match &args.obj {
         Some(o) => {
             let city =

@@ -1,13 +1,16 @@
 //! Command-line glue: one file per subcommand, each with an `Args` struct and
-//! a `run` function. Errors are `anyhow` here and only here.
+//! a `run` function. Errors are `anyhow` here and only here; `exit` turns
+//! them into the process's exit status, `args` holds the shared argument rules.
 
 use clap::{Parser, Subcommand};
 
+pub mod args;
 mod baselines;
 mod cases;
 mod city;
 mod config;
 mod eval;
+pub mod exit;
 mod export;
 mod import;
 mod info;
@@ -59,5 +62,50 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Baselines(a) => baselines::run(a),
         Command::Eval(a) => eval::run(a),
         Command::Report(a) => report::run(a),
+    }
+}
+
+/// Puts SIGPIPE back to its default so that `teevtol … | head -1` ends the
+/// process quietly when the reader goes away, as for any Unix filter (Rust
+/// ignores SIGPIPE, which turns the closed pipe into a panic in `println!`).
+pub fn restore_sigpipe() {
+    // SAFETY: called first thing in main, before any thread exists.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use clap::CommandFactory;
+
+    /// Every argument of every subcommand (at any depth) says what it is.
+    #[test]
+    fn every_argument_and_subcommand_has_help() {
+        fn walk(cmd: &clap::Command, path: &str, missing: &mut Vec<String>) {
+            for arg in cmd.get_arguments() {
+                let id = arg.get_id().as_str();
+                if matches!(id, "help" | "version") {
+                    continue;
+                }
+                if arg.get_help().is_none() && arg.get_long_help().is_none() {
+                    missing.push(format!("{path} {id}"));
+                }
+            }
+            for sub in cmd.get_subcommands() {
+                let p = format!("{path} {}", sub.get_name());
+                if sub.get_about().is_none() && sub.get_long_about().is_none() && sub.get_name() != "help" {
+                    missing.push(format!("{p} (subcommand)"));
+                }
+                walk(sub, &p, missing);
+            }
+        }
+        let cmd = super::Cli::command();
+        cmd.clone().debug_assert();
+        let mut missing = Vec::new();
+        walk(&cmd, "teevtol", &mut missing);
+        assert!(missing.is_empty(), "arguments without help text: {missing:#?}");
+        // The walk sees the real tree (guards against a test that cannot fail).
+        assert!(cmd.get_subcommands().count() >= 10);
     }
 }

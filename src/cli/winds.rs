@@ -14,18 +14,22 @@ use super::cases::{load_case_set, parse_conditions};
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
+    /// City geometry (closed building solids, metres, z up) meshed and voxelised for the solid mask.
     #[arg(long, default_value = "assets/city/helsinki.obj")]
     pub obj: PathBuf,
     /// Asset voxel grid JSON; default: the city's bounding box at --spacing.
     #[arg(long)]
     pub grid: Option<PathBuf>,
     /// Voxel size (m) of the derived grid when --grid is not given.
-    #[arg(long, default_value_t = 10.0)]
+    #[arg(long, default_value_t = 10.0, value_parser = super::args::spacing_m)]
     pub spacing: f64,
+    /// Mesh/solver preset (coarse = the shipped assets).
     #[arg(long, value_enum, default_value = "coarse")]
     pub preset: Preset,
+    /// Root of the OpenFOAM cases: `<cases>/mesh` plus one folder per condition.
     #[arg(long, default_value = "openfoam_cases")]
     pub cases: PathBuf,
+    /// Folder the wind assets (`<NAME>.h5`) are written to.
     #[arg(long, default_value = "assets/winds")]
     pub out: PathBuf,
     /// Conditions (D090-S08 or D90-8), comma separated; default all 20 in shipping order.
@@ -79,6 +83,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         Some(g) => g,
         None => asset_grid(&surface, None, args.spacing)?,
     };
+    super::args::check_voxels(&grid, &format!("the asset grid of {}", args.obj.display()))?;
     if args.mesh_only {
         let n = teevtol::foam::winds::ensure_mesh(&cs, &surface, &args.cases)?;
         println!("shared mesh {}/mesh: {n} cells", args.cases.display());

@@ -4,10 +4,9 @@
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use anyhow::{bail, Context};
+use anyhow::Context;
 use teevtol::city::{ObstacleDistances, OdSet};
 use teevtol::flight::{EnergyConfig, OdPools, Scene, World};
-use teevtol::foam::Condition;
 use teevtol::plan::{pareto_front, shortest_path, CellGraph, Objective, PlannedPath};
 use teevtol::report::Reference;
 
@@ -36,25 +35,7 @@ pub fn read_eval_pairs(path: &Path) -> anyhow::Result<Vec<EvalPairSpec>> {
 /// Paths for `--wind` arguments: an existing file, or a condition name
 /// (`D090-S08`, `D90-8`) looked up as `<dir>/<canonical name>.h5`.
 pub fn resolve_winds(args: &[String], dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
-    args.iter()
-        .map(|a| {
-            let p = PathBuf::from(a);
-            if p.is_file() {
-                return Ok(p);
-            }
-            match Condition::parse(a) {
-                Ok(c) => {
-                    let p = dir.join(format!("{}.h5", c.name()));
-                    if p.is_file() {
-                        Ok(p)
-                    } else {
-                        bail!("--wind {a}: {} does not exist (make winds writes it)", p.display())
-                    }
-                }
-                Err(_) => bail!("--wind {a}: no such file, and not a condition name like D090-S08 or D90-8"),
-            }
-        })
-        .collect()
+    args.iter().map(|a| super::args::resolve_wind(a, dir).with_context(|| format!("--wind {a}"))).collect()
 }
 
 /// One scene per asset on a shared grid; returns the world and the field names.
