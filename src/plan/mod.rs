@@ -39,7 +39,7 @@ mod radix_heap;
 pub use astar::{astar, astar_cost, LowerBound, Workspace};
 pub use dijkstra::{dijkstra, shortest_path, ShortestPaths};
 pub use expert::CostToGo;
-pub use export::{path_json, path_vtk, PATH_SCHEMA};
+pub use export::{path_json, path_vtp, PATH_SCHEMA};
 pub use graph::{CellGraph, Objective, TIME_EPS_S};
 pub use lexi::{lexicographic_time_path, lexicographic_time_path_with, TimeToGo};
 pub use pareto::{pareto_front, ParetoFront, ParetoPoint};
