@@ -93,10 +93,112 @@ fn shipped_od_pairs_are_free_reachable_and_classed() {
 }
 
 #[test]
+fn population_is_free_reachable_classed_and_disjoint() {
+    let city = City::load(asset("assets/city/helsinki.grid.json")).unwrap();
+    let od = OdSet::load(asset("assets/od/helsinki.json")).unwrap();
+    let pop = od.population.as_ref().expect("the shipped OD set has a population");
+    let g = &city.grid;
+    let taken = od.training_and_eval_cells();
+    // Written out again here rather than trusting the helper above.
+    let mut by_hand = std::collections::HashSet::new();
+    for class in OdClass::ALL {
+        for p in od.pools.of(class) {
+            by_hand.extend([p.origin, p.dest]);
+        }
+    }
+    for e in &od.eval {
+        by_hand.extend([e.origin, e.dest]);
+    }
+    assert_eq!(taken, by_hand);
+    let winds: Vec<_> = std::fs::read_dir(asset("assets/winds"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "h5"))
+        .map(|p| (teevtol::wind::read_asset(&p).unwrap().solid, p))
+        .collect();
+    assert!(winds.len() >= 20, "{} wind assets", winds.len());
+    for class in OdClass::ALL {
+        let pairs = pop.pairs.of(class);
+        assert_eq!(pairs.len(), 100, "{class:?}");
+        let mut seen = std::collections::HashSet::new();
+        for p in pairs {
+            assert!(seen.insert((p.origin, p.dest)), "{class:?} pair {p:?} twice");
+            assert_ne!(p.origin, p.dest);
+            for c in [p.origin, p.dest] {
+                assert!(!taken.contains(&c), "population cell {c:?} is a pool or OD1-3 cell");
+                assert_eq!(city.solid[g.index(c)], 0, "{c:?} is solid in the city");
+                for (solid, path) in &winds {
+                    assert_eq!(solid[g.index(c)], 0, "{c:?} is solid in {}", path.display());
+                }
+                let z = g.centre(c)[2];
+                assert!(z >= od.altitude_m[0] && z <= od.altitude_m[1], "{c:?} at {z} m");
+                assert!(c[2] >= 1 && c[2] + 1 < g.shape[2], "{c:?} on the ground or top layer");
+            }
+            assert!((cell_distance_m(g, p.origin, p.dest) - p.distance_m).abs() < 1e-9);
+            assert_eq!(od.bounds_m.classify(p.distance_m), Some(class), "{p:?}");
+            assert!(reachable(g, &city.solid, p.origin, p.dest), "{p:?} unreachable");
+        }
+        let areas: std::collections::HashSet<usize> = pairs.iter().map(|p| p.origin_area).collect();
+        assert!(areas.len() >= 12, "{class:?} origins come from only {} areas", areas.len());
+    }
+}
+
+#[test]
+fn population_is_reproducible_from_its_own_seed_and_leaves_the_pools_alone() {
+    let city = City::load(asset("assets/city/helsinki.grid.json")).unwrap();
+    let shipped = OdSet::load(asset("assets/od/helsinki.json")).unwrap();
+    let pop = shipped.population.clone().unwrap();
+    let cfg = OdConfig {
+        seed: shipped.seed,
+        population_seed: pop.seed,
+        population_size: pop.pairs.near.len(),
+        ..OdConfig::default()
+    };
+    let again = sample_od_set("helsinki", &city.grid, &city.solid, &cfg).unwrap();
+    // Cells exactly; distances to 1e-9 m (serde_json may parse a float one ulp off).
+    let cells = |p: &teevtol::city::Population| {
+        OdClass::ALL
+            .iter()
+            .flat_map(|&c| {
+                p.pairs.of(c).iter().map(move |q| (c, q.origin, q.dest, q.origin_area, q.dest_area))
+            })
+            .collect::<Vec<_>>()
+    };
+    let again_pop = again.population.as_ref().unwrap();
+    assert_eq!(again_pop.seed, pop.seed);
+    assert_eq!(cells(again_pop), cells(&pop));
+    for c in OdClass::ALL {
+        for (a, b) in again_pop.pairs.of(c).iter().zip(pop.pairs.of(c)) {
+            assert!((a.distance_m - b.distance_m).abs() < 1e-9);
+        }
+    }
+    let other = OdConfig { population_seed: pop.seed + 1, ..cfg.clone() };
+    let other = sample_od_set("helsinki", &city.grid, &city.solid, &other).unwrap();
+    assert_ne!(other.population.as_ref().unwrap().pairs.near, pop.pairs.near);
+    // Another population seed (or none at all) changes nothing else.
+    let none =
+        sample_od_set("helsinki", &city.grid, &city.solid, &OdConfig { population_size: 0, ..cfg }).unwrap();
+    assert_eq!(none.population, None);
+    for s in [&other, &none] {
+        assert_eq!(s.pools, again.pools);
+        assert_eq!(s.eval, again.eval);
+        assert_eq!(s.areas, again.areas);
+    }
+    // A set written without a population (as before it existed) reads back
+    // without one, and writes no key.
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("od.json");
+    none.save(&p).unwrap();
+    assert!(!std::fs::read_to_string(&p).unwrap().contains("population"));
+    assert_eq!(OdSet::load(&p).unwrap().population, None);
+}
+
+#[test]
 fn od_set_is_reproducible_from_its_seed() {
     let city = City::load(asset("assets/city/helsinki.grid.json")).unwrap();
     let shipped = OdSet::load(asset("assets/od/helsinki.json")).unwrap();
-    let cfg = OdConfig { seed: shipped.seed, ..OdConfig::default() };
+    let pop = shipped.population.as_ref().expect("shipped population");
+    let cfg = OdConfig { seed: shipped.seed, population_seed: pop.seed, ..OdConfig::default() };
     let again = sample_od_set("helsinki", &city.grid, &city.solid, &cfg).unwrap();
     // Compared as the written text: serde_json may parse a float one ulp off.
     let text = std::fs::read_to_string(asset("assets/od/helsinki.json")).unwrap();

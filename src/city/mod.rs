@@ -74,7 +74,7 @@ pub use height::{
 pub use mesh::{box_object, Aabb, CityMesh, MeshObject, RepairLog, MAX_EXTENT_M, MIN_EXTENT_M};
 pub use od::{
     area_of, areas, cell_distance_m, free_components, sample_od_set, Area, DistanceBounds, EvalPair, OdClass,
-    OdConfig, OdPair, OdSet, Pools, AREAS_LONG, AREAS_SHORT, OD_SCHEMA,
+    OdConfig, OdPair, OdSet, Pools, Population, AREAS_LONG, AREAS_SHORT, OD_SCHEMA,
 };
 pub use osm::{read_buildings, BuildingKind, DroppedBuilding, OsmBuilding, OsmBuildings, OsmCounts};
 pub use voxel::{

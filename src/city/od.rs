@@ -1,7 +1,13 @@
 //! The 18 training areas and the origin-destination (OD) pair sets:
 //! seeded samples of free cells at flight altitude, connected through free
 //! space, classed near / mid / far by straight-line distance.
+//!
+//! Three disjoint groups of pairs: the training `pools`, the paper's
+//! evaluation pairs OD1-3 (`eval`), and the evaluation `population`
+//! (fresh pairs per class, drawn with their own seed after the others, so
+//! adding it left the pools and OD1-3 of an existing seed unchanged).
 
+use std::collections::HashSet;
 use std::path::Path;
 
 use rand::{Rng, SeedableRng};
@@ -98,6 +104,28 @@ impl Pools {
             OdClass::Far => &self.far,
         }
     }
+
+    fn set(&mut self, class: OdClass, pairs: Vec<OdPair>) {
+        match class {
+            OdClass::Near => self.near = pairs,
+            OdClass::Mid => self.mid = pairs,
+            OdClass::Far => self.far = pairs,
+        }
+    }
+
+    /// Every pair with its class, near first.
+    pub fn iter(&self) -> impl Iterator<Item = (OdClass, &OdPair)> {
+        OdClass::ALL.into_iter().flat_map(move |c| self.of(c).iter().map(move |p| (c, p)))
+    }
+}
+
+/// The evaluation population: fresh pairs per class, drawn from their own
+/// seed, sharing no cell with a pool pair or OD1-3 (so no pair either).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Population {
+    pub seed: u64,
+    #[serde(flatten)]
+    pub pairs: Pools,
 }
 
 /// The shipped OD asset (`assets/od/<city>.json`).
@@ -113,16 +141,24 @@ pub struct OdSet {
     pub areas: Vec<Area>,
     pub pools: Pools,
     pub eval: Vec<EvalPair>,
+    /// Absent in sets written before the population existed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub population: Option<Population>,
 }
 
 /// How OD sets are drawn. Defaults: near [150, 400) m, mid [400, 800) m,
 /// far from 800 m to the domain's diagonal; heights 10-60 m (above the
 /// typical 5-7 storey roofs of central Helsinki, under the ceiling); 64
-/// pairs per pool.
+/// pairs per pool; a population of 100 pairs per class from its own seed
+/// (300 flights per field: at 99 % success the 95 % Wilson interval of one
+/// field is about [97.1, 99.7] %).
 #[derive(Clone, Debug)]
 pub struct OdConfig {
     pub seed: u64,
     pub pool_size: usize,
+    /// Population pairs per class; 0 writes no population.
+    pub population_size: usize,
+    pub population_seed: u64,
     pub near_m: [f64; 2],
     pub mid_m: [f64; 2],
     pub far_min_m: f64,
@@ -134,6 +170,8 @@ impl Default for OdConfig {
         OdConfig {
             seed: 20240601,
             pool_size: 64,
+            population_size: 100,
+            population_seed: 20240602,
             near_m: [150.0, 400.0],
             mid_m: [400.0, 800.0],
             far_min_m: 800.0,
@@ -214,64 +252,58 @@ const MAX_TRIES_PER_CLASS: usize = 400_000;
 /// Failed tries from one origin area before the next area gets its turn.
 const MAX_MISSES_PER_AREA: usize = 5_000;
 
-/// Draws the OD set. Each class gets `pool_size` training pairs plus one
-/// evaluation pair (the class's median-distance candidate, kept out of the
-/// pool): OD1 near, OD2 mid, OD3 far. Origins are drawn area by area in
-/// turn so every area contributes; destinations uniformly among the band's
-/// free cells in the origin's connected component.
-///
-/// # Errors
-/// [`CityError::OdSampling`] when the band holds no free cell or a class
-/// gets no pair at all (the domain is too small for its bounds).
-pub fn sample_od_set(city: &str, grid: &Grid, solid: &[u8], cfg: &OdConfig) -> Result<OdSet, CityError> {
-    if solid.len() != grid.n_cells() {
-        return Err(CityError::MaskSize { shape: grid.shape, expected: grid.n_cells(), found: solid.len() });
-    }
-    let areas = areas(grid);
-    let up = grid.upper();
-    let diag = ((up[0] - grid.origin[0]).powi(2)
-        + (up[1] - grid.origin[1]).powi(2)
-        + (up[2] - grid.origin[2]).powi(2))
-    .sqrt();
-    let bounds = DistanceBounds {
-        near: cfg.near_m,
-        mid: cfg.mid_m,
-        far: [cfg.far_min_m, diag.max(cfg.far_min_m) + 1.0],
-    };
-    let comp = free_components(grid, solid);
-    let nz = grid.shape[2];
-    // Flight band: free cells with centre height in the band, above the
-    // ground layer and below the top layer.
-    let band: Vec<usize> = (0..grid.n_cells())
-        .filter(|&c| {
-            let cell = grid.cell(c);
-            let z = grid.centre(cell)[2];
-            solid[c] == 0
-                && cell[2] >= 1
-                && cell[2] + 1 < nz
-                && z >= cfg.altitude_m[0]
-                && z <= cfg.altitude_m[1]
-        })
-        .collect();
-    if band.is_empty() {
-        return Err(CityError::OdSampling(format!(
-            "no free cell with centre height in {:?} m inside grid {:?}",
-            cfg.altitude_m, grid.shape
-        )));
-    }
-    let mut by_area: Vec<Vec<usize>> = vec![Vec::new(); areas.len()];
-    for &c in &band {
-        let [i, j, _] = grid.cell(c);
-        by_area[area_of(&areas, i, j)].push(c);
-    }
-    let nonempty: Vec<usize> = (0..areas.len()).filter(|&a| !by_area[a].is_empty()).collect();
+/// The flight band of a grid, by area, with its free components: what
+/// every draw of pairs samples from.
+struct Band<'a> {
+    grid: &'a Grid,
+    areas: Vec<Area>,
+    comp: Vec<u32>,
+    cells: Vec<usize>,
+    by_area: Vec<Vec<usize>>,
+    nonempty: Vec<usize>,
+}
 
-    let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
-    let mut pools = Pools::default();
-    let mut eval = Vec::new();
-    for (n, class) in OdClass::ALL.into_iter().enumerate() {
-        let [lo, hi] = bounds.of(class);
-        let want = cfg.pool_size + 1;
+impl<'a> Band<'a> {
+    fn new(grid: &'a Grid, solid: &[u8], altitude_m: [f64; 2]) -> Result<Self, CityError> {
+        let areas = areas(grid);
+        let comp = free_components(grid, solid);
+        let nz = grid.shape[2];
+        // Flight band: free cells with centre height in the band, above the
+        // ground layer and below the top layer.
+        let cells: Vec<usize> = (0..grid.n_cells())
+            .filter(|&c| {
+                let cell = grid.cell(c);
+                let z = grid.centre(cell)[2];
+                solid[c] == 0 && cell[2] >= 1 && cell[2] + 1 < nz && z >= altitude_m[0] && z <= altitude_m[1]
+            })
+            .collect();
+        if cells.is_empty() {
+            return Err(CityError::OdSampling(format!(
+                "no free cell with centre height in {altitude_m:?} m inside grid {:?}",
+                grid.shape
+            )));
+        }
+        let mut by_area: Vec<Vec<usize>> = vec![Vec::new(); areas.len()];
+        for &c in &cells {
+            let [i, j, _] = grid.cell(c);
+            by_area[area_of(&areas, i, j)].push(c);
+        }
+        let nonempty: Vec<usize> = (0..areas.len()).filter(|&a| !by_area[a].is_empty()).collect();
+        Ok(Band { grid, areas, comp, cells, by_area, nonempty })
+    }
+
+    /// Up to `want` distinct pairs with distance in `[lo, hi)`, neither cell
+    /// in `excluded`. Origins are drawn area by area in turn so every area
+    /// contributes; destinations uniformly among the band's cells, kept when
+    /// in the origin's connected component. Returns the pairs and the tries.
+    fn draw(
+        &self,
+        rng: &mut ChaCha8Rng,
+        [lo, hi]: [f64; 2],
+        want: usize,
+        excluded: &HashSet<[usize; 3]>,
+    ) -> (Vec<OdPair>, usize) {
+        let grid = self.grid;
         let mut found: Vec<OdPair> = Vec::with_capacity(want);
         let mut tries = 0;
         let mut turn = 0;
@@ -285,15 +317,20 @@ pub fn sample_od_set(city: &str, grid: &Grid, solid: &[u8], cfg: &OdConfig) -> R
                 turn += 1;
                 misses_here = 0;
             }
-            let area = nonempty[turn % nonempty.len()];
-            let o = by_area[area][rng.random_range(0..by_area[area].len())];
-            let d = band[rng.random_range(0..band.len())];
-            if o == d || comp[o] != comp[d] {
+            let area = self.nonempty[turn % self.nonempty.len()];
+            let o = self.by_area[area][rng.random_range(0..self.by_area[area].len())];
+            let d = self.cells[rng.random_range(0..self.cells.len())];
+            if o == d || self.comp[o] != self.comp[d] {
                 continue;
             }
             let (oc, dc) = (grid.cell(o), grid.cell(d));
             let dist = cell_distance_m(grid, oc, dc);
-            if dist < lo || dist >= hi || found.iter().any(|p| p.origin == oc && p.dest == dc) {
+            if dist < lo
+                || dist >= hi
+                || excluded.contains(&oc)
+                || excluded.contains(&dc)
+                || found.iter().any(|p| p.origin == oc && p.dest == dc)
+            {
                 continue;
             }
             turn += 1;
@@ -302,15 +339,53 @@ pub fn sample_od_set(city: &str, grid: &Grid, solid: &[u8], cfg: &OdConfig) -> R
                 origin: oc,
                 dest: dc,
                 distance_m: dist,
-                origin_area: area_of(&areas, oc[0], oc[1]),
-                dest_area: area_of(&areas, dc[0], dc[1]),
+                origin_area: area_of(&self.areas, oc[0], oc[1]),
+                dest_area: area_of(&self.areas, dc[0], dc[1]),
             });
         }
+        (found, tries)
+    }
+}
+
+/// Draws the OD set. Each class gets `pool_size` training pairs plus one
+/// evaluation pair (the class's median-distance candidate, kept out of the
+/// pool): OD1 near, OD2 mid, OD3 far. Then, from `population_seed`, the
+/// population: `population_size` pairs per class none of whose cells is a
+/// cell of a pool pair or of OD1-3.
+///
+/// # Errors
+/// [`CityError::OdSampling`] when the band holds no free cell or a class
+/// gets no pair at all (the domain is too small for its bounds).
+pub fn sample_od_set(city: &str, grid: &Grid, solid: &[u8], cfg: &OdConfig) -> Result<OdSet, CityError> {
+    if solid.len() != grid.n_cells() {
+        return Err(CityError::MaskSize { shape: grid.shape, expected: grid.n_cells(), found: solid.len() });
+    }
+    let band = Band::new(grid, solid, cfg.altitude_m)?;
+    let up = grid.upper();
+    let diag = ((up[0] - grid.origin[0]).powi(2)
+        + (up[1] - grid.origin[1]).powi(2)
+        + (up[2] - grid.origin[2]).powi(2))
+    .sqrt();
+    let bounds = DistanceBounds {
+        near: cfg.near_m,
+        mid: cfg.mid_m,
+        far: [cfg.far_min_m, diag.max(cfg.far_min_m) + 1.0],
+    };
+    let no_pair = |class: OdClass, what: &str, tries: usize| {
+        let [lo, hi] = bounds.of(class);
+        CityError::OdSampling(format!(
+            "no {class:?} {what} pair ({lo}..{hi} m) found among {} flight-band cells in {tries} tries",
+            band.cells.len()
+        ))
+    };
+
+    let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
+    let mut pools = Pools::default();
+    let mut eval = Vec::new();
+    for (n, class) in OdClass::ALL.into_iter().enumerate() {
+        let (mut found, tries) = band.draw(&mut rng, bounds.of(class), cfg.pool_size + 1, &HashSet::new());
         if found.is_empty() {
-            return Err(CityError::OdSampling(format!(
-                "no {class:?} pair ({lo}..{hi} m) found among {} flight-band cells in {tries} tries",
-                band.len()
-            )));
+            return Err(no_pair(class, "pool", tries));
         }
         let mut order: Vec<usize> = (0..found.len()).collect();
         order.sort_by(|&a, &b| found[a].distance_m.total_cmp(&found[b].distance_m));
@@ -326,23 +401,35 @@ pub fn sample_od_set(city: &str, grid: &Grid, solid: &[u8], cfg: &OdConfig) -> R
             dest_area: e.dest_area,
         });
         found.truncate(cfg.pool_size);
-        match class {
-            OdClass::Near => pools.near = found,
-            OdClass::Mid => pools.mid = found,
-            OdClass::Far => pools.far = found,
-        }
+        pools.set(class, found);
     }
-    Ok(OdSet {
+
+    let mut set = OdSet {
         schema: OD_SCHEMA.to_string(),
         city: city.to_string(),
         grid: *grid,
         seed: cfg.seed,
-        bounds_m: bounds,
+        bounds_m: bounds.clone(),
         altitude_m: cfg.altitude_m,
-        areas,
+        areas: band.areas.clone(),
         pools,
         eval,
-    })
+        population: None,
+    };
+    if cfg.population_size > 0 {
+        let excluded = set.training_and_eval_cells();
+        let mut rng = ChaCha8Rng::seed_from_u64(cfg.population_seed);
+        let mut pairs = Pools::default();
+        for class in OdClass::ALL {
+            let (found, tries) = band.draw(&mut rng, set.bounds_m.of(class), cfg.population_size, &excluded);
+            if found.is_empty() {
+                return Err(no_pair(class, "population", tries));
+            }
+            pairs.set(class, found);
+        }
+        set.population = Some(Population { seed: cfg.population_seed, pairs });
+    }
+    Ok(set)
 }
 
 impl OdSet {
@@ -368,12 +455,43 @@ impl OdSet {
                 set.areas.len()
             )));
         }
-        let all = OdClass::ALL.iter().flat_map(|&c| set.pools.of(c).iter().map(|p| (p.origin, p.dest)));
-        for (o, d) in all.chain(set.eval.iter().map(|e| (e.origin, e.dest))) {
+        let named = |group: &'static str| {
+            move |(c, p): (OdClass, &OdPair)| (format!("{group} {c:?} pair"), p.origin, p.dest)
+        };
+        let population = set.population.as_ref().map(|p| &p.pairs);
+        let all = set
+            .pools
+            .iter()
+            .map(named("pool"))
+            .chain(set.eval.iter().map(|e| (format!("eval pair {}", e.name), e.origin, e.dest)))
+            .chain(population.into_iter().flat_map(|p| p.iter().map(named("population"))));
+        for (what, o, d) in all {
             for c in [o, d] {
                 if !set.grid.contains(c.map(|v| v as i64)) {
-                    return Err(bad(format!("cell {c:?} lies outside grid shape {:?}", set.grid.shape)));
+                    return Err(bad(format!(
+                        "{what} {o:?} -> {d:?}: cell {c:?} lies outside grid shape {:?}",
+                        set.grid.shape
+                    )));
                 }
+            }
+            if o == d {
+                return Err(bad(format!("{what} {o:?} -> {d:?}: origin and destination are the same cell")));
+            }
+        }
+        if let Some(pop) = population {
+            let taken: HashSet<([usize; 3], [usize; 3])> = set
+                .pools
+                .iter()
+                .map(|(_, p)| (p.origin, p.dest))
+                .chain(set.eval.iter().map(|e| (e.origin, e.dest)))
+                .flat_map(|(o, d)| [(o, d), (d, o)])
+                .collect();
+            if let Some((c, p)) = pop.iter().find(|(_, p)| taken.contains(&(p.origin, p.dest))) {
+                return Err(bad(format!(
+                    "population {c:?} pair {:?} -> {:?} is also a pool or evaluation pair \
+                     (the population must be disjoint from them)",
+                    p.origin, p.dest
+                )));
             }
         }
         Ok(set)
@@ -391,6 +509,16 @@ impl OdSet {
 
     pub fn eval_pair(&self, name: &str) -> Option<&EvalPair> {
         self.eval.iter().find(|e| e.name == name)
+    }
+
+    /// Every cell that is an endpoint of a pool pair or of OD1-3.
+    pub fn training_and_eval_cells(&self) -> HashSet<[usize; 3]> {
+        self.pools
+            .iter()
+            .map(|(_, p)| (p.origin, p.dest))
+            .chain(self.eval.iter().map(|e| (e.origin, e.dest)))
+            .flat_map(|(o, d)| [o, d])
+            .collect()
     }
 }
 
@@ -429,5 +557,57 @@ mod tests {
         let c = free_components(&g, &solid);
         assert_ne!(c[g.index([0, 0, 0])], c[g.index([4, 0, 0])]);
         assert_eq!(c[g.index([0, 0, 0])], c[g.index([1, 2, 2])]);
+    }
+
+    fn small_set(cfg: &OdConfig) -> (Grid, OdSet) {
+        let g = Grid { origin: [0.0; 3], spacing: [10.0; 3], shape: [120, 60, 6] };
+        let mut solid = vec![0u8; g.n_cells()];
+        // A block in the middle, so that free space is not trivial.
+        for k in 0..4 {
+            for j in 20..30 {
+                for i in 50..60 {
+                    solid[g.index([i, j, k])] = 1;
+                }
+            }
+        }
+        (g, sample_od_set("small", &g, &solid, cfg).unwrap())
+    }
+
+    #[test]
+    fn population_shares_no_cell_with_pools_or_eval_pairs() {
+        let cfg = OdConfig { pool_size: 16, population_size: 30, ..OdConfig::default() };
+        let (_, set) = small_set(&cfg);
+        let pop = set.population.as_ref().unwrap();
+        let taken = set.training_and_eval_cells();
+        assert_eq!(pop.seed, cfg.population_seed);
+        for (_, p) in pop.pairs.iter() {
+            assert!(!taken.contains(&p.origin) && !taken.contains(&p.dest), "{p:?}");
+        }
+        assert_eq!(pop.pairs.iter().count(), 90);
+    }
+
+    #[test]
+    fn load_refuses_same_cell_pairs_and_a_population_pair_that_is_a_pool_pair() {
+        let cfg = OdConfig { pool_size: 8, population_size: 5, ..OdConfig::default() };
+        let (_, set) = small_set(&cfg);
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("od.json");
+        set.save(&path).unwrap();
+        OdSet::load(&path).unwrap();
+
+        let mut same = set.clone();
+        same.eval[1].dest = same.eval[1].origin;
+        same.save(&path).unwrap();
+        let e = OdSet::load(&path).unwrap_err().to_string();
+        assert!(e.contains("eval pair OD2") && e.contains("same cell"), "{e}");
+
+        let mut overlap = set.clone();
+        let pool = overlap.pools.mid[3].clone();
+        // Reversed: the same two cells flown the other way is the same pair.
+        overlap.population.as_mut().unwrap().pairs.mid[0] =
+            OdPair { origin: pool.dest, dest: pool.origin, ..pool };
+        overlap.save(&path).unwrap();
+        let e = OdSet::load(&path).unwrap_err().to_string();
+        assert!(e.contains("population Mid pair") && e.contains("disjoint"), "{e}");
     }
 }

@@ -33,7 +33,8 @@ Grid: cubic cells of --spacing m, buildings' bounding box + 20 m per side (corne
 the spacing), ground z = 0 up to 30 m above the tallest building (whole cells). OD set: 18 areas
 (6 along the longer horizontal axis x 3), pairs of free cells 10-60 m above ground, connected
 through free space (26-neighbour moves), classed near [150, 400) m, mid [400, 800) m, far >= 800 m;
-OD1/OD2/OD3 are the median pairs of each class.
+OD1/OD2/OD3 are the median pairs of each class. The evaluation population (100 pairs per class,
+own seed) shares no cell with a pool pair or OD1-3.
 
 Writes next to the OBJ: <name>.grid.json (grid, parameters, OBJ sha256) and <name>.summary.json.";
 
@@ -64,6 +65,12 @@ pub struct Args {
     /// Training pairs per distance class.
     #[arg(long, default_value_t = OdConfig::default().pool_size)]
     pool_size: usize,
+    /// Evaluation-population pairs per distance class (0: none); disjoint from the pools and OD1-3.
+    #[arg(long, default_value_t = OdConfig::default().population_size)]
+    population_size: usize,
+    /// Seed of the evaluation population (drawn after the pools, so it leaves them unchanged).
+    #[arg(long, default_value_t = OdConfig::default().population_seed)]
+    population_seed: u64,
     /// City name recorded in the assets (default: the output file's stem).
     #[arg(long)]
     name: Option<String>,
@@ -132,7 +139,13 @@ pub fn run(args: Args) -> Result<()> {
 
     let od = match &args.od {
         Some(p) => {
-            let cfg = OdConfig { seed: args.seed, pool_size: args.pool_size, ..OdConfig::default() };
+            let cfg = OdConfig {
+                seed: args.seed,
+                pool_size: args.pool_size,
+                population_size: args.population_size,
+                population_seed: args.population_seed,
+                ..OdConfig::default()
+            };
             let set = sample_od_set(&name, &city.grid, &city.solid, &cfg)?;
             set.save(p)?;
             Some((p.clone(), set))
@@ -177,6 +190,10 @@ fn summarise(
             "altitude_m": set.altitude_m,
             "pool_sizes": {"near": set.pools.near.len(), "mid": set.pools.mid.len(), "far": set.pools.far.len()},
             "pool_size_requested": pool_size,
+            "population": set.population.as_ref().map(|p| json!({
+                "seed": p.seed,
+                "sizes": {"near": p.pairs.near.len(), "mid": p.pairs.mid.len(), "far": p.pairs.far.len()},
+            })),
             "eval": set.eval,
         })
     });
@@ -274,6 +291,12 @@ fn print_summary(s: &serde_json::Value) {
                     want.unwrap_or(0)
                 );
             }
+        }
+        if let Some(p) = od["population"].as_object() {
+            println!(
+                "  evaluation population near/mid/far: {}/{}/{} pairs (seed {})",
+                p["sizes"]["near"], p["sizes"]["mid"], p["sizes"]["far"], p["seed"]
+            );
         }
         for e in od["eval"].as_array().into_iter().flatten() {
             println!(
