@@ -137,7 +137,8 @@ fn wind(w: &WindError) -> Exit {
         | WindError::Missing { .. }
         | WindError::Shape { .. }
         | WindError::Invalid { .. }
-        | WindError::FieldLength { .. } => Exit::Data,
+        | WindError::FieldLength { .. }
+        | WindError::Unconverged { .. } => Exit::Data,
     }
 }
 
