@@ -1,6 +1,8 @@
 //! `make bench-dijkstra`: single-source Dijkstra (energy) over the implicit
 //! 26-neighbour graph of a seeded ~1M-voxel synthetic city, full solve from
-//! one origin to every cell. With `--export DIR` it also writes the same
+//! one origin to every cell. Then, when the shipped assets are there (or
+//! `--city-only`), the many-pair references on the city grid (see
+//! `city_references`). With `--export DIR` it also writes the same
 //! graph as CSR arrays (edge weights from THE move cost) and our distances,
 //! so pipeline/bench/bench_dijkstra.py can time scipy.sparse.csgraph.dijkstra
 //! on exactly this graph and check it finds the same distances.
@@ -26,6 +28,177 @@ fn write_raw<T: Copy>(path: &PathBuf, data: &[T]) {
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
+    if !args.iter().any(|a| a == "--city-only") {
+        voxel_million(&args);
+    }
+    city_references();
+}
+
+fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+/// The shipped city grid with every shipped wind field, and 300 pairs with
+/// the population's class mix (the 192 training-pool pairs and the first
+/// 108 of them reversed: distinct destinations, as in a fresh population).
+/// Prints, each next to the per-pair Dijkstra it replaces in the same run:
+/// point-to-point query latency (A* energy, lexicographic time), the
+/// references of every field x pair (energy + lexicographic time), and what
+/// the exact Pareto front costs per pair.
+fn city_references() {
+    use teevtol::flight::{load_world, OdPair};
+    use teevtol::plan::{
+        astar, lexicographic_time_path, references, shortest_path, LowerBound, RefRequest, Workspace,
+    };
+    let winds: Vec<PathBuf> = std::fs::read_dir("assets/winds")
+        .map(|d| {
+            let mut v: Vec<PathBuf> = d
+                .filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|p| p.extension().is_some_and(|x| x == "h5"))
+                .collect();
+            v.sort();
+            v
+        })
+        .unwrap_or_default();
+    let od = std::path::Path::new("assets/od/helsinki.json");
+    if winds.is_empty() || !od.is_file() {
+        println!("city references: skipped (no assets/winds/*.h5 or assets/od/helsinki.json)");
+        return;
+    }
+    let aw = load_world(&winds, od, &EnergyConfig::default()).expect("shipped assets load");
+    let world = &aw.world;
+    let grid = world.grid();
+    let pool: Vec<OdPair> = world.pools.stages.iter().flatten().copied().collect();
+    let mut pairs = pool.clone();
+    pairs.extend(
+        pool.iter().take(300 - pool.len().min(300)).map(|p| OdPair { origin: p.dest, dest: p.origin }),
+    );
+    let nf = world.scenes.len();
+    println!(
+        "city references: grid {:?} ({} cells), {} fields, {} pairs, {} rayon threads",
+        grid.shape,
+        grid.n_cells(),
+        nf,
+        pairs.len(),
+        rayon::current_num_threads()
+    );
+
+    // Point-to-point latency, one thread, the strongest-wind field (last by name).
+    let field = nf - 1;
+    let g = CellGraph::new(&world.scenes[field], &world.model);
+    let t0 = Instant::now();
+    let bound = LowerBound::new(&g, Objective::Energy);
+    let bound_s = t0.elapsed().as_secs_f64();
+    let mut ws = Workspace::new(g.n_cells());
+    let (mut t_astar, mut t_dij, mut t_lex, mut t_dij_t, mut expanded) =
+        (vec![], vec![], vec![], vec![], vec![]);
+    let mut worst_rel = 0.0f64;
+    for p in &pairs {
+        let (o, d) = (grid.index(p.origin), grid.index(p.dest));
+        let t0 = Instant::now();
+        let a = astar(&g, Objective::Energy, &bound, o, d, &mut ws).expect("reachable");
+        t_astar.push(t0.elapsed().as_secs_f64());
+        expanded.push(ws.expanded as f64);
+        let t0 = Instant::now();
+        let b = shortest_path(&g, Objective::Energy, o, d).expect("reachable");
+        t_dij.push(t0.elapsed().as_secs_f64());
+        worst_rel = worst_rel.max((a.energy_j() - b.energy_j()).abs() / b.energy_j());
+        let t0 = Instant::now();
+        let l = lexicographic_time_path(&g, o, d).expect("reachable");
+        t_lex.push(t0.elapsed().as_secs_f64());
+        let t0 = Instant::now();
+        let t = shortest_path(&g, Objective::Time, o, d).expect("reachable");
+        t_dij_t.push(t0.elapsed().as_secs_f64());
+        assert!((l.time_s() - t.time_s()).abs() < 1e-9 && l.energy_j() <= t.energy_j() * (1.0 + 1e-12));
+    }
+    println!(
+        "point-to-point on {} ({} pairs, 1 thread): A* energy median {:.2} ms (p95 {:.2} ms, {:.0} nodes expanded median; field bound {:.2} ms once) vs Dijkstra energy (early stop) median {:.2} ms = {:.1}x; max relative difference {:.1e} (target <= 5 ms median)",
+        world.scenes[field].name,
+        pairs.len(),
+        median(&mut t_astar.clone()) * 1e3,
+        { let mut v = t_astar.clone(); v.sort_by(f64::total_cmp); v[v.len() * 95 / 100] * 1e3 },
+        median(&mut expanded),
+        bound_s * 1e3,
+        median(&mut t_dij.clone()) * 1e3,
+        median(&mut t_dij.clone()) / median(&mut t_astar.clone()),
+        worst_rel,
+    );
+    println!(
+        "point-to-point lexicographic time (fastest, least energy among the fastest) median {:.2} ms vs Dijkstra time (early stop, arbitrary among the fastest) median {:.2} ms",
+        median(&mut t_lex) * 1e3,
+        median(&mut t_dij_t) * 1e3,
+    );
+
+    // Every field x pair: the many-pair API against per-pair Dijkstra (as
+    // `teevtol eval` computed them before), the latter on two fields and scaled.
+    let fields: Vec<usize> = (0..nf).collect();
+    let (t0, c0) = (Instant::now(), cpu_s());
+    let refs = references(world, &fields, &pairs, RefRequest::default());
+    let (api_s, api_cpu) = (t0.elapsed().as_secs_f64(), cpu_s() - c0);
+    let sample = [0, nf - 1];
+    let (t0, c0) = (Instant::now(), cpu_s());
+    let mut worst = 0.0f64;
+    for &f in &sample {
+        let g = CellGraph::new(&world.scenes[f], &world.model);
+        for (i, p) in pairs.iter().enumerate() {
+            let (o, d) = (grid.index(p.origin), grid.index(p.dest));
+            let e = shortest_path(&g, Objective::Energy, o, d).expect("reachable");
+            let t = shortest_path(&g, Objective::Time, o, d).expect("reachable");
+            let r = &refs[f][i];
+            let (re, rt) = (r.energy.as_ref().expect("energy"), r.time.as_ref().expect("time"));
+            worst = worst.max((re.energy_j() - e.energy_j()).abs() / e.energy_j());
+            assert!((rt.time_s() - t.time_s()).abs() < 1e-9, "time reference equals Dijkstra-time");
+        }
+    }
+    let (old_s, old_cpu) = (t0.elapsed().as_secs_f64(), cpu_s() - c0);
+    let scale = nf as f64 / sample.len() as f64;
+    println!(
+        "references, {nf} fields x {} pairs (energy + lexicographic time): many-pair API {:.2} s wall, {:.2} CPU-s; per-pair Dijkstra energy + time (1 thread) {:.2} s for {} fields -> {:.1} s for {nf} fields ({:.2} CPU-s scaled) = {:.1}x wall, {:.1}x CPU; max relative energy difference {:.1e}",
+        pairs.len(),
+        api_s,
+        api_cpu,
+        old_s,
+        sample.len(),
+        old_s * scale,
+        old_cpu * scale,
+        old_s * scale / api_s,
+        old_cpu * scale / api_cpu.max(1e-9),
+        worst,
+    );
+
+    // The exact front: per pair, BOA* with both reverse searches of its own
+    // (pareto_front) against the API (time-to-go shared by the fields).
+    let few: Vec<OdPair> = pairs.iter().step_by(15).copied().collect();
+    let (t0, c0) = (Instant::now(), cpu_s());
+    let front_refs = references(world, &sample, &few, RefRequest { energy: true, time: true, pareto: true });
+    let (par_s, par_cpu) = (t0.elapsed().as_secs_f64(), cpu_s() - c0);
+    let t0 = Instant::now();
+    let mut points = 0;
+    for (k, &f) in sample.iter().enumerate() {
+        let g = CellGraph::new(&world.scenes[f], &world.model);
+        for (i, p) in few.iter().enumerate() {
+            let front = teevtol::plan::pareto_front(&g, grid.index(p.origin), grid.index(p.dest));
+            let api = front_refs[k][i].pareto.as_ref().expect("front");
+            assert_eq!(front.points.len(), api.points.len(), "same front");
+            points += front.points.len();
+        }
+    }
+    let old_par = t0.elapsed().as_secs_f64();
+    let n = (sample.len() * few.len()) as f64;
+    println!(
+        "Pareto fronts ({} field x pair, {:.1} points each): API {:.1} ms per pair wall ({:.1} CPU-ms), per-pair pareto_front (1 thread) {:.1} ms; a population of {nf} x {} pairs would take {:.0} s wall with the API",
+        n,
+        points as f64 / n,
+        par_s / n * 1e3,
+        par_cpu / n * 1e3,
+        old_par / n * 1e3,
+        pairs.len(),
+        par_s / n * (nf * pairs.len()) as f64,
+    );
+}
+
+fn voxel_million(args: &[String]) {
     let export = args.iter().position(|a| a == "--export").map(|i| PathBuf::from(&args[i + 1]));
     let spec = SyntheticSpec {
         shape: [128, 128, 64],

@@ -244,6 +244,13 @@ impl EnergyModel {
         &self.config
     }
 
+    /// Whether a move's time (or whether it may be flown at all) depends on
+    /// the wind. When not, time-optimal paths are the same in every field
+    /// of one grid and solid mask, and planners compute them once.
+    pub fn time_depends_on_wind(&self) -> bool {
+        false
+    }
+
     /// Time of action `a`, s (independent of the wind).
     #[inline]
     pub fn time_s(&self, a: usize) -> f64 {

@@ -34,6 +34,21 @@ impl ShortestPaths {
         cells.reverse();
         Some(cells)
     }
+
+    /// Cells from `origin` to the source of a reverse search (following
+    /// successors), or `None`.
+    pub fn cells_from(&self, origin: usize) -> Option<Vec<usize>> {
+        if !self.dist[origin].is_finite() {
+            return None;
+        }
+        let mut cells = vec![origin];
+        let mut c = origin;
+        while c != self.source {
+            c = self.parent[c] as usize;
+            cells.push(c);
+        }
+        Some(cells)
+    }
 }
 
 /// Per-node search state and the node's wind in one 24-byte record, so
@@ -69,7 +84,32 @@ pub fn dijkstra(
     stop_at: Option<usize>,
     reverse: bool,
 ) -> ShortestPaths {
+    dijkstra_until(graph, objective, source, stop_at.as_slice(), reverse)
+}
+
+/// [`dijkstra`] stopping once every cell of `targets` is settled (a full
+/// solve when `targets` is empty). On stopping, every cell whose cost is at
+/// most the last settled target's is final too (the bucket being settled
+/// holds final costs only; see buckets.rs).
+pub fn dijkstra_until(
+    graph: &CellGraph<'_>,
+    objective: Objective,
+    source: usize,
+    targets: &[usize],
+    reverse: bool,
+) -> ShortestPaths {
     let n = graph.n_cells();
+    // Targets still to settle, marked per cell (solid or repeated targets
+    // are counted once; a solid one is never settled, so none means full).
+    let mut is_target = vec![false; if targets.is_empty() { 0 } else { n }];
+    let mut to_settle = 0usize;
+    for &t in targets {
+        if !is_target[t] && !graph.scene.is_solid(t) {
+            is_target[t] = true;
+            to_settle += 1;
+        }
+    }
+    let stopping = to_settle > 0;
     let solid = graph.scene.solid();
     let mut nodes: Vec<Node> = (0..n)
         .map(|i| Node {
@@ -131,8 +171,11 @@ pub fn dijkstra(
             }
             done[word] |= bit;
             settled += 1;
-            if stop_at == Some(u) {
-                break 'search;
+            if stopping && is_target[u] {
+                to_settle -= 1;
+                if to_settle == 0 {
+                    break 'search;
+                }
             }
             let me = nodes[u];
             let cost = me.dist;

@@ -28,34 +28,35 @@
 //! the same in every field of a world: compute one [`TimeToGo`] per
 //! destination and reuse it for every field and origin.
 
-use super::dijkstra::dijkstra;
+use super::dijkstra::dijkstra_until;
 use super::graph::{CellGraph, Objective, TIME_EPS_S};
 use super::path::PlannedPath;
 use super::radix_heap::RadixHeap;
 
-/// Time from cells to one destination, exact at least for every cell with
-/// `T_d ≤ T_d(origin)` of the origin it was computed for (or everywhere).
+/// Time from cells to one destination, exact at least for every cell no
+/// slower than the slowest origin it was computed for (or everywhere).
 #[derive(Clone, Debug)]
 pub struct TimeToGo {
     pub dest: usize,
     /// Seconds to the destination; INFINITY where not computed/unreachable.
     pub dist: Vec<f64>,
-    /// The origin the search stopped at, or `None` for a complete search.
-    pub stopped_at: Option<usize>,
+    /// The origins the search stopped after; empty for a complete search.
+    pub origins: Vec<usize>,
 }
 
 impl TimeToGo {
-    /// Reverse time search from `dest`, stopped once `stop_at` is settled
-    /// (then exact for every cell no slower than `stop_at`; see dijkstra.rs:
-    /// every cell in the bucket being settled already has its final cost).
-    pub fn new(graph: &CellGraph<'_>, dest: usize, stop_at: Option<usize>) -> Self {
-        let sp = dijkstra(graph, Objective::Time, dest, stop_at, true);
-        TimeToGo { dest, dist: sp.dist, stopped_at: stop_at }
+    /// Reverse time search from `dest`, stopped once every cell of `origins`
+    /// is settled (complete when `origins` is empty). Then it is exact for
+    /// every cell no slower than the slowest origin: every cell in the
+    /// bucket being settled already has its final cost (dijkstra.rs).
+    pub fn new(graph: &CellGraph<'_>, dest: usize, origins: &[usize]) -> Self {
+        let sp = dijkstra_until(graph, Objective::Time, dest, origins, true);
+        TimeToGo { dest, dist: sp.dist, origins: origins.to_vec() }
     }
 
-    /// Whether this time-to-go serves `origin` (complete, or stopped at it).
+    /// Whether this time-to-go serves `origin` (complete, or stopped after it).
     pub fn serves(&self, origin: usize) -> bool {
-        self.stopped_at.is_none_or(|o| o == origin)
+        self.origins.is_empty() || self.origins.contains(&origin)
     }
 }
 
@@ -65,7 +66,7 @@ pub fn lexicographic_time_path(graph: &CellGraph<'_>, origin: usize, dest: usize
     if !graph.is_free(origin) || !graph.is_free(dest) {
         return None;
     }
-    let ttg = TimeToGo::new(graph, dest, Some(origin));
+    let ttg = TimeToGo::new(graph, dest, &[origin]);
     lexicographic_time_path_with(graph, &ttg, origin)
 }
 
@@ -74,13 +75,13 @@ pub fn lexicographic_time_path(graph: &CellGraph<'_>, origin: usize, dest: usize
 /// depend on the wind).
 ///
 /// # Panics
-/// If `ttg` was stopped at another origin (its times may be incomplete).
+/// If `ttg` was stopped after other origins (its times may be incomplete).
 pub fn lexicographic_time_path_with(
     graph: &CellGraph<'_>,
     ttg: &TimeToGo,
     origin: usize,
 ) -> Option<PlannedPath> {
-    assert!(ttg.serves(origin), "time-to-go stopped at {:?}, not at origin {origin}", ttg.stopped_at);
+    assert!(ttg.serves(origin), "time-to-go stopped after {:?}, not after origin {origin}", ttg.origins);
     let dest = ttg.dest;
     let td = &ttg.dist;
     if !graph.is_free(origin) || !td[origin].is_finite() {

@@ -48,6 +48,23 @@ pub fn pareto_front(graph: &CellGraph<'_>, origin: usize, dest: usize) -> Pareto
     // Exact costs-to-go of each objective: admissible and consistent.
     let h1 = dijkstra(graph, Objective::Energy, dest, None, true).dist;
     let h2 = dijkstra(graph, Objective::Time, dest, None, true).dist;
+    pareto_front_with(graph, origin, dest, &h1, &h2)
+}
+
+/// [`pareto_front`] with the exact energy-to-go `h1` and time-to-go `h2`
+/// of `dest` over every cell (complete reverse searches: one per
+/// destination serves every origin, and `h2` every field when time does not
+/// depend on the wind).
+pub fn pareto_front_with(
+    graph: &CellGraph<'_>,
+    origin: usize,
+    dest: usize,
+    h1: &[f64],
+    h2: &[f64],
+) -> ParetoFront {
+    if !graph.is_free(origin) || !graph.is_free(dest) {
+        return ParetoFront::default();
+    }
     if !h1[origin].is_finite() {
         return ParetoFront::default();
     }
