@@ -16,7 +16,7 @@ use teevtol::flight::EnergyConfig;
 use teevtol::plan::{dijkstra, CellGraph, Objective};
 
 mod common;
-use common::cpu_s;
+use common::{cpu_s, thread_cpu_s};
 
 fn write_raw<T: Copy>(path: &PathBuf, data: &[T]) {
     // Plain little-endian arrays for numpy.fromfile; x86-64 is little-endian.
@@ -32,6 +32,11 @@ fn main() {
         voxel_million(&args);
     }
     city_references();
+}
+
+/// `--quick`: point-to-point figures only.
+fn args_city_quick() -> bool {
+    std::env::args().any(|a| a == "--quick")
 }
 
 fn median(v: &mut [f64]) -> f64 {
@@ -87,48 +92,68 @@ fn city_references() {
     // Point-to-point latency, one thread, the strongest-wind field (last by name).
     let field = nf - 1;
     let g = CellGraph::new(&world.scenes[field], &world.model);
-    let t0 = Instant::now();
-    let bound = LowerBound::new(&g, Objective::Energy);
-    let bound_s = t0.elapsed().as_secs_f64();
     let mut ws = Workspace::new(g.n_cells());
-    let (mut t_astar, mut t_dij, mut t_lex, mut t_dij_t, mut expanded) =
-        (vec![], vec![], vec![], vec![], vec![]);
-    let mut worst_rel = 0.0f64;
+    let mut t_dij = vec![];
+    let mut want = vec![];
     for p in &pairs {
         let (o, d) = (grid.index(p.origin), grid.index(p.dest));
-        let t0 = Instant::now();
-        let a = astar(&g, Objective::Energy, &bound, o, d, &mut ws).expect("reachable");
-        t_astar.push(t0.elapsed().as_secs_f64());
-        expanded.push(ws.expanded as f64);
-        let t0 = Instant::now();
+        let c0 = thread_cpu_s();
         let b = shortest_path(&g, Objective::Energy, o, d).expect("reachable");
-        t_dij.push(t0.elapsed().as_secs_f64());
-        worst_rel = worst_rel.max((a.energy_j() - b.energy_j()).abs() / b.energy_j());
+        t_dij.push(thread_cpu_s() - c0);
+        want.push(b.energy_j());
+    }
+    let dij_med = median(&mut t_dij.clone());
+    for k in [0usize, 8, 16] {
         let t0 = Instant::now();
+        let bound = LowerBound::new(&g, Objective::Energy).with_landmarks(&g, Objective::Energy, k);
+        let bound_s = t0.elapsed().as_secs_f64();
+        let (mut t_astar, mut expanded) = (vec![], vec![]);
+        let mut worst_rel = 0.0f64;
+        for (p, w) in pairs.iter().zip(&want) {
+            let (o, d) = (grid.index(p.origin), grid.index(p.dest));
+            let c0 = thread_cpu_s();
+            let a = astar(&g, Objective::Energy, &bound, o, d, &mut ws).expect("reachable");
+            t_astar.push(thread_cpu_s() - c0);
+            expanded.push(ws.expanded as f64);
+            worst_rel = worst_rel.max((a.energy_j() - w).abs() / w);
+        }
+        let p95 = {
+            let mut v = t_astar.clone();
+            v.sort_by(f64::total_cmp);
+            v[v.len() * 95 / 100]
+        };
+        println!(
+            "point-to-point energy on {} ({} pairs, 1 thread): A* with {k} landmarks median {:.2} CPU-ms (p95 {:.2} ms, {:.0} nodes expanded median; bound built once per field in {:.0} ms) vs Dijkstra (early stop) median {:.2} CPU-ms = {:.1}x; max relative difference {:.1e} (target <= 5 ms median; per-query thread CPU time, which load inflates least)",
+            world.scenes[field].name,
+            pairs.len(),
+            median(&mut t_astar.clone()) * 1e3,
+            p95 * 1e3,
+            median(&mut expanded),
+            bound_s * 1e3,
+            dij_med * 1e3,
+            dij_med / median(&mut t_astar),
+            worst_rel,
+        );
+    }
+    let (mut t_lex, mut t_dij_t) = (vec![], vec![]);
+    for p in &pairs {
+        let (o, d) = (grid.index(p.origin), grid.index(p.dest));
+        let c0 = thread_cpu_s();
         let l = lexicographic_time_path(&g, o, d).expect("reachable");
-        t_lex.push(t0.elapsed().as_secs_f64());
-        let t0 = Instant::now();
+        t_lex.push(thread_cpu_s() - c0);
+        let c0 = thread_cpu_s();
         let t = shortest_path(&g, Objective::Time, o, d).expect("reachable");
-        t_dij_t.push(t0.elapsed().as_secs_f64());
+        t_dij_t.push(thread_cpu_s() - c0);
         assert!((l.time_s() - t.time_s()).abs() < 1e-9 && l.energy_j() <= t.energy_j() * (1.0 + 1e-12));
     }
     println!(
-        "point-to-point on {} ({} pairs, 1 thread): A* energy median {:.2} ms (p95 {:.2} ms, {:.0} nodes expanded median; field bound {:.2} ms once) vs Dijkstra energy (early stop) median {:.2} ms = {:.1}x; max relative difference {:.1e} (target <= 5 ms median)",
-        world.scenes[field].name,
-        pairs.len(),
-        median(&mut t_astar.clone()) * 1e3,
-        { let mut v = t_astar.clone(); v.sort_by(f64::total_cmp); v[v.len() * 95 / 100] * 1e3 },
-        median(&mut expanded),
-        bound_s * 1e3,
-        median(&mut t_dij.clone()) * 1e3,
-        median(&mut t_dij.clone()) / median(&mut t_astar.clone()),
-        worst_rel,
-    );
-    println!(
-        "point-to-point lexicographic time (fastest, least energy among the fastest) median {:.2} ms vs Dijkstra time (early stop, arbitrary among the fastest) median {:.2} ms",
+        "point-to-point lexicographic time (fastest, least energy among the fastest) median {:.2} CPU-ms vs Dijkstra time (early stop, arbitrary among the fastest) median {:.2} CPU-ms",
         median(&mut t_lex) * 1e3,
         median(&mut t_dij_t) * 1e3,
     );
+    if args_city_quick() {
+        return;
+    }
 
     // Every field x pair: the many-pair API against per-pair Dijkstra (as
     // `teevtol eval` computed them before), the latter on two fields and scaled.
@@ -169,7 +194,7 @@ fn city_references() {
 
     // The exact front: per pair, BOA* with both reverse searches of its own
     // (pareto_front) against the API (time-to-go shared by the fields).
-    let few: Vec<OdPair> = pairs.iter().step_by(15).copied().collect();
+    let few: Vec<OdPair> = pairs.iter().step_by(30).copied().collect();
     let (t0, c0) = (Instant::now(), cpu_s());
     let front_refs = references(world, &sample, &few, RefRequest { energy: true, time: true, pareto: true });
     let (par_s, par_cpu) = (t0.elapsed().as_secs_f64(), cpu_s() - c0);

@@ -361,7 +361,7 @@ fn lexicographic_time_matches_lexicographic_bellman_ford() {
                 assert!((lex.time_s() - t).abs() <= TIME_EPS_S, "time {} vs {t}", lex.time_s());
                 assert!((lex.energy_j() - e).abs() <= 1e-9 * e, "energy {} vs {e}", lex.energy_j());
                 // A complete time-to-go serves every origin the same way.
-                let ttg = TimeToGo::new(&g, d, None);
+                let ttg = TimeToGo::new(&g, d, &[]);
                 let again = lexicographic_time_path_with(&g, &ttg, o).unwrap();
                 assert!((again.energy_j() - e).abs() <= 1e-9 * e);
                 let plain = shortest_path(&g, Objective::Time, o, d).unwrap();
@@ -394,28 +394,34 @@ fn astar_equals_dijkstra_on_many_random_pairs() {
         for field in 0..2 {
             let g = CellGraph::new(&world.scenes[field], &world.model);
             for obj in [Objective::Energy, Objective::Time, Objective::Weighted(0.01)] {
-                let bound = LowerBound::new(&g, obj);
-                for _ in 0..40 {
-                    let (o, d) =
-                        (free[rng.random_range(0..free.len())], free[rng.random_range(0..free.len())]);
-                    let want = dijkstra(&g, obj, o, Some(d), false).dist[d];
-                    let got = astar(&g, obj, &bound, o, d, &mut ws);
-                    match got {
-                        None => {
-                            assert!(!want.is_finite(), "{obj:?} {o}->{d}: A* found nothing, Dijkstra {want}")
-                        }
-                        Some(p) => {
-                            let cost = match obj {
-                                Objective::Energy => p.energy_j(),
-                                Objective::Time => p.time_s(),
-                                Objective::Weighted(w) => w * p.energy_j() + (1.0 - w) * p.time_s(),
-                            };
-                            assert!(
-                                (cost - want).abs() <= 1e-10 * want.max(1.0),
-                                "{mode:?} {obj:?} {o}->{d}: A* {cost} vs Dijkstra {want}"
-                            );
-                            assert_eq!(p.record.cells.first(), Some(&grid.cell(o)));
-                            assert_eq!(p.record.cells.last(), Some(&grid.cell(d)));
+                for landmarks in [0, 6] {
+                    let bound = LowerBound::new(&g, obj).with_landmarks(&g, obj, landmarks);
+                    assert_eq!(bound.landmark_cells().len(), landmarks);
+                    for _ in 0..30 {
+                        let (o, d) =
+                            (free[rng.random_range(0..free.len())], free[rng.random_range(0..free.len())]);
+                        let want = dijkstra(&g, obj, o, Some(d), false).dist[d];
+                        let got = astar(&g, obj, &bound, o, d, &mut ws);
+                        match got {
+                            None => {
+                                assert!(
+                                    !want.is_finite(),
+                                    "{obj:?} {o}->{d}: A* found nothing, Dijkstra {want}"
+                                )
+                            }
+                            Some(p) => {
+                                let cost = match obj {
+                                    Objective::Energy => p.energy_j(),
+                                    Objective::Time => p.time_s(),
+                                    Objective::Weighted(w) => w * p.energy_j() + (1.0 - w) * p.time_s(),
+                                };
+                                assert!(
+                                    (cost - want).abs() <= 1e-10 * want.max(1.0),
+                                    "{mode:?} {obj:?} {o}->{d}: A* {cost} vs Dijkstra {want}"
+                                );
+                                assert_eq!(p.record.cells.first(), Some(&grid.cell(o)));
+                                assert_eq!(p.record.cells.last(), Some(&grid.cell(d)));
+                            }
                         }
                     }
                 }
@@ -437,7 +443,7 @@ fn the_lower_bound_is_admissible_everywhere_and_exact_for_time_in_empty_space() 
         let grid = world.grid();
         let g = CellGraph::new(&world.scenes[0], &world.model);
         for obj in [Objective::Energy, Objective::Time, Objective::Weighted(0.3)] {
-            let bound = LowerBound::new(&g, obj);
+            let bound = LowerBound::new(&g, obj).with_landmarks(&g, obj, 4);
             for p in world.pools.stages.iter().flat_map(|s| s.iter().take(2)) {
                 let d = grid.index(p.dest);
                 let to_go = dijkstra(&g, obj, d, None, true).dist;

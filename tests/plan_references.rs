@@ -16,7 +16,7 @@ fn spec() -> SyntheticSpec {
         wind_m_s: [12.0, -5.0],
         building_cover: 0.18,
         n_fields: 3,
-        n_pairs: 10,
+        n_pairs: 16,
         seed: 5,
         ..Default::default()
     }
@@ -39,6 +39,8 @@ fn pairs(world: &teevtol::flight::World) -> Vec<OdPair> {
 
 #[test]
 fn references_equal_per_pair_optima_in_every_field() {
+    // Enough A* queries per field for the landmark route.
+    assert!(3 * spec().n_pairs >= teevtol::plan::LANDMARK_MIN_QUERIES);
     for mode in [EnergyMode::Paper, EnergyMode::Extended] {
         let world = synthetic_world(&spec(), &EnergyConfig { mode, ..EnergyConfig::default() });
         let grid = world.grid();

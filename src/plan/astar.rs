@@ -36,6 +36,7 @@
 //! cost, and a node whose cost improves after expansion (possible only
 //! through rounding) is reopened, so A* returns Dijkstra's optimum.
 
+use super::dijkstra::dijkstra;
 use super::graph::{CellGraph, Objective};
 use super::path::PlannedPath;
 use super::radix_heap::RadixHeap;
@@ -54,6 +55,7 @@ pub struct LowerBound {
     subset_len: [f64; 8],
     shape: [usize; 3],
     dz: f64,
+    landmarks: Option<Landmarks>,
 }
 
 impl LowerBound {
@@ -91,7 +93,7 @@ impl LowerBound {
         let subset_len = std::array::from_fn(|m| {
             (0..3).filter(|i| m & (1 << i) != 0).map(|i| s[i] * s[i]).sum::<f64>().sqrt()
         });
-        LowerBound { per_m, climb_per_m, subset_len, shape: graph.shape, dz: s[2] }
+        LowerBound { per_m, climb_per_m, subset_len, shape: graph.shape, dz: s[2], landmarks: None }
     }
 
     /// Shortest empty-space lattice path length between two cells, m.
@@ -122,6 +124,24 @@ impl LowerBound {
         (self.per_m * self.lattice_length_m(cell, dest) + self.climb_per_m * climb) * H_SHRINK
     }
 
+    /// Adds ALT landmark bounds (Goldberg & Harrelson 2005): exact costs
+    /// to and from `k` landmark cells spread over the grid's perimeter
+    /// (2k complete searches, done once per field), so that
+    /// `h(v) = max(lattice bound, max_L d(v,L) − d(t,L), d(L,t) − d(L,v))`.
+    /// Each landmark term is a lower bound by the triangle inequality and
+    /// consistent (a difference of exact shortest-path distances), and a
+    /// maximum of consistent bounds is consistent. `objective` must be the
+    /// one this bound was built for.
+    pub fn with_landmarks(mut self, graph: &CellGraph<'_>, objective: Objective, k: usize) -> Self {
+        self.landmarks = (k > 0).then(|| Landmarks::new(graph, objective, k));
+        self
+    }
+
+    /// The landmark cells (empty without landmarks).
+    pub fn landmark_cells(&self) -> &[usize] {
+        self.landmarks.as_ref().map_or(&[], |l| &l.cells)
+    }
+
     #[inline]
     fn cell(&self, idx: usize) -> [usize; 3] {
         let [nx, ny, _] = self.shape;
@@ -129,14 +149,110 @@ impl LowerBound {
     }
 }
 
+/// Exact costs between every cell and a few landmark cells, laid out per
+/// cell (`k` costs to the landmarks, then `k` from them) so that one
+/// heuristic evaluation reads one or two cache lines.
+#[derive(Clone, Debug)]
+struct Landmarks {
+    k: usize,
+    cells: Vec<usize>,
+    table: Vec<f64>,
+    /// Subtracted from every landmark bound: the rounding of the searches'
+    /// sums (< 1e-13 relative) must not make a bound exceed a real cost.
+    margin: f64,
+}
+
+impl Landmarks {
+    fn new(graph: &CellGraph<'_>, objective: Objective, k: usize) -> Self {
+        let cells = perimeter_cells(graph, k);
+        let k = cells.len();
+        let n = graph.n_cells();
+        use rayon::prelude::*;
+        let searches: Vec<Vec<f64>> = (0..2 * k)
+            .into_par_iter()
+            .map(|j| dijkstra(graph, objective, cells[j % k], None, j < k).dist)
+            .collect();
+        let mut table = vec![f64::INFINITY; n * 2 * k];
+        let mut max_d = 0.0f64;
+        for (j, d) in searches.iter().enumerate() {
+            for (v, &x) in d.iter().enumerate() {
+                table[v * 2 * k + j] = x;
+                if x.is_finite() {
+                    max_d = max_d.max(x);
+                }
+            }
+        }
+        Landmarks { k, cells, table, margin: 1e-12 * max_d }
+    }
+
+    /// The destination's own entries, read once per query.
+    fn at(&self, v: usize) -> &[f64] {
+        &self.table[v * 2 * self.k..(v + 1) * 2 * self.k]
+    }
+
+    /// max over landmarks of d(v,L) − d(t,L) and d(L,t) − d(L,v); terms
+    /// with an infinite subtrahend say nothing and drop out (NaN or −∞
+    /// lose to any number in `max`). An infinite d(v,L) with a finite
+    /// d(t,L) means v cannot reach t: +∞ is then exact.
+    #[inline(always)]
+    fn h(&self, v: usize, dest: &[f64]) -> f64 {
+        let k = self.k;
+        let row = &self.table[v * 2 * k..(v + 1) * 2 * k];
+        let mut best = f64::NEG_INFINITY;
+        for j in 0..k {
+            best = best.max(row[j] - dest[j]);
+            best = best.max(dest[k + j] - row[k + j]);
+        }
+        best - self.margin
+    }
+}
+
+/// `k` free cells spread evenly along the grid's lateral perimeter at mid
+/// height (the nearest free cell of each column, searching up then down).
+fn perimeter_cells(graph: &CellGraph<'_>, k: usize) -> Vec<usize> {
+    let [nx, ny, nz] = graph.shape;
+    let (w, h) = ((nx - 1) as f64, (ny - 1) as f64);
+    let perimeter = 2.0 * (w + h);
+    let mut out = Vec::with_capacity(k);
+    for j in 0..k {
+        let mut s = perimeter * j as f64 / k as f64;
+        let (x, y) = if s < w {
+            (s, 0.0)
+        } else if {
+            s -= w;
+            s < h
+        } {
+            (w, s)
+        } else if {
+            s -= h;
+            s < w
+        } {
+            (w - s, h)
+        } else {
+            (0.0, h - (s - w))
+        };
+        let (i, jj) = (x.round() as usize, y.round() as usize);
+        let zs = (nz / 2..nz).chain((0..nz / 2).rev());
+        let free = zs.map(|z| (z * ny + jj) * nx + i).find(|&c| graph.is_free(c));
+        if let Some(c) = free.filter(|c| !out.contains(c)) {
+            out.push(c);
+        }
+    }
+    out
+}
+
+/// Per-node search state in one 16-byte record: cost, parent, and the
+/// generation stamp (`2·generation`, `+1` once expanded).
+#[derive(Clone, Copy)]
+struct Rec {
+    g: f64,
+    parent: u32,
+    stamp: u32,
+}
+
 /// Reusable scratch space of point-to-point searches on one grid size.
 pub struct Workspace {
-    g: Vec<f64>,
-    parent: Vec<u32>,
-    /// Generation at which `g`/`parent` were last written.
-    seen: Vec<u32>,
-    /// Generation at which the node was last expanded.
-    closed: Vec<u32>,
+    rec: Vec<Rec>,
     generation: u32,
     /// Nodes expanded by the last search.
     pub expanded: usize,
@@ -145,49 +261,31 @@ pub struct Workspace {
 impl Workspace {
     pub fn new(n_cells: usize) -> Self {
         Workspace {
-            g: vec![f64::INFINITY; n_cells],
-            parent: vec![u32::MAX; n_cells],
-            seen: vec![0; n_cells],
-            closed: vec![0; n_cells],
+            rec: vec![Rec { g: f64::INFINITY, parent: u32::MAX, stamp: 0 }; n_cells],
             generation: 0,
             expanded: 0,
         }
     }
 
-    fn begin(&mut self, n_cells: usize) {
-        if self.g.len() != n_cells {
+    /// Starts a search: a new generation (entries of older ones read as unseen).
+    fn begin(&mut self, n_cells: usize) -> u32 {
+        if self.rec.len() != n_cells {
             *self = Workspace::new(n_cells);
         }
-        self.generation = self.generation.wrapping_add(1);
-        if self.generation == 0 {
-            self.seen.fill(0);
-            self.closed.fill(0);
+        self.generation += 1;
+        if self.generation >= u32::MAX / 2 {
+            self.rec.iter_mut().for_each(|r| r.stamp = 0);
             self.generation = 1;
         }
         self.expanded = 0;
-    }
-
-    #[inline(always)]
-    fn g(&self, v: usize) -> f64 {
-        if self.seen[v] == self.generation {
-            self.g[v]
-        } else {
-            f64::INFINITY
-        }
-    }
-
-    #[inline(always)]
-    fn set(&mut self, v: usize, g: f64, parent: u32) {
-        self.g[v] = g;
-        self.parent[v] = parent;
-        self.seen[v] = self.generation;
+        2 * self.generation
     }
 
     fn cells_to(&self, origin: usize, dest: usize) -> Vec<usize> {
         let mut cells = vec![dest];
         let mut c = dest;
         while c != origin {
-            c = self.parent[c] as usize;
+            c = self.rec[c].parent as usize;
             cells.push(c);
         }
         cells.reverse();
@@ -220,39 +318,76 @@ pub fn astar_cost(
     dest: usize,
     ws: &mut Workspace,
 ) -> Option<f64> {
-    ws.begin(graph.n_cells());
+    let seen = ws.begin(graph.n_cells());
+    let closed = seen | 1;
     if !graph.is_free(origin) || !graph.is_free(dest) {
         return None;
     }
+    let [nx, ny, nz] = graph.shape;
     let dc = bound.cell(dest);
+    let lm = bound.landmarks.as_ref();
+    let dest_lm: Vec<f64> = lm.map(|l| l.at(dest).to_vec()).unwrap_or_default();
+    let h = |v: usize, vc: [usize; 3]| {
+        let base = bound.h(vc, dc);
+        match lm {
+            Some(l) => base.max(l.h(v, &dest_lm)),
+            None => base,
+        }
+    };
+    // Least possible weight of each edge, to skip neighbours that cannot
+    // improve before costing the move (as in dijkstra.rs).
+    let lower: [f64; 26] = graph.edges.map(|e| {
+        let a = e.action as usize;
+        let (lo_e, t) = (graph.model.min_move_energy_j(a), graph.model.time_s(a));
+        match objective {
+            Objective::Energy => lo_e,
+            Objective::Time => t,
+            Objective::Weighted(w) => (w * lo_e + (1.0 - w) * t) * (1.0 - 1e-12),
+        }
+    });
+    let solid = graph.scene.solid();
+    let scene = graph.scene;
     let mut open = RadixHeap::new();
-    ws.set(origin, 0.0, u32::MAX);
-    open.push(bound.h(bound.cell(origin), dc), origin as u32);
+    ws.rec[origin] = Rec { g: 0.0, parent: u32::MAX, stamp: seen };
+    open.push(h(origin, bound.cell(origin)), origin as u32);
     while let Some((_, node)) = open.pop() {
         let u = node as usize;
-        let gu = ws.g(u);
-        // An entry of an already expanded node is stale: its lowest entry,
-        // pushed with its current cost, came out first.
-        if ws.closed[u] == ws.generation {
+        let me = ws.rec[u];
+        // An entry of an expanded node is stale: its lowest entry, pushed
+        // with its current cost, came out first.
+        if me.stamp == closed {
             continue;
         }
-        ws.closed[u] = ws.generation;
+        ws.rec[u].stamp = closed;
         ws.expanded += 1;
         if u == dest {
-            return Some(gu);
+            return Some(me.g);
         }
-        let wu = graph.scene.wind_at(u);
-        graph.for_each_neighbour(u, false, |a, v| {
-            let nd = gu + graph.weight_in(objective, a, wu, graph.scene.wind_at(v));
-            if nd < ws.g(v) {
-                ws.set(v, nd, node);
-                // Reopen (rounding only; see the module note).
-                if ws.closed[v] == ws.generation {
-                    ws.closed[v] = 0;
-                }
-                open.push_monotone(nd + bound.h(bound.cell(v), dc), v as u32);
+        let gu = me.g;
+        let c = [u % nx, (u / nx) % ny, u / (nx * ny)];
+        let interior = c[0] >= 1 && c[0] + 1 < nx && c[1] >= 1 && c[1] + 1 < ny && c[2] >= 1 && c[2] + 1 < nz;
+        let wu = scene.wind_at(u);
+        for (e, lo) in graph.edges.iter().zip(&lower) {
+            let vc = [0, 1, 2].map(|i| c[i].wrapping_add_signed(e.d[i] as isize));
+            if !interior && !(0..3).all(|i| vc[i] < graph.shape[i]) {
+                continue;
             }
-        });
+            let v = u.wrapping_add_signed(e.delta);
+            if solid[v] != 0 {
+                continue;
+            }
+            let r = ws.rec[v];
+            let gv = if r.stamp & !1 == seen { r.g } else { f64::INFINITY };
+            if gv <= gu + lo {
+                continue;
+            }
+            let nd = gu + graph.weight_in(objective, e.action as usize, wu, scene.wind_at(v));
+            if nd < gv {
+                // Also reopens an expanded node (rounding only; module note).
+                ws.rec[v] = Rec { g: nd, parent: node, stamp: seen };
+                open.push_monotone(nd + h(v, vc), v as u32);
+            }
+        }
     }
     None
 }

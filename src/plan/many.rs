@@ -22,7 +22,8 @@
 //!   share one solid mask, serves every field; the lexicographic time
 //!   optimum of each (field, origin) is then a search over the small DAG of
 //!   time-optimal moves (lexi.rs).
-//! - Energy: A* with the field's lower bound (astar.rs) per pair, or one
+//! - Energy: A* with the field's lower bound (astar.rs; with ALT landmarks
+//!   when the field has many queries) per pair, or one
 //!   reverse Dijkstra per (field, destination) when at least
 //!   [`REVERSE_MIN_ORIGINS`] origins share the destination (stopped once all
 //!   of them are settled).
@@ -30,16 +31,17 @@
 //!   complete reverse energy search of a (field, destination) and the
 //!   complete time-to-go of a destination serve every origin (and the
 //!   energy references then come from that same search).
-//! - rayon over destinations, and over fields within a destination.
+//! - rayon over destinations (time, Pareto: and over fields), fields one
+//!   after another for energy (one landmark table in memory at a time).
 
 use std::cell::RefCell;
 
 use rayon::prelude::*;
 
-use crate::flight::{OdPair, World};
+use crate::flight::{OdPair, Scene, World};
 
 use super::astar::{astar, LowerBound, Workspace};
-use super::dijkstra::{dijkstra_until, ShortestPaths};
+use super::dijkstra::dijkstra_until;
 use super::graph::{CellGraph, Objective};
 use super::lexi::{lexicographic_time_path_with, TimeToGo};
 use super::pareto::{pareto_front_with, ParetoFront};
@@ -50,6 +52,15 @@ use super::path::PlannedPath;
 /// search to the farthest of several origins costs about as much as three
 /// to four A* queries).
 pub const REVERSE_MIN_ORIGINS: usize = 4;
+
+/// From this many A* queries in a field, the field's bound gets
+/// [`LANDMARKS`] ALT landmarks: building them costs 2·LANDMARKS complete
+/// searches (≈ 0.4 CPU-s on the city grid), and they cut a query's median
+/// from ≈ 10 to ≈ 1.7 CPU-ms there.
+pub const LANDMARK_MIN_QUERIES: usize = 40;
+
+/// Landmarks per field when a field has many queries.
+pub const LANDMARKS: usize = 8;
 
 /// Which references to compute.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -97,98 +108,158 @@ pub fn references(
     let flat: Vec<(usize, usize)> =
         pairs.iter().map(|p| (grid.index(p.origin), grid.index(p.dest))).collect();
     // Pair positions by destination, in order of first appearance.
-    let mut groups: Vec<(usize, Vec<usize>)> = Vec::new();
+    let mut groups: Vec<Group> = Vec::new();
     let mut slot = std::collections::HashMap::new();
-    for (i, &(_, d)) in flat.iter().enumerate() {
+    for (i, &(o, d)) in flat.iter().enumerate() {
         let g = *slot.entry(d).or_insert_with(|| {
-            groups.push((d, Vec::new()));
+            groups.push(Group { dest: d, members: Vec::new(), origins: Vec::new() });
             groups.len() - 1
         });
-        groups[g].1.push(i);
+        groups[g].members.push(i);
+        groups[g].origins.push(o);
     }
-    let scenes: Vec<_> = fields.iter().map(|&f| &world.scenes[f]).collect();
+    let scenes: Vec<&Scene> = fields.iter().map(|&f| &world.scenes[f]).collect();
     let shared_time =
         !world.model.time_depends_on_wind() && scenes.windows(2).all(|w| w[0].solid() == w[1].solid());
-    let bounds: Vec<Option<LowerBound>> = scenes
-        .par_iter()
-        .map(|s| request.energy.then(|| LowerBound::new(&CellGraph::new(s, &world.model), Objective::Energy)))
-        .collect();
-    let need_time = request.time || request.pareto;
-    let per_group: Vec<Vec<Vec<(usize, PairReferences)>>> = groups
-        .par_iter()
-        .map(|(dest, members)| {
-            let dest = *dest;
-            let origins: Vec<usize> = members.iter().map(|&i| flat[i].0).collect();
-            // Complete when BOA* needs it at every cell, else stopped after the origins.
-            let stop: &[usize] = if request.pareto { &[] } else { &origins };
-            let shared = (need_time && shared_time)
-                .then(|| TimeToGo::new(&CellGraph::new(scenes[0], &world.model), dest, stop));
-            scenes
-                .par_iter()
-                .zip(&bounds)
-                .map(|(scene, bound)| {
-                    let graph = CellGraph::new(scene, &world.model);
-                    let own = (need_time && !shared_time).then(|| TimeToGo::new(&graph, dest, stop));
-                    let ttg = shared.as_ref().or(own.as_ref());
-                    field_group(&graph, dest, members, &origins, ttg, bound.as_ref(), request)
-                })
-                .collect()
-        })
-        .collect();
     let mut out: Vec<Vec<PairReferences>> = vec![vec![PairReferences::default(); pairs.len()]; fields.len()];
-    for group in per_group {
-        for (f, results) in group.into_iter().enumerate() {
-            for (i, r) in results {
-                out[f][i] = r;
+    if request.pareto {
+        pareto_references(world, &scenes, &groups, shared_time, request, &mut out);
+        return out;
+    }
+    if request.time {
+        // Destinations in parallel; one time-to-go per destination serves
+        // every field when time does not depend on the wind.
+        let per_group: Vec<Vec<Vec<Option<PlannedPath>>>> = groups
+            .par_iter()
+            .map(|grp| {
+                let ttg_in =
+                    |s: &Scene| TimeToGo::new(&CellGraph::new(s, &world.model), grp.dest, &grp.origins);
+                let shared = shared_time.then(|| ttg_in(scenes[0]));
+                scenes
+                    .iter()
+                    .map(|s| {
+                        let own = (!shared_time).then(|| ttg_in(s));
+                        let ttg = shared.as_ref().or(own.as_ref()).expect("one of the two is built");
+                        let graph = CellGraph::new(s, &world.model);
+                        grp.origins.iter().map(|&o| lexicographic_time_path_with(&graph, ttg, o)).collect()
+                    })
+                    .collect()
+            })
+            .collect();
+        for (grp, per_field) in groups.iter().zip(per_group) {
+            for (f, paths) in per_field.into_iter().enumerate() {
+                for (&i, p) in grp.members.iter().zip(paths) {
+                    out[f][i].time = p;
+                }
+            }
+        }
+    }
+    if request.energy {
+        // Fields one after another (each builds its own landmark table),
+        // destinations of a field in parallel.
+        for (f, scene) in scenes.iter().enumerate() {
+            let graph = CellGraph::new(scene, &world.model);
+            let n_astar: usize = groups
+                .iter()
+                .filter(|g| g.origins.len() < REVERSE_MIN_ORIGINS)
+                .map(|g| g.origins.len())
+                .sum();
+            let mut bound = LowerBound::new(&graph, Objective::Energy);
+            if n_astar >= LANDMARK_MIN_QUERIES {
+                bound = bound.with_landmarks(&graph, Objective::Energy, LANDMARKS);
+            }
+            let per_group: Vec<Vec<Option<PlannedPath>>> =
+                groups.par_iter().map(|grp| energy_paths(&graph, grp, &bound)).collect();
+            for (grp, paths) in groups.iter().zip(per_group) {
+                for (&i, p) in grp.members.iter().zip(paths) {
+                    out[f][i].energy = p;
+                }
             }
         }
     }
     out
 }
 
-/// All references of one destination's pairs in one field.
+/// Pairs sharing one destination.
+struct Group {
+    dest: usize,
+    /// Positions in the caller's pair list.
+    members: Vec<usize>,
+    origins: Vec<usize>,
+}
+
+/// Least-energy paths of one destination's origins: one reverse search for
+/// many origins, else A* per origin.
+fn energy_paths(graph: &CellGraph<'_>, grp: &Group, bound: &LowerBound) -> Vec<Option<PlannedPath>> {
+    let grid = &graph.scene.grid;
+    if grp.origins.len() >= REVERSE_MIN_ORIGINS {
+        let sp = dijkstra_until(graph, Objective::Energy, grp.dest, &grp.origins, true);
+        return grp
+            .origins
+            .iter()
+            .map(|&o| sp.cells_from(o).map(|c| PlannedPath::from_cells(graph, grid, c)))
+            .collect();
+    }
+    WORKSPACE.with(|ws| {
+        let mut ws = ws.borrow_mut();
+        grp.origins.iter().map(|&o| astar(graph, Objective::Energy, bound, o, grp.dest, &mut ws)).collect()
+    })
+}
+
+/// With the Pareto front: per destination, the complete time-to-go (shared
+/// by the fields when it can be), then per field one complete reverse
+/// energy search serving the energy references and BOA*'s heuristic.
+fn pareto_references(
+    world: &World,
+    scenes: &[&Scene],
+    groups: &[Group],
+    shared_time: bool,
+    request: RefRequest,
+    out: &mut [Vec<PairReferences>],
+) {
+    let per_group: Vec<Vec<Vec<PairReferences>>> = groups
+        .par_iter()
+        .map(|grp| {
+            let shared =
+                shared_time.then(|| TimeToGo::new(&CellGraph::new(scenes[0], &world.model), grp.dest, &[]));
+            scenes
+                .par_iter()
+                .map(|scene| {
+                    let graph = CellGraph::new(scene, &world.model);
+                    let own = (!shared_time).then(|| TimeToGo::new(&graph, grp.dest, &[]));
+                    let ttg = shared.as_ref().or(own.as_ref()).expect("one of the two is built");
+                    field_group(&graph, grp, ttg, request)
+                })
+                .collect()
+        })
+        .collect();
+    for (grp, per_field) in groups.iter().zip(per_group) {
+        for (f, results) in per_field.into_iter().enumerate() {
+            for (&i, r) in grp.members.iter().zip(results) {
+                out[f][i] = r;
+            }
+        }
+    }
+}
+
+/// All references (Pareto included) of one destination's pairs in one field.
 fn field_group(
     graph: &CellGraph<'_>,
-    dest: usize,
-    members: &[usize],
-    origins: &[usize],
-    ttg: Option<&TimeToGo>,
-    bound: Option<&LowerBound>,
+    grp: &Group,
+    ttg: &TimeToGo,
     request: RefRequest,
-) -> Vec<(usize, PairReferences)> {
+) -> Vec<PairReferences> {
     let grid = &graph.scene.grid;
-    // One reverse energy search for the whole group when it pays (or BOA* needs it complete).
-    let reverse: Option<ShortestPaths> = if request.pareto {
-        Some(dijkstra_until(graph, Objective::Energy, dest, &[], true))
-    } else if request.energy && origins.len() >= REVERSE_MIN_ORIGINS {
-        Some(dijkstra_until(graph, Objective::Energy, dest, origins, true))
-    } else {
-        None
-    };
-    members
+    let reverse = dijkstra_until(graph, Objective::Energy, grp.dest, &[], true);
+    grp.origins
         .iter()
-        .zip(origins)
-        .map(|(&i, &o)| {
-            let mut r = PairReferences::default();
-            if request.energy {
-                r.energy = match &reverse {
-                    Some(sp) => sp.cells_from(o).map(|cells| PlannedPath::from_cells(graph, grid, cells)),
-                    None => WORKSPACE.with(|ws| {
-                        let bound = bound.expect("bounds are built when energy is requested");
-                        astar(graph, Objective::Energy, bound, o, dest, &mut ws.borrow_mut())
-                    }),
-                };
-            }
-            if request.time {
-                r.time =
-                    lexicographic_time_path_with(graph, ttg.expect("time-to-go is built when needed"), o);
-            }
-            if request.pareto {
-                let h1 = &reverse.as_ref().expect("complete for Pareto").dist;
-                let h2 = &ttg.expect("time-to-go is built when needed").dist;
-                r.pareto = Some(pareto_front_with(graph, o, dest, h1, h2));
-            }
-            (i, r)
+        .map(|&o| PairReferences {
+            energy: request
+                .energy
+                .then(|| reverse.cells_from(o).map(|cells| PlannedPath::from_cells(graph, grid, cells)))
+                .flatten(),
+            time: request.time.then(|| lexicographic_time_path_with(graph, ttg, o)).flatten(),
+            pareto: Some(pareto_front_with(graph, o, grp.dest, &reverse.dist, &ttg.dist)),
         })
         .collect()
 }

@@ -43,6 +43,8 @@ pub use expert::CostToGo;
 pub use export::{path_json, path_vtk, PATH_SCHEMA};
 pub use graph::{CellGraph, Objective, TIME_EPS_S};
 pub use lexi::{lexicographic_time_path, lexicographic_time_path_with, TimeToGo};
-pub use many::{references, PairReferences, RefRequest, REVERSE_MIN_ORIGINS};
+pub use many::{
+    references, PairReferences, RefRequest, LANDMARKS, LANDMARK_MIN_QUERIES, REVERSE_MIN_ORIGINS,
+};
 pub use pareto::{pareto_front, pareto_front_with, ParetoFront, ParetoPoint};
 pub use path::PlannedPath;
