@@ -42,6 +42,19 @@ pub enum EnergyMode {
     Extended,
 }
 
+/// What happens to a move that needs more airspeed than V_max (a headwind
+/// stronger than V_max − V_g along it).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum AirspeedLimit {
+    /// Allowed, priced at V_max (under-costs it; counted as "capped").
+    #[default]
+    Clamp,
+    /// Not allowed: the planners never take it and the environment ends the
+    /// episode (`airspeed_limit`) when a policy tries it.
+    Infeasible,
+}
+
 /// Every parameter of the energy model. Defaults describe a delivery-class
 /// multicopter eVTOL of 25 kg; with them the calm cruise draws ≈ 1.29 kW
 /// electric, so an 80 s flight costs ≈ 103 kJ, in the range the paper's
@@ -88,6 +101,9 @@ pub struct EnergyConfig {
     /// Usable battery energy, J. 1.8 MJ = 0.5 kWh: a 25 kg delivery
     /// eVTOL's pack, ≈ 23 min of calm cruise.
     pub battery_j: f64,
+    /// "clamp" (default: price at V_max) or "infeasible" (forbid) for moves
+    /// needing more than V_max; see [`AirspeedLimit`].
+    pub airspeed_limit: AirspeedLimit,
 }
 
 impl Default for EnergyConfig {
@@ -107,6 +123,7 @@ impl Default for EnergyConfig {
             airspeed_min_m_s: 5.0,
             airspeed_max_m_s: 30.0,
             battery_j: 1.8e6,
+            airspeed_limit: AirspeedLimit::Clamp,
         }
     }
 }
@@ -175,6 +192,9 @@ pub struct MoveCost {
     pub power_w: f64,
     /// Ground distance of the move, m (0 for hover).
     pub length_m: f64,
+    /// The move needed more airspeed than V_max (priced at V_max under
+    /// "clamp", not allowed under "infeasible": see [`EnergyModel::allows`]).
+    pub capped: bool,
 }
 
 /// [`EnergyConfig`] with the per-action geometry of one grid spacing
@@ -192,6 +212,7 @@ pub struct EnergyModel {
     inv_eta: f64,
     v_min: f64,
     v_max: f64,
+    forbid_capped: bool,
 }
 
 impl EnergyModel {
@@ -237,6 +258,7 @@ impl EnergyModel {
             inv_eta,
             v_min: config.airspeed_min_m_s,
             v_max: config.airspeed_max_m_s,
+            forbid_capped: config.airspeed_limit == AirspeedLimit::Infeasible,
         }
     }
 
@@ -248,7 +270,40 @@ impl EnergyModel {
     /// the wind. When not, time-optimal paths are the same in every field
     /// of one grid and solid mask, and planners compute them once.
     pub fn time_depends_on_wind(&self) -> bool {
-        false
+        self.forbid_capped
+    }
+
+    /// THE airspeed rule: whether a move of this cost may be flown. Every
+    /// consumer (environment, planners, rollout masks) asks this.
+    #[inline(always)]
+    pub fn allows(&self, cost: &MoveCost) -> bool {
+        !(self.forbid_capped && cost.capped)
+    }
+
+    /// Bit `a` set for every move action from cell `from` that the airspeed
+    /// rule forbids (always 0 under "clamp"); moves out of the grid or into
+    /// solid cells are the action mask's business, not this one's.
+    pub fn forbidden_moves(&self, scene: &super::scene::Scene, from: usize) -> u32 {
+        if !self.forbid_capped {
+            return 0;
+        }
+        let grid = &scene.grid;
+        let c = grid.cell(from);
+        let mut bits = 0u32;
+        for (a, d) in ACTION_OFFSETS.iter().enumerate() {
+            let n = [0, 1, 2].map(|i| c[i] as i64 + d[i] as i64);
+            if !grid.contains(n) {
+                continue;
+            }
+            let to = grid.index(n.map(|x| x as usize));
+            if scene.is_solid(to) {
+                continue;
+            }
+            if !self.allows(&self.move_cost(a, scene.wind_at(from), scene.wind_at(to))) {
+                bits |= 1 << a;
+            }
+        }
+        bits
     }
 
     /// Time of action `a`, s (independent of the wind).
@@ -322,7 +377,8 @@ impl EnergyModel {
         let rx = vg[0] - w[0];
         let ry = vg[1] - w[1];
         let rz = vg[2] - w[2];
-        let v = (rx * rx + ry * ry + rz * rz).sqrt().clamp(self.v_min, self.v_max);
+        let needed = (rx * rx + ry * ry + rz * rz).sqrt();
+        let v = needed.clamp(self.v_min, self.v_max);
         let power_w = (self.parasitic_coef * v * v * v + self.induced_coef / v) * self.inv_eta;
         let time_s = self.time_s[a];
         MoveCost {
@@ -331,6 +387,7 @@ impl EnergyModel {
             airspeed_m_s: v,
             power_w,
             length_m: self.length_m[a],
+            capped: needed > self.v_max,
         }
     }
 }
@@ -415,6 +472,23 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn capped_moves_are_flagged_and_forbidden_only_when_infeasible() {
+        let east = action_index([1, 0, 0]);
+        let clamp = EnergyModel::new(&EnergyConfig::default(), [10.0; 3]);
+        let cfg = EnergyConfig { airspeed_limit: AirspeedLimit::Infeasible, ..Default::default() };
+        let strict = EnergyModel::new(&cfg, [10.0; 3]);
+        // 15 m/s headwind: airspeed exactly 30 = V_max, not capped.
+        let at = clamp.move_cost(east, [-15.0, 0.0, 0.0], [-15.0, 0.0, 0.0]);
+        assert!(!at.capped && clamp.allows(&at) && strict.allows(&at));
+        // 16 m/s headwind: needs 31 m/s, priced at 30 under clamp, forbidden under infeasible.
+        let over = clamp.move_cost(east, [-16.0, 0.0, 0.0], [-16.0, 0.0, 0.0]);
+        assert!(over.capped && over.airspeed_m_s == 30.0);
+        assert!(clamp.allows(&over) && !strict.allows(&over));
+        assert_eq!(strict.move_cost(east, [-16.0, 0.0, 0.0], [-16.0, 0.0, 0.0]), over);
+        assert!(!clamp.time_depends_on_wind() && strict.time_depends_on_wind());
     }
 
     #[test]

@@ -25,12 +25,22 @@ pub enum Termination {
     /// The step limit; reported as `truncated` (not `terminated`), with the
     /// failure reward.
     StepLimit = 5,
+    /// A move needing more airspeed than V_max under the "infeasible"
+    /// airspeed limit ([`super::EnergyModel::allows`]).
+    AirspeedLimit = 6,
 }
 
 impl Termination {
     /// Names by code, for the bindings and reports.
-    pub const NAMES: [&'static str; 6] =
-        ["running", "success", "out_of_bounds", "collision", "battery_depleted", "step_limit"];
+    pub const NAMES: [&'static str; 7] = [
+        "running",
+        "success",
+        "out_of_bounds",
+        "collision",
+        "battery_depleted",
+        "step_limit",
+        "airspeed_limit",
+    ];
 
     pub fn name(self) -> &'static str {
         Self::NAMES[self as usize]
@@ -64,6 +74,9 @@ pub struct EpisodeInfo {
     pub cause: Termination,
     /// Undiscounted sum of rewards including terminal reward and shaping.
     pub episode_return: f64,
+    /// Moves that needed more airspeed than V_max (priced at V_max under
+    /// the default "clamp" airspeed limit).
+    pub capped_moves: u32,
 }
 
 /// The reward/termination rules with the strategy applied.
@@ -119,6 +132,7 @@ pub(crate) struct Episode {
     pub dist_m: f64,
     /// Energy of the last three moves, kJ, newest first.
     pub last_e_kj: [f32; 3],
+    pub capped_moves: u32,
 }
 
 /// Result of one step.
@@ -155,6 +169,7 @@ impl Episode {
             ret: 0.0,
             dist_m: dist_m(o.map(|c| c as i32), draw.pair.dest, &grid.spacing),
             last_e_kj: [0.0; 3],
+            capped_moves: 0,
         }
     }
 
@@ -200,6 +215,10 @@ impl Episode {
         } else {
             world.model.move_cost(a, wa, wb)
         };
+        if !world.model.allows(&cost) {
+            return fail(self, Termination::AirspeedLimit);
+        }
+        self.capped_moves += u32::from(cost.capped);
         let d = ACTION_OFFSETS[a];
         let nc = [self.cell[0] + d[0] as i32, self.cell[1] + d[1] as i32, self.cell[2] + d[2] as i32];
         self.energy_j += cost.energy_j;
@@ -261,6 +280,7 @@ impl Episode {
             steps: self.steps,
             cause,
             episode_return: self.ret,
+            capped_moves: self.capped_moves,
         }
     }
 }

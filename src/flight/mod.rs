@@ -32,7 +32,7 @@ pub use assets::{load_world, pools_of, AssetWorld};
 pub use batch::{BatchEnv, CauseCounts, EvalEpisode, StepBuffers};
 pub use config::{CurriculumConfig, EnvConfig, FlightConfig, RewardConfig, Strategy};
 pub use curriculum::{Curriculum, OdDraw, OdPair, OdPools, ShapingTable, STAGE_NAMES};
-pub use energy::{EnergyConfig, EnergyMode, EnergyModel, MoveCost};
+pub use energy::{AirspeedLimit, EnergyConfig, EnergyMode, EnergyModel, MoveCost};
 pub use env::{FlightEnv, Transition};
 pub use episode::{strategy_cost, EpisodeInfo, Termination};
 pub use error::FlightError;

@@ -97,11 +97,16 @@ impl<'a> CellGraph<'a> {
         }
     }
 
-    /// (energy J, time s) of action `a` from `from` to `to`.
+    /// (energy J, time s) of action `a` from `from` to `to`; both infinite
+    /// for a move the airspeed rule forbids.
     #[inline(always)]
     pub fn edge_cost(&self, a: usize, from: usize, to: usize) -> (f64, f64) {
         let c = self.model.move_cost(a, self.scene.wind_at(from), self.scene.wind_at(to));
-        (c.energy_j, c.time_s)
+        if self.model.allows(&c) {
+            (c.energy_j, c.time_s)
+        } else {
+            (f64::INFINITY, f64::INFINITY)
+        }
     }
 
     #[inline(always)]
@@ -111,14 +116,19 @@ impl<'a> CellGraph<'a> {
 
     /// [`CellGraph::weight`] from the winds of both cells.
     #[inline(always)]
+    /// Infinite for a move the airspeed rule forbids (no search relaxes it).
     pub fn weight_in(&self, obj: Objective, a: usize, wind_from: [f32; 3], wind_to: [f32; 3]) -> f64 {
+        if matches!(obj, Objective::Time) && !self.model.time_depends_on_wind() {
+            return self.model.time_s(a);
+        }
+        let c = self.model.move_cost(a, wind_from, wind_to);
+        if !self.model.allows(&c) {
+            return f64::INFINITY;
+        }
         match obj {
-            Objective::Time => self.model.time_s(a),
-            Objective::Energy => self.model.move_cost(a, wind_from, wind_to).energy_j,
-            Objective::Weighted(w) => {
-                let c = self.model.move_cost(a, wind_from, wind_to);
-                w * c.energy_j + (1.0 - w) * c.time_s
-            }
+            Objective::Time => c.time_s,
+            Objective::Energy => c.energy_j,
+            Objective::Weighted(w) => w * c.energy_j + (1.0 - w) * c.time_s,
         }
     }
 }

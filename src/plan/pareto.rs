@@ -92,6 +92,9 @@ pub fn pareto_front_with(
                 return;
             }
             let g1 = l.g1 + graph.edge_cost(a, u, v).0;
+            if !g1.is_finite() {
+                return; // forbidden by the airspeed rule
+            }
             let nid = labels.len() as u32;
             labels.push(Label { node: v as u32, parent: id, g1, g2 });
             open.push_monotone(g1 + h1[v], nid);

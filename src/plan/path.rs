@@ -11,6 +11,9 @@ use super::graph::CellGraph;
 pub struct PlannedPath {
     pub actions: Vec<usize>,
     pub record: PathRecord,
+    /// Moves that needed more airspeed than V_max (priced at V_max under
+    /// the default "clamp" rule; none under "infeasible").
+    pub capped_moves: usize,
 }
 
 impl PlannedPath {
@@ -18,15 +21,17 @@ impl PlannedPath {
     pub fn from_cells(graph: &CellGraph<'_>, grid: &Grid, cells: Vec<usize>) -> Self {
         let mut record = PathRecord::starting_at(grid.cell(cells[0]));
         let mut actions = Vec::with_capacity(cells.len().saturating_sub(1));
+        let mut capped_moves = 0;
         for w in cells.windows(2) {
             let (a, b) = (grid.cell(w[0]), grid.cell(w[1]));
             let d = [0, 1, 2].map(|i| (b[i] as i64 - a[i] as i64) as i8);
             let act = action_index(d);
-            let (e, t) = graph.edge_cost(act, w[0], w[1]);
-            record.push(b, e, t);
+            let c = graph.model.move_cost(act, graph.scene.wind_at(w[0]), graph.scene.wind_at(w[1]));
+            capped_moves += usize::from(c.capped);
+            record.push(b, c.energy_j, c.time_s);
             actions.push(act);
         }
-        PlannedPath { actions, record }
+        PlannedPath { actions, record, capped_moves }
     }
 
     pub fn energy_j(&self) -> f64 {
