@@ -32,15 +32,19 @@ mod expert;
 mod export;
 mod graph;
 mod lexi;
+mod many;
 mod pareto;
 mod path;
 mod radix_heap;
 
 pub use astar::{astar, astar_cost, LowerBound, Workspace};
-pub use dijkstra::{dijkstra, shortest_path, ShortestPaths};
+pub use dijkstra::{dijkstra, dijkstra_until, shortest_path, ShortestPaths};
 pub use expert::CostToGo;
 pub use export::{path_json, path_vtp, PATH_SCHEMA};
 pub use graph::{CellGraph, Objective, TIME_EPS_S};
 pub use lexi::{lexicographic_time_path, lexicographic_time_path_with, TimeToGo};
-pub use pareto::{pareto_front, ParetoFront, ParetoPoint};
+pub use many::{
+    references, PairReferences, RefRequest, LANDMARKS, LANDMARK_MIN_QUERIES, REVERSE_MIN_ORIGINS,
+};
+pub use pareto::{pareto_front, pareto_front_with, ParetoFront, ParetoPoint};
 pub use path::PlannedPath;
