@@ -4,6 +4,11 @@
 //! Binary lists are `N (` + N raw little-endian items + `)`; ASCII lists are
 //! `N ( item item ... )` or the compact `N{value}`. Every error names the
 //! file, the line and what was expected vs found.
+//!
+//! Nothing read is trusted: a count is checked against the bytes that are
+//! left (and, for the compact form, against the length the caller expects)
+//! before anything is allocated, every number must be finite, and `arch` is
+//! parsed and honoured (label and scalar of 32 or 64 bits, little-endian).
 
 use std::io::Read;
 use std::path::{Path, PathBuf};
@@ -14,12 +19,53 @@ use super::error::FoamError;
 /// larger is a corrupt count, not a mesh.
 pub const MAX_LIST_VALUES: usize = 1 << 31;
 
+/// Largest decompressed size of a `.gz` file (a gzip bomb is refused, not
+/// inflated): 4 GiB is an ASCII vector field of ~90 M cells.
+pub const MAX_GZIP_BYTES: u64 = 4 << 30;
+
+/// Items a compact `N{v}` list may expand to when the caller knows no bound
+/// (only the fuzz targets and tests: every reader passes one).
+pub const MAX_COMPACT_ITEMS: usize = 1 << 20;
+
+/// What length the caller expects of a list; a compact `N{v}` list is only
+/// expanded within it, an explicit list is also bounded by its bytes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Len {
+    /// No expectation (bounded by the bytes, compact lists by [`MAX_COMPACT_ITEMS`]).
+    Any,
+    /// Exactly `n` items, `what` saying why (e.g. "one per cell").
+    Exactly(usize, &'static str),
+    /// At most `n` items, `what` saying why.
+    AtMost(usize, &'static str),
+}
+
+impl Len {
+    fn check(self, n: usize) -> Result<(), String> {
+        match self {
+            Len::Exactly(m, what) if n != m => Err(format!("{m} items ({what})")),
+            Len::AtMost(m, what) if n > m => Err(format!("at most {m} items ({what})")),
+            _ => Ok(()),
+        }
+    }
+
+    fn compact_cap(self) -> usize {
+        match self {
+            Len::Any => MAX_COMPACT_ITEMS,
+            Len::Exactly(m, _) | Len::AtMost(m, _) => m,
+        }
+    }
+}
+
 /// A file's bytes plus what its header says about them.
 pub struct FoamFile {
     pub path: PathBuf,
     pub bytes: Vec<u8>,
     pub binary: bool,
     pub class: String,
+    /// The header's `note` (polyMesh files carry `nPoints:.. nCells:..` there).
+    pub note: String,
+    /// The header's `arch` as written (without quotes), empty when absent.
+    pub arch: String,
     pub label_bytes: usize,
     pub scalar_bytes: usize,
     /// Offset just past the header.
@@ -35,26 +81,47 @@ pub fn existing(path: &Path) -> Option<PathBuf> {
     gz.is_file().then_some(gz)
 }
 
+/// Inflates gzip `raw` (read from `path`), refusing more than `cap` bytes.
+///
+/// # Errors
+/// [`FoamError::Io`] on corrupt data; [`FoamError::Parse`] past the cap.
+pub fn gunzip_capped(path: &Path, raw: &[u8], cap: u64) -> Result<Vec<u8>, FoamError> {
+    let mut out = Vec::with_capacity((raw.len().saturating_mul(4)).min(cap as usize));
+    flate2::read::MultiGzDecoder::new(raw)
+        .take(cap.saturating_add(1))
+        .read_to_end(&mut out)
+        .map_err(FoamError::io(path))?;
+    if out.len() as u64 > cap {
+        return Err(FoamError::Parse {
+            path: path.to_path_buf(),
+            line: 1,
+            expected: format!("gzip data that inflates to at most {cap} bytes"),
+            found: format!("more than {cap} bytes from {} compressed", raw.len()),
+        });
+    }
+    Ok(out)
+}
+
 impl FoamFile {
-    /// Reads `path` (or `path.gz`) and parses its header.
+    /// Reads `path` (or `path.gz`, inflated up to [`MAX_GZIP_BYTES`]) and parses its header.
     ///
     /// # Errors
     /// [`FoamError::Io`] when missing; [`FoamError::Parse`] on a bad header.
     pub fn open(path: &Path) -> Result<FoamFile, FoamError> {
+        Self::open_capped(path, MAX_GZIP_BYTES)
+    }
+
+    /// [`FoamFile::open`] with an explicit cap on the inflated size of gzip files.
+    ///
+    /// # Errors
+    /// As [`FoamFile::open`], plus a parse error past the cap.
+    pub fn open_capped(path: &Path, gzip_cap: u64) -> Result<FoamFile, FoamError> {
         let real = existing(path).ok_or_else(|| FoamError::Io {
             path: path.to_path_buf(),
             cause: std::io::Error::new(std::io::ErrorKind::NotFound, "no such file (nor .gz)"),
         })?;
         let raw = std::fs::read(&real).map_err(FoamError::io(&real))?;
-        let bytes = if raw.starts_with(&[0x1f, 0x8b]) {
-            let mut out = Vec::with_capacity(raw.len() * 4);
-            flate2::read::MultiGzDecoder::new(&raw[..])
-                .read_to_end(&mut out)
-                .map_err(FoamError::io(&real))?;
-            out
-        } else {
-            raw
-        };
+        let bytes = if raw.starts_with(&[0x1f, 0x8b]) { gunzip_capped(&real, &raw, gzip_cap)? } else { raw };
         FoamFile::from_bytes(real, bytes)
     }
 
@@ -64,6 +131,8 @@ impl FoamFile {
             bytes,
             binary: false,
             class: String::new(),
+            note: String::new(),
+            arch: String::new(),
             label_bytes: 4,
             scalar_bytes: 8,
             body: 0,
@@ -74,62 +143,52 @@ impl FoamFile {
             return Err(c.err("the `FoamFile` header", &w));
         }
         c.expect(b'{')?;
-        let mut format = String::new();
-        let mut arch = String::new();
+        let mut format = (String::new(), 0);
+        let mut arch = (String::new(), 0);
         let mut class = String::new();
+        let mut note = String::new();
         loop {
             c.skip_ws();
             if c.peek() == Some(b'}') {
                 c.pos += 1;
                 break;
             }
+            let key_pos = c.pos;
             let key = c.word()?;
             let val = c.until_semicolon()?;
             match key.as_str() {
-                "format" => format = val,
+                "format" => format = (val, key_pos),
                 "class" => class = val,
-                "arch" => arch = val.trim_matches('"').to_string(),
+                "arch" => arch = (unquote(&val).to_string(), key_pos),
+                "note" => note = unquote(&val).to_string(),
                 _ => {}
             }
         }
         let body = c.pos;
-        f.body = body;
-        f.class = class;
-        f.binary = match format.as_str() {
+        f.binary = match format.0.as_str() {
             "binary" => true,
             "ascii" => false,
             other => {
-                let line = f.line_of(0);
                 return Err(FoamError::Parse {
                     path: f.path.clone(),
-                    line,
+                    line: f.line_of(format.1),
                     expected: "format ascii or binary".into(),
-                    found: other.to_string(),
+                    found: if other.is_empty() { "no `format` entry".into() } else { format!("`{other}`") },
                 });
             }
         };
-        for part in arch.split(';') {
-            if let Some(v) = part.strip_prefix("label=") {
-                f.label_bytes = v.parse::<usize>().unwrap_or(32) / 8;
-            } else if let Some(v) = part.strip_prefix("scalar=") {
-                f.scalar_bytes = v.parse::<usize>().unwrap_or(64) / 8;
-            } else if part.starts_with("MSB") {
-                return Err(FoamError::Parse {
-                    path: f.path.clone(),
-                    line: 1,
-                    expected: "little-endian (LSB) binary data".into(),
-                    found: format!("arch \"{arch}\""),
-                });
-            }
-        }
-        if ![4, 8].contains(&f.label_bytes) || ![4, 8].contains(&f.scalar_bytes) {
-            return Err(FoamError::Parse {
-                path: f.path.clone(),
-                line: 1,
-                expected: "label and scalar of 32 or 64 bits".into(),
-                found: format!("arch \"{arch}\""),
-            });
-        }
+        let (label_bytes, scalar_bytes) = parse_arch(&arch.0).map_err(|expected| FoamError::Parse {
+            path: f.path.clone(),
+            line: f.line_of(arch.1),
+            expected,
+            found: format!("arch \"{}\"", arch.0),
+        })?;
+        f.body = body;
+        f.class = class;
+        f.note = note;
+        f.arch = arch.0;
+        f.label_bytes = label_bytes;
+        f.scalar_bytes = scalar_bytes;
         Ok(f)
     }
 
@@ -158,6 +217,54 @@ impl FoamFile {
             c.skip_entry()?;
         }
     }
+
+    /// A `key:value` number of the header's `note`, e.g. `nCells` of an owner file.
+    pub fn note_count(&self, key: &str) -> Option<usize> {
+        self.note.split_whitespace().find_map(|kv| kv.strip_prefix(key)?.strip_prefix(':')?.parse().ok())
+    }
+
+    fn arch_text(&self) -> String {
+        if self.arch.is_empty() {
+            "no arch: label=32, scalar=64".into()
+        } else {
+            format!("arch \"{}\"", self.arch)
+        }
+    }
+}
+
+fn unquote(s: &str) -> &str {
+    s.strip_prefix('"').and_then(|s| s.strip_suffix('"')).unwrap_or(s)
+}
+
+/// `LSB;label=32;scalar=64` → (label bytes, scalar bytes); absent = OpenFOAM's default (4, 8).
+fn parse_arch(arch: &str) -> Result<(usize, usize), String> {
+    let (mut label, mut scalar) = (4, 8);
+    for part in arch.split(';').map(str::trim).filter(|p| !p.is_empty()) {
+        match part.split_once('=') {
+            None if part == "LSB" => {}
+            None if part == "MSB" => return Err("little-endian (LSB) binary data".into()),
+            Some(("label", v)) => {
+                label = match v {
+                    "32" => 4,
+                    "64" => 8,
+                    _ => return Err(format!("label=32 or label=64, not `label={v}`")),
+                }
+            }
+            Some(("scalar", v)) => {
+                scalar = match v {
+                    "32" => 4,
+                    "64" => 8,
+                    _ => {
+                        return Err(format!(
+                            "scalar=32 or scalar=64 (no extended precision), not `scalar={v}`"
+                        ))
+                    }
+                }
+            }
+            _ => return Err(format!("arch parts LSB, label=N and scalar=N, not `{part}`")),
+        }
+    }
+    Ok((label, scalar))
 }
 
 /// A position in a [`FoamFile`].
@@ -177,6 +284,16 @@ fn snippet(bytes: &[u8], pos: usize) -> String {
     }
 }
 
+/// Bytes that may follow a number: anything else glued to it (`1.5.5`,
+/// `2x`) makes the token malformed rather than two numbers.
+#[inline]
+fn ends_number(b: Option<&u8>) -> bool {
+    match b {
+        None => true,
+        Some(c) => c.is_ascii_whitespace() || matches!(c, b')' | b'(' | b';' | b'}' | b'{' | b'/' | b']'),
+    }
+}
+
 impl<'a> Cursor<'a> {
     pub fn err(&self, expected: &str, found: &str) -> FoamError {
         FoamError::Parse {
@@ -193,6 +310,10 @@ impl<'a> Cursor<'a> {
 
     pub fn peek(&self) -> Option<u8> {
         self.f.bytes.get(self.pos).copied()
+    }
+
+    fn remaining(&self) -> usize {
+        self.f.bytes.len().saturating_sub(self.pos)
     }
 
     /// Skips whitespace and `//`, `/* */` comments.
@@ -218,8 +339,32 @@ impl<'a> Cursor<'a> {
         }
     }
 
+    /// Whitespace between list items: the common case inline, comments via [`Cursor::skip_ws`].
+    #[inline(always)]
+    fn ws(&mut self) {
+        let b = &self.f.bytes;
+        while let Some(c) = b.get(self.pos) {
+            match c {
+                b' ' | b'\n' | b'\t' | b'\r' => self.pos += 1,
+                b'/' => return self.skip_ws(),
+                _ => return,
+            }
+        }
+    }
+
     pub fn expect(&mut self, ch: u8) -> Result<(), FoamError> {
         self.skip_ws();
+        if self.peek() == Some(ch) {
+            self.pos += 1;
+            Ok(())
+        } else {
+            Err(self.err_here(&format!("`{}`", ch as char)))
+        }
+    }
+
+    #[inline(always)]
+    fn expect_fast(&mut self, ch: u8) -> Result<(), FoamError> {
+        self.ws();
         if self.peek() == Some(ch) {
             self.pos += 1;
             Ok(())
@@ -255,13 +400,19 @@ impl<'a> Cursor<'a> {
         Ok(String::from_utf8_lossy(&b[start..self.pos]).into_owned())
     }
 
+    /// The rest of an entry up to `;`; a `;` inside quotes (`arch
+    /// "LSB;label=32;scalar=64"`) belongs to the value.
     fn until_semicolon(&mut self) -> Result<String, FoamError> {
         self.skip_ws();
         let b = &self.f.bytes;
         let start = self.pos;
-        while self.pos < b.len() && b[self.pos] != b';' {
-            if b[self.pos] == b'}' {
-                return Err(self.err_here("`;`"));
+        let mut quoted = false;
+        while self.pos < b.len() && (quoted || b[self.pos] != b';') {
+            match (b[self.pos], quoted) {
+                (b'"', _) => quoted = !quoted,
+                (b'\n', true) => return Err(self.err("a closing `\"` on the same line", "end of line")),
+                (b'}', false) => return Err(self.err_here("`;`")),
+                _ => {}
             }
             self.pos += 1;
         }
@@ -298,63 +449,102 @@ impl<'a> Cursor<'a> {
         Err(self.err("the end of an entry (`;` or `}`)", "end of file"))
     }
 
-    /// An integer count or label.
+    /// An integer count or label (digits only, no allocation).
+    #[inline]
     pub fn label(&mut self) -> Result<i64, FoamError> {
-        self.skip_ws();
+        self.ws();
         let b = &self.f.bytes;
         let start = self.pos;
-        if matches!(b.get(self.pos), Some(b'-') | Some(b'+')) {
+        let neg = match b.get(self.pos) {
+            Some(b'-') => {
+                self.pos += 1;
+                true
+            }
+            Some(b'+') => {
+                self.pos += 1;
+                false
+            }
+            _ => false,
+        };
+        let digits = self.pos;
+        let mut v: i64 = 0;
+        while let Some(d) = b.get(self.pos).filter(|c| c.is_ascii_digit()) {
+            match v.checked_mul(10).and_then(|v| v.checked_add(i64::from(d - b'0'))) {
+                Some(n) => v = n,
+                None => {
+                    self.pos = start;
+                    return Err(self.err_here("an integer that fits 64 bits"));
+                }
+            }
             self.pos += 1;
         }
-        while self.pos < b.len() && b[self.pos].is_ascii_digit() {
-            self.pos += 1;
-        }
-        let s = std::str::from_utf8(&b[start..self.pos]).unwrap_or("");
-        s.parse::<i64>().map_err(|_| {
+        if self.pos == digits || !ends_number(b.get(self.pos)) {
             self.pos = start;
-            self.err_here("an integer")
-        })
+            return Err(self.err_here("an integer"));
+        }
+        Ok(if neg { -v } else { v })
     }
 
-    /// A floating-point number.
+    /// A finite floating-point number.
     #[inline]
     pub fn scalar(&mut self) -> Result<f64, FoamError> {
-        self.skip_ws();
+        self.ws();
         let b = &self.f.bytes;
         let start = self.pos;
-        while self.pos < b.len() {
-            let c = b[self.pos];
-            if c.is_ascii_digit() || matches!(c, b'-' | b'+' | b'.' | b'e' | b'E') || c.is_ascii_alphabetic()
-            {
-                self.pos += 1;
-            } else {
-                break;
+        match fast_float2::parse_partial::<f64, _>(&b[start..]) {
+            Ok((v, used)) if ends_number(b.get(start + used)) => {
+                if !v.is_finite() {
+                    return Err(self.err("a finite number", &snippet(b, start)));
+                }
+                self.pos = start + used;
+                Ok(v)
             }
+            _ => Err(self.err_here("a number")),
         }
-        let s = std::str::from_utf8(&b[start..self.pos]).unwrap_or("");
-        s.parse::<f64>().map_err(|_| {
-            self.pos = start;
-            self.err_here("a number")
-        })
     }
 
-    /// A list of `n_comp`-component values (`n_comp` = 1 for scalars/labels,
-    /// 3 for vectors), ASCII or binary, as f64. `label` selects the label
-    /// byte size for binary items instead of the scalar size.
-    pub fn number_list(&mut self, n_comp: usize, label: bool) -> Result<Vec<f64>, FoamError> {
+    /// The count before a list, checked non-negative and against `len`.
+    fn count(&mut self, n_comp: usize, len: Len) -> Result<(usize, usize), FoamError> {
+        let start = self.pos;
         let n = self.label()?;
         if n < 0 {
             return Err(self.err("a non-negative list length", &n.to_string()));
         }
-        let n = n as usize;
+        let n = usize::try_from(n).unwrap_or(usize::MAX);
+        if let Err(expected) = len.check(n) {
+            self.pos = start;
+            return Err(self.err(&format!("a list of {expected}"), &format!("length {n}")));
+        }
         let total = n.checked_mul(n_comp).filter(|t| *t <= MAX_LIST_VALUES).ok_or_else(|| {
             self.err(&format!("a list of at most {MAX_LIST_VALUES} values"), &format!("length {n}"))
         })?;
+        Ok((n, total))
+    }
+
+    /// A list of `n_comp`-component values (`n_comp` = 1 for scalars, 3 for
+    /// vectors), ASCII or binary, as f64, of any length (see [`Cursor::number_list_len`]).
+    pub fn number_list(&mut self, n_comp: usize, label: bool) -> Result<Vec<f64>, FoamError> {
+        self.number_list_len(n_comp, label, Len::Any)
+    }
+
+    /// A list of `n_comp`-component values whose length must satisfy `len`.
+    /// `label` selects the label byte size for binary items instead of the
+    /// scalar size. Every value must be finite.
+    pub fn number_list_len(&mut self, n_comp: usize, label: bool, len: Len) -> Result<Vec<f64>, FoamError> {
+        let (n, total) = self.count(n_comp, len)?;
         self.skip_ws();
         if self.peek() == Some(b'{') {
-            // Compact uniform list `N{value}`.
+            // Compact uniform list `N{value}`: its length is bounded by what the caller expects.
+            let cap = len.compact_cap();
+            if n > cap {
+                return Err(self.err(
+                    &format!("a uniform list `N{{..}}` of at most {cap} items"),
+                    &format!("length {n}"),
+                ));
+            }
             self.pos += 1;
-            let v = self.item(n_comp)?;
+            let mut v = Vec::with_capacity(n_comp);
+            self.item_into(n_comp, &mut v)?;
             self.expect(b'}')?;
             let mut out = Vec::with_capacity(total);
             for _ in 0..n {
@@ -363,36 +553,42 @@ impl<'a> Cursor<'a> {
             return Ok(out);
         }
         self.expect(b'(')?;
-        // Never trust a count beyond what the bytes can hold (truncated or hostile input).
-        let mut out = Vec::with_capacity(total.min(self.f.bytes.len() - self.pos.min(self.f.bytes.len())));
         if self.f.binary {
             let size = if label { self.f.label_bytes } else { self.f.scalar_bytes };
-            let nbytes = total * size;
-            let end = self.pos + nbytes;
-            if end > self.f.bytes.len() {
-                return Err(self.err(
-                    &format!("{n} binary items of {n_comp}×{size} bytes"),
-                    &format!("only {} bytes before end of file", self.f.bytes.len() - self.pos),
-                ));
+            let raw = self.binary_items(n, n_comp, size)?;
+            let out: Vec<f64> = match (size, label) {
+                (8, false) => {
+                    raw.chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().unwrap_or([0; 8]))).collect()
+                }
+                (4, false) => raw
+                    .chunks_exact(4)
+                    .map(|c| f32::from_le_bytes(c.try_into().unwrap_or([0; 4])) as f64)
+                    .collect(),
+                (8, true) => raw
+                    .chunks_exact(8)
+                    .map(|c| i64::from_le_bytes(c.try_into().unwrap_or([0; 8])) as f64)
+                    .collect(),
+                _ => raw
+                    .chunks_exact(4)
+                    .map(|c| i32::from_le_bytes(c.try_into().unwrap_or([0; 4])) as f64)
+                    .collect(),
+            };
+            if let Some(bad) = out.iter().position(|v| !v.is_finite()) {
+                return Err(self
+                    .err("finite binary values", &format!("{} at item {} of {n}", out[bad], bad / n_comp)));
             }
-            let raw = &self.f.bytes[self.pos..end];
-            match (size, label) {
-                (8, false) => out
-                    .extend(raw.chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().unwrap_or([0; 8])))),
-                (4, false) => out.extend(
-                    raw.chunks_exact(4).map(|c| f32::from_le_bytes(c.try_into().unwrap_or([0; 4])) as f64),
-                ),
-                (8, true) => out.extend(
-                    raw.chunks_exact(8).map(|c| i64::from_le_bytes(c.try_into().unwrap_or([0; 8])) as f64),
-                ),
-                _ => out.extend(
-                    raw.chunks_exact(4).map(|c| i32::from_le_bytes(c.try_into().unwrap_or([0; 4])) as f64),
-                ),
-            }
-            self.pos = end;
             self.expect(b')')?;
             return Ok(out);
         }
+        // Every ASCII item takes at least 2 bytes (`1 `), a vector 2·n + 1 (`(1 2 3)`).
+        let min_bytes = if n_comp == 1 { 2 * n } else { (2 * n_comp + 1) * n };
+        if min_bytes > self.remaining() + 1 {
+            return Err(self.err(
+                &format!("{n} ASCII items (at least {min_bytes} bytes)"),
+                &format!("only {} bytes before end of file", self.remaining()),
+            ));
+        }
+        let mut out = Vec::with_capacity(total);
         for i in 0..n {
             self.item_into(n_comp, &mut out).map_err(|e| match e {
                 FoamError::Parse { path, line, expected, found } => {
@@ -405,75 +601,163 @@ impl<'a> Cursor<'a> {
         Ok(out)
     }
 
+    /// The `n`·`n_comp` raw items of `size` bytes after `(`, cursor moved past them.
+    fn binary_items(&mut self, n: usize, n_comp: usize, size: usize) -> Result<&'a [u8], FoamError> {
+        let nbytes = n.saturating_mul(n_comp).saturating_mul(size);
+        if nbytes > self.remaining() {
+            return Err(self.err(
+                &format!("{n} binary items of {n_comp}×{size} bytes ({})", self.f.arch_text()),
+                &format!("only {} bytes before end of file", self.remaining()),
+            ));
+        }
+        let raw = &self.f.bytes[self.pos..self.pos + nbytes];
+        self.pos += nbytes;
+        if self.peek() != Some(b')') {
+            return Err(self.err(
+                &format!("`)` after {n} binary items of {n_comp}×{size} bytes ({})", self.f.arch_text()),
+                &snippet(&self.f.bytes, self.pos),
+            ));
+        }
+        Ok(raw)
+    }
+
     /// One ASCII item appended to `out` (no allocation per item).
-    #[inline]
+    #[inline(always)]
     fn item_into(&mut self, n_comp: usize, out: &mut Vec<f64>) -> Result<(), FoamError> {
         if n_comp == 1 {
             out.push(self.scalar()?);
             return Ok(());
         }
-        self.expect(b'(')?;
+        self.expect_fast(b'(')?;
         for _ in 0..n_comp {
             out.push(self.scalar()?);
         }
-        self.expect(b')')
+        self.expect_fast(b')')
     }
 
-    /// One ASCII item: a number or `(a b c)`.
-    fn item(&mut self, n_comp: usize) -> Result<Vec<f64>, FoamError> {
-        if n_comp == 1 {
-            return Ok(vec![self.scalar()?]);
+    /// Label list (ASCII or binary) as usize values, each below `bound`
+    /// (`what` names the bound in errors), length checked against `len`.
+    pub fn label_list_len(&mut self, len: Len, bound: usize, what: &str) -> Result<Vec<usize>, FoamError> {
+        let (n, _) = self.count(1, len)?;
+        self.skip_ws();
+        let check = |c: &Cursor<'_>, v: i64, i: usize| -> Result<usize, FoamError> {
+            match usize::try_from(v) {
+                Ok(u) if u < bound => Ok(u),
+                _ => {
+                    Err(c.err(&format!("labels in 0..{bound} ({what})"), &format!("{v} at item {i} of {n}")))
+                }
+            }
+        };
+        if self.peek() == Some(b'{') {
+            let cap = len.compact_cap();
+            if n > cap {
+                return Err(self.err(
+                    &format!("a uniform list `N{{..}}` of at most {cap} items"),
+                    &format!("length {n}"),
+                ));
+            }
+            self.pos += 1;
+            let v = self.label()?;
+            let v = check(self, v, 0)?;
+            self.expect(b'}')?;
+            return Ok(vec![v; n]);
         }
         self.expect(b'(')?;
-        let mut v = Vec::with_capacity(n_comp);
-        for _ in 0..n_comp {
-            v.push(self.scalar()?);
+        if self.f.binary {
+            let size = self.f.label_bytes;
+            let start = self.pos;
+            let raw = self.binary_items(n, 1, size)?;
+            let mut out = Vec::with_capacity(n);
+            let at = Cursor { f: self.f, pos: start };
+            if size == 8 {
+                for (i, c) in raw.chunks_exact(8).enumerate() {
+                    out.push(check(&at, i64::from_le_bytes(c.try_into().unwrap_or([0; 8])), i)?);
+                }
+            } else {
+                for (i, c) in raw.chunks_exact(4).enumerate() {
+                    out.push(check(&at, i64::from(i32::from_le_bytes(c.try_into().unwrap_or([0; 4]))), i)?);
+                }
+            }
+            self.expect(b')')?;
+            return Ok(out);
+        }
+        if 2 * n > self.remaining() + 1 {
+            return Err(self.err(
+                &format!("{n} ASCII labels (at least {} bytes)", 2 * n),
+                &format!("only {} bytes before end of file", self.remaining()),
+            ));
+        }
+        let mut out = Vec::with_capacity(n);
+        for i in 0..n {
+            let v = self.label().map_err(|e| match e {
+                FoamError::Parse { path, line, expected, found } => {
+                    FoamError::Parse { path, line, expected: format!("{expected} (item {i} of {n})"), found }
+                }
+                e => e,
+            })?;
+            out.push(check(self, v, i)?);
         }
         self.expect(b')')?;
-        Ok(v)
+        Ok(out)
     }
 
-    /// Label list (ASCII or binary) as usize values.
+    /// Label list of any length with non-negative labels.
     pub fn label_list(&mut self) -> Result<Vec<usize>, FoamError> {
-        let pos = self.pos;
-        let v = self.number_list(1, true)?;
-        if let Some(bad) = v.iter().find(|x| **x < 0.0) {
-            self.pos = pos;
-            return Err(self.err("non-negative labels", &bad.to_string()));
-        }
-        Ok(v.into_iter().map(|x| x as usize).collect())
+        self.label_list_len(Len::Any, usize::MAX, "non-negative")
     }
 
     /// ASCII `faceList`: `N ( 4(a b c d) 3(a b c) ... )`, flattened to
-    /// offsets + labels like `faceCompactList`.
-    pub fn face_list_ascii(&mut self) -> Result<(Vec<usize>, Vec<usize>), FoamError> {
+    /// offsets + labels like `faceCompactList`. Point labels must be below `n_points`.
+    pub fn face_list_ascii_bounded(
+        &mut self,
+        n_points: usize,
+    ) -> Result<(Vec<usize>, Vec<usize>), FoamError> {
         let n = self.label()?;
         if n < 0 {
             return Err(self.err("a non-negative face count", &n.to_string()));
         }
+        let n = usize::try_from(n).unwrap_or(usize::MAX);
         self.expect(b'(')?;
-        let room = self.f.bytes.len().saturating_sub(self.pos);
-        let mut offsets = Vec::with_capacity((n as usize).min(room) + 1);
-        let mut labels = Vec::with_capacity((n as usize).min(room) * 4);
+        // The shortest face is `3(0 1 2)`: 8 bytes.
+        if n.saturating_mul(8) > self.remaining() + 1 {
+            return Err(self.err(
+                &format!("{n} faces (at least {} bytes)", n.saturating_mul(8)),
+                &format!("only {} bytes before end of file", self.remaining()),
+            ));
+        }
+        let mut offsets = Vec::with_capacity(n + 1);
+        let mut labels = Vec::with_capacity(n * 4);
         offsets.push(0);
-        for _ in 0..n {
+        for i in 0..n {
             let k = self.label()?;
-            if k < 3 {
-                return Err(self.err("a face with at least 3 points", &k.to_string()));
+            if k < 3 || (k as u64).saturating_mul(2) > self.remaining() as u64 {
+                return Err(
+                    self.err(&format!("a face with at least 3 points (face {i} of {n})"), &k.to_string())
+                );
             }
-            self.expect(b'(')?;
+            self.expect_fast(b'(')?;
             for _ in 0..k {
                 let l = self.label()?;
-                if l < 0 {
-                    return Err(self.err("a point label", &l.to_string()));
+                match usize::try_from(l) {
+                    Ok(u) if u < n_points => labels.push(u),
+                    _ => {
+                        return Err(self.err(
+                            &format!("a point label in 0..{n_points} (face {i} of {n})"),
+                            &l.to_string(),
+                        ))
+                    }
                 }
-                labels.push(l as usize);
             }
-            self.expect(b')')?;
+            self.expect_fast(b')')?;
             offsets.push(labels.len());
         }
         self.expect(b')')?;
         Ok((offsets, labels))
+    }
+
+    /// [`Cursor::face_list_ascii_bounded`] without a point count.
+    pub fn face_list_ascii(&mut self) -> Result<(Vec<usize>, Vec<usize>), FoamError> {
+        self.face_list_ascii_bounded(usize::MAX)
     }
 }
 
@@ -485,22 +769,128 @@ mod tests {
         FoamFile::from_bytes(PathBuf::from("mem/U"), text.to_vec()).unwrap()
     }
 
+    fn binary(arch: &str, n: usize, payload: &[u8]) -> FoamFile {
+        let mut b =
+            format!("FoamFile {{ format binary; class labelList; arch \"{arch}\"; }}\n{n}\n(").into_bytes();
+        b.extend_from_slice(payload);
+        b.extend_from_slice(b")\n");
+        file(&b)
+    }
+
     #[test]
     fn ascii_and_binary_lists_parse() {
         let f = file(b"FoamFile { version 2.0; format ascii; class volVectorField; object U; }\n// c\nx 2\n(\n(1 2 3)\n(4 5 6.5e-1)\n)\n;");
         let mut c = f.after_keyword("x").unwrap();
         assert_eq!(c.number_list(3, false).unwrap(), vec![1.0, 2.0, 3.0, 4.0, 5.0, 0.65]);
 
-        let mut b =
-            b"FoamFile { format binary; class labelList; arch \"LSB;label=32;scalar=64\"; }\n3\n(".to_vec();
-        for v in [7i32, 8, 9] {
-            b.extend_from_slice(&v.to_le_bytes());
-        }
-        b.extend_from_slice(b")\n");
-        let f = file(&b);
+        let payload: Vec<u8> = [7i32, 8, 9].iter().flat_map(|v| v.to_le_bytes()).collect();
+        let f = binary("LSB;label=32;scalar=64", 3, &payload);
+        assert_eq!((f.label_bytes, f.scalar_bytes), (4, 8));
         assert_eq!(f.cursor().label_list().unwrap(), vec![7, 8, 9]);
         let f = file(b"FoamFile { format ascii; class labelList; }\n4{2}\n");
         assert_eq!(f.cursor().label_list().unwrap(), vec![2, 2, 2, 2]);
+        let f = file(b"FoamFile { format ascii; class scalarField; }\n3 ( 1 /* c */ -2.5e+1\n+3 )");
+        assert_eq!(f.cursor().number_list(1, false).unwrap(), vec![1.0, -25.0, 3.0]);
+    }
+
+    #[test]
+    fn arch_is_parsed_whole_and_honoured() {
+        // Regression: the header value was cut at the first `;` inside the quotes,
+        // so label=64 / scalar=32 files were read with the default sizes.
+        let payload: Vec<u8> = [7i64, 1 << 40].iter().flat_map(|v| v.to_le_bytes()).collect();
+        let f = binary("LSB;label=64;scalar=64", 2, &payload);
+        assert_eq!(f.label_bytes, 8);
+        assert_eq!(f.arch, "LSB;label=64;scalar=64");
+        assert_eq!(f.cursor().label_list().unwrap(), vec![7, 1 << 40]);
+        let payload: Vec<u8> = [1.5f32, -2.0, 0.25].iter().flat_map(|v| v.to_le_bytes()).collect();
+        let f = binary("LSB;label=32;scalar=32", 3, &payload);
+        assert_eq!(f.scalar_bytes, 4);
+        assert_eq!(f.cursor().number_list(1, false).unwrap(), vec![1.5, -2.0, 0.25]);
+        for (arch, says) in [
+            ("MSB;label=32;scalar=64", "little-endian"),
+            ("LSB;label=16;scalar=64", "label=16"),
+            ("LSB;label=32;scalar=128", "scalar=128"),
+            ("LSB;label=32;scalar=sixty", "scalar=sixty"),
+            ("LSB;bogus", "bogus"),
+        ] {
+            let b = format!("FoamFile {{ format binary;\n arch \"{arch}\"; }}\n0()");
+            let e = FoamFile::from_bytes("m/p".into(), b.into_bytes()).err().unwrap().to_string();
+            assert!(e.starts_with("m/p:2:") && e.contains(says) && e.contains(arch), "{e}");
+        }
+        // A lying header: says 64-bit scalars, holds 32-bit ones.
+        let payload: Vec<u8> = [1.0f32, 2.0, 3.0, 4.0].iter().flat_map(|v| v.to_le_bytes()).collect();
+        let e = binary("LSB;label=32;scalar=64", 4, &payload).cursor().number_list(1, false).unwrap_err();
+        assert!(e.to_string().contains("arch \"LSB;label=32;scalar=64\""), "{e}");
+        // And the reverse: says 32, holds 64 → no `)` where the items end.
+        let payload: Vec<u8> = [1.0f64, 2.0].iter().flat_map(|v| v.to_le_bytes()).collect();
+        let e = binary("LSB;label=32;scalar=32", 2, &payload).cursor().number_list(1, false).unwrap_err();
+        assert!(e.to_string().contains("`)` after 2 binary items of 1×4 bytes"), "{e}");
+    }
+
+    #[test]
+    fn huge_compact_lists_are_refused_before_allocating() {
+        // Regression: `N{v}` with a huge N expanded to tens of GB.
+        let f = file(b"FoamFile { format ascii; class vectorField; }\n700000000{(1 2 3)}\n");
+        let e = f.cursor().number_list(3, false).unwrap_err().to_string();
+        assert!(e.contains("uniform list") && e.contains("700000000"), "{e}");
+        let e =
+            f.cursor().number_list_len(3, false, Len::Exactly(8, "one per cell")).unwrap_err().to_string();
+        assert!(e.contains("8 items (one per cell)") && e.contains("length 700000000"), "{e}");
+        let f = file(b"FoamFile { format ascii; class vectorField; }\n8{(1 2 3)}\n");
+        assert_eq!(f.cursor().number_list_len(3, false, Len::Exactly(8, "cells")).unwrap().len(), 24);
+        let f = file(b"FoamFile { format ascii; class labelList; }\n2000000000{0}\n");
+        assert!(f.cursor().label_list_len(Len::AtMost(6, "faces"), 10, "cells").is_err());
+    }
+
+    #[test]
+    fn non_finite_values_are_refused_naming_line() {
+        for bad in ["nan", "inf", "-Infinity", "1e999"] {
+            let t =
+                format!("FoamFile {{ format ascii; class vectorField; }}\n2\n(\n(1 2 3)\n(4 {bad} 6)\n)\n");
+            let e = file(t.as_bytes()).cursor().number_list(3, false).unwrap_err().to_string();
+            assert!(
+                e.starts_with("mem/U:5:") && e.contains("finite") && e.contains("item 1 of 2"),
+                "{bad}: {e}"
+            );
+        }
+        let payload: Vec<u8> = [1.0f64, f64::NAN].iter().flat_map(|v| v.to_le_bytes()).collect();
+        let e = binary("LSB;label=32;scalar=64", 2, &payload).cursor().number_list(1, false).unwrap_err();
+        assert!(
+            e.to_string().contains("finite binary values") && e.to_string().contains("item 1 of 2"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn malformed_numbers_and_labels_are_errors() {
+        for bad in ["1.5.5", "2x", "--1", "."] {
+            let t = format!("FoamFile {{ format ascii; class scalarField; }}\n2 ( 1 {bad} )");
+            assert!(file(t.as_bytes()).cursor().number_list(1, false).is_err(), "{bad}");
+        }
+        let f = file(b"FoamFile { format ascii; class labelList; }\n2 ( 1 99999999999999999999 )");
+        assert!(f.cursor().label_list().unwrap_err().to_string().contains("64 bits"));
+        let f = file(b"FoamFile { format ascii; class labelList; }\n3 ( 1 -2 3 )");
+        assert!(f.cursor().label_list().unwrap_err().to_string().contains("-2 at item 1"));
+        let f = file(b"FoamFile { format ascii; class labelList; }\n3 ( 1 5 3 )");
+        let e = f.cursor().label_list_len(Len::Any, 4, "cells").unwrap_err().to_string();
+        assert!(e.contains("labels in 0..4 (cells)") && e.contains("5 at item 1 of 3"), "{e}");
+    }
+
+    #[test]
+    fn gzip_is_inflated_under_a_cap() {
+        use std::io::Write;
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("U.gz");
+        let mut text = b"FoamFile { format ascii; class scalarField; }\n".to_vec();
+        text.extend(std::iter::repeat_n(b' ', 100_000));
+        text.extend_from_slice(b"1 (5)");
+        let mut enc = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::best());
+        enc.write_all(&text).unwrap();
+        std::fs::write(&p, enc.finish().unwrap()).unwrap();
+        let ok = FoamFile::open(&dir.path().join("U")).unwrap();
+        assert_eq!(ok.cursor().number_list(1, false).unwrap(), vec![5.0]);
+        let e = FoamFile::open_capped(&dir.path().join("U"), 50_000).err().unwrap().to_string();
+        assert!(e.contains("U.gz") && e.contains("at most 50000 bytes"), "{e}");
     }
 
     #[test]
@@ -523,7 +913,7 @@ mod tests {
         let f = file(b"FoamFile { format ascii; class scalarField; }\n99999999999999 (1 2)");
         assert!(f.cursor().number_list(3, false).is_err());
         let f = file(b"FoamFile { format ascii; class scalarField; }\n999999999 (1 2)");
-        assert!(f.cursor().number_list(1, false).unwrap_err().to_string().contains("item 2"));
+        assert!(f.cursor().number_list(1, false).unwrap_err().to_string().contains("999999999 ASCII items"));
         let e = FoamFile::from_bytes("m".into(), b"Foam { }".to_vec()).err().unwrap().to_string();
         assert!(e.contains("FoamFile"), "{e}");
         let e = FoamFile::from_bytes("m".into(), b"FoamFile { format weird; }".to_vec())

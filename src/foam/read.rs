@@ -12,7 +12,7 @@
 use std::path::{Path, PathBuf};
 
 use super::error::FoamError;
-use super::foamfile::{existing, FoamFile};
+use super::foamfile::{existing, FoamFile, Len};
 
 /// Cell-centred data of a case at one time.
 #[derive(Clone, Debug, Default)]
@@ -31,17 +31,32 @@ pub struct CellData {
 ///
 /// # Errors
 /// [`FoamError::Parse`] naming file and line on malformed or truncated data,
-/// or a list whose length is not the mesh's cell count.
+/// a non-finite value, or a list whose length is not the mesh's cell count.
 pub fn read_internal_field(
     path: &Path,
     n_comp: usize,
     n_cells: Option<usize>,
 ) -> Result<Vec<f64>, FoamError> {
-    let f = FoamFile::open(path)?;
+    internal_field(&FoamFile::open(path)?, n_comp, n_cells)
+}
+
+/// [`read_internal_field`] on a file already in memory.
+///
+/// # Errors
+/// As [`read_internal_field`].
+pub fn internal_field(f: &FoamFile, n_comp: usize, n_cells: Option<usize>) -> Result<Vec<f64>, FoamError> {
+    let want_class = if n_comp == 1 { "volScalarField" } else { "volVectorField" };
+    if f.class.starts_with("vol") && f.class != want_class {
+        return Err(FoamError::Parse {
+            path: f.path.clone(),
+            line: 1,
+            expected: format!("class {want_class}"),
+            found: format!("class {}", f.class),
+        });
+    }
     let mut c = f.after_keyword("internalField")?;
-    let list_line = f.line_of(c.pos);
     let kind = c.word()?;
-    let vals = match kind.as_str() {
+    match kind.as_str() {
         "uniform" => {
             let v = if n_comp == 1 {
                 vec![c.scalar()?]
@@ -56,7 +71,7 @@ pub fn read_internal_field(
             for _ in 0..n {
                 out.extend_from_slice(&v);
             }
-            out
+            Ok(out)
         }
         "nonuniform" => {
             let ty = c.word()?;
@@ -64,29 +79,11 @@ pub fn read_internal_field(
             if ty != want {
                 return Err(c.err(want, &format!("`{ty}`")));
             }
-            let start = c.pos;
-            let v = c.number_list(n_comp, false)?;
-            if let Some(n) = n_cells {
-                if v.len() != n * n_comp {
-                    c.pos = start;
-                    return Err(
-                        c.err(&format!("{n} values (one per cell)"), &format!("{}", v.len() / n_comp))
-                    );
-                }
-            }
-            v
+            let len = n_cells.map_or(Len::Any, |n| Len::Exactly(n, "one per cell of the mesh"));
+            c.number_list_len(n_comp, false, len)
         }
-        other => return Err(c.err("`uniform` or `nonuniform`", &format!("`{other}`"))),
-    };
-    if let Some(bad) = vals.iter().position(|v| !v.is_finite()) {
-        return Err(FoamError::Parse {
-            path: f.path.clone(),
-            line: list_line,
-            expected: "finite values".into(),
-            found: format!("non-finite value at item {}", bad / n_comp),
-        });
+        other => Err(c.err("`uniform` or `nonuniform`", &format!("`{other}`"))),
     }
-    Ok(vals)
 }
 
 /// The polyMesh of one (sub)domain.
@@ -102,52 +99,120 @@ pub struct PolyMesh {
 
 impl PolyMesh {
     /// Reads `dir` (a `constant/polyMesh`).
+    ///
+    /// # Errors
+    /// [`FoamError::Io`] for a missing file, [`FoamError::Parse`] naming the
+    /// file and line for malformed or inconsistent lists.
     pub fn read(dir: &Path) -> Result<PolyMesh, FoamError> {
-        let pf = FoamFile::open(&dir.join("points"))?;
-        let p = pf.cursor().number_list(3, false)?;
-        let points: Vec<[f64; 3]> = p.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
-        let ff = FoamFile::open(&dir.join("faces"))?;
+        let faces = FoamFile::open(&dir.join("faces"))?;
+        let points = FoamFile::open(&dir.join("points"))?;
+        let owner = FoamFile::open(&dir.join("owner"))?;
+        let neighbour = FoamFile::open(&dir.join("neighbour"))?;
+        PolyMesh::from_files(&points, &faces, &owner, &neighbour)
+    }
+
+    /// A mesh from its four files in memory, every list checked against the
+    /// others: point labels below the point count, one owner per face, at
+    /// most one neighbour per face, cell labels below the face count (a cell
+    /// has at least four faces), every cell closed by at least four faces,
+    /// and the counts of the owner file's `note` when it has them.
+    ///
+    /// # Errors
+    /// [`FoamError::Parse`] naming the file and line of the first inconsistency.
+    pub fn from_files(
+        pf: &FoamFile,
+        ff: &FoamFile,
+        of: &FoamFile,
+        nf: &FoamFile,
+    ) -> Result<PolyMesh, FoamError> {
         let mut c = ff.cursor();
         let faces_line = ff.line_of(ff.body);
         let (face_offsets, face_labels) = if ff.class == "faceCompactList" {
             let offsets = c.label_list()?;
-            let labels = c.label_list()?;
+            let labels = c.label_list_len(Len::Any, usize::MAX, "point labels")?;
             (offsets, labels)
         } else {
             c.face_list_ascii()?
         };
         let n_faces = face_offsets.len().saturating_sub(1);
-        if face_offsets.last().copied().unwrap_or(0) != face_labels.len()
-            || face_offsets.windows(2).any(|w| w[1] < w[0] + 3)
+        if face_offsets.first().is_some_and(|&o| o != 0)
+            || face_offsets.last().copied().unwrap_or(0) != face_labels.len()
+            || face_offsets.windows(2).any(|w| w[1] < w[0].saturating_add(3))
         {
             return Err(FoamError::Parse {
                 path: ff.path.clone(),
                 line: faces_line,
-                expected: "face offsets rising by at least 3 and ending at the label count".into(),
+                expected: "face offsets from 0 rising by at least 3 and ending at the label count".into(),
                 found: format!("{} offsets for {} labels", face_offsets.len(), face_labels.len()),
             });
         }
+        // Every point of a mesh lies on a face: no more points than face labels.
+        let p = pf.cursor().number_list_len(
+            3,
+            false,
+            Len::AtMost(face_labels.len(), "no more than face labels"),
+        )?;
+        let points: Vec<[f64; 3]> = p.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
         if let Some(bad) = face_labels.iter().find(|&&l| l >= points.len()) {
             return Err(FoamError::Parse {
                 path: ff.path.clone(),
                 line: faces_line,
-                expected: format!("point labels below {}", points.len()),
+                expected: format!(
+                    "point labels below {} (the points in {})",
+                    points.len(),
+                    pf.path.display()
+                ),
                 found: bad.to_string(),
             });
         }
-        let of = FoamFile::open(&dir.join("owner"))?;
-        let owner = of.cursor().label_list()?;
-        let nf = FoamFile::open(&dir.join("neighbour"))?;
-        let neighbour = nf.cursor().label_list()?;
-        if owner.len() != n_faces || neighbour.len() > n_faces {
+        let owner = of.cursor().label_list_len(
+            Len::Exactly(n_faces, "one per face"),
+            n_faces.max(1),
+            "a cell label below the face count",
+        )?;
+        let neighbour = nf.cursor().label_list_len(
+            Len::AtMost(n_faces, "at most one per face"),
+            n_faces.max(1),
+            "a cell label below the face count",
+        )?;
+        let n_cells = owner.iter().chain(&neighbour).copied().max().map_or(0, |m| m + 1);
+        let note_err = |f: &FoamFile, key: &str, want: usize, found: usize| FoamError::Parse {
+            path: f.path.clone(),
+            line: 1,
+            expected: format!("{key}:{want} as its header's note says"),
+            found: found.to_string(),
+        };
+        for (key, found) in [("nCells", n_cells), ("nFaces", n_faces), ("nInternalFaces", neighbour.len())] {
+            if let Some(want) = of.note_count(key).filter(|w| *w != found) {
+                return Err(note_err(of, key, want, found));
+            }
+        }
+        if let Some(want) = of.note_count("nPoints").filter(|w| *w != points.len()) {
+            return Err(note_err(of, "nPoints", want, points.len()));
+        }
+        let mut faces_of = vec![0u32; n_cells];
+        for (f, &o) in owner.iter().enumerate() {
+            faces_of[o] += 1;
+            if let Some(&n) = neighbour.get(f) {
+                if n == o {
+                    return Err(FoamError::Parse {
+                        path: nf.path.clone(),
+                        line: nf.line_of(nf.body),
+                        expected: "a neighbour other than the owner".into(),
+                        found: format!("cell {n} on both sides of face {f}"),
+                    });
+                }
+                faces_of[n] += 1;
+            }
+        }
+        if let Some(cell) = faces_of.iter().position(|&k| k < 4) {
             return Err(FoamError::Parse {
                 path: of.path.clone(),
                 line: of.line_of(of.body),
-                expected: format!("{n_faces} owners (one per face) and at most as many neighbours"),
-                found: format!("{} owners, {} neighbours", owner.len(), neighbour.len()),
+                expected: format!("every cell in 0..{n_cells} closed by at least 4 faces"),
+                found: format!("cell {cell} with {} faces", faces_of[cell]),
             });
         }
-        let n_cells = owner.iter().chain(&neighbour).copied().max().map_or(0, |m| m + 1);
         Ok(PolyMesh { points, face_offsets, face_labels, owner, neighbour, n_cells })
     }
 
@@ -274,7 +339,8 @@ pub fn time_dirs(dir: &Path) -> Vec<(f64, String)> {
     v
 }
 
-fn processor_dirs(case: &Path) -> Vec<PathBuf> {
+/// `processorN` directories of `case` as (N, path), sorted by N.
+fn processor_dirs(case: &Path) -> Vec<(usize, PathBuf)> {
     let mut v: Vec<(usize, PathBuf)> = std::fs::read_dir(case)
         .into_iter()
         .flatten()
@@ -282,22 +348,94 @@ fn processor_dirs(case: &Path) -> Vec<PathBuf> {
         .filter_map(|e| {
             let name = e.file_name().to_string_lossy().into_owned();
             let i = name.strip_prefix("processor")?.parse::<usize>().ok()?;
-            Some((i, e.path()))
+            e.path().is_dir().then(|| (i, e.path()))
         })
         .collect();
     v.sort();
-    v.into_iter().map(|(_, p)| p).collect()
+    v
+}
+
+fn case_err(path: &Path, msg: String) -> FoamError {
+    FoamError::Case { path: path.to_path_buf(), msg }
+}
+
+/// The processor directories of a decomposed case, checked complete: exactly
+/// `processor0` .. `processor{N-1}`, N from `system/decomposeParDict`'s
+/// `numberOfSubdomains` when the case has one, else from the directories.
+///
+/// # Errors
+/// [`FoamError::Case`] naming a missing or surplus `processorN`.
+pub fn decomposition(case: &Path) -> Result<Vec<PathBuf>, FoamError> {
+    let found = processor_dirs(case);
+    if found.is_empty() {
+        return Ok(Vec::new());
+    }
+    let dict = case.join("system/decomposeParDict");
+    let declared = match existing(&dict) {
+        Some(_) => {
+            let f = FoamFile::open(&dict)?;
+            let mut c = f.after_keyword("numberOfSubdomains")?;
+            let n = c.label()?;
+            if n < 1 {
+                return Err(c.err("a positive numberOfSubdomains", &n.to_string()));
+            }
+            Some(usize::try_from(n).unwrap_or(usize::MAX))
+        }
+        None => None,
+    };
+    let highest = found.last().map_or(0, |(i, _)| *i);
+    let n = declared.unwrap_or(highest + 1);
+    let source = match declared {
+        Some(n) => format!("system/decomposeParDict says numberOfSubdomains {n}"),
+        None => format!("processor{highest} is the highest (no system/decomposeParDict)"),
+    };
+    let have: std::collections::BTreeSet<usize> = found.iter().map(|(i, _)| *i).collect();
+    let missing: Vec<String> =
+        (0..n).filter(|i| !have.contains(i)).take(8).map(|i| format!("processor{i}")).collect();
+    if !missing.is_empty() {
+        return Err(case_err(
+            case,
+            format!("decomposed case is incomplete: {} missing ({source})", missing.join(", ")),
+        ));
+    }
+    if highest >= n {
+        return Err(case_err(
+            case,
+            format!(
+                "processor{highest} does not belong to the decomposition ({source}); \
+                 remove stale processor directories or fix numberOfSubdomains"
+            ),
+        ));
+    }
+    Ok(found.into_iter().map(|(_, p)| p).collect())
+}
+
+/// The cell count of the reconstructed mesh, from the root owner file's
+/// header note (only the header is read).
+fn root_cell_count(case: &Path) -> Option<usize> {
+    use std::io::Read;
+    let p = case.join("constant/polyMesh/owner");
+    let mut head = vec![0u8; 4096];
+    let n = std::fs::File::open(&p).ok()?.read(&mut head).ok()?;
+    head.truncate(n);
+    // The header alone parses; what follows it does not matter here.
+    let end = head.iter().position(|&b| b == b'}')? + 1;
+    head.truncate(end);
+    FoamFile::from_bytes(p, head).ok()?.note_count("nCells")
 }
 
 /// Reads the cell data at `time` (default: the latest time after 0 that has
 /// `U`, falling back to 0). Uses the reconstructed case when it has that time,
-/// else `processor*/`.
+/// else `processor*/`, which must be complete (see [`decomposition`]) and
+/// whose `cellProcAddressing` must map the subdomains' cells one to one onto
+/// the whole mesh; cells then come back in the reconstructed order.
 ///
 /// # Errors
-/// [`FoamError::Case`] when the case has no results; parse errors from the files.
+/// [`FoamError::Case`] when the case has no results or an incomplete or
+/// inconsistent decomposition; parse errors from the files.
 pub fn read_case(case: &Path, time: Option<&str>) -> Result<CellData, FoamError> {
     let root_times = time_dirs(case);
-    let procs = processor_dirs(case);
+    let procs: Vec<PathBuf> = processor_dirs(case).into_iter().map(|(_, p)| p).collect();
     let proc_times = procs.first().map(|p| time_dirs(p)).unwrap_or_default();
     let pick = |ts: &[(f64, String)]| -> Option<String> {
         match time {
@@ -310,41 +448,118 @@ pub fn read_case(case: &Path, time: Option<&str>) -> Result<CellData, FoamError>
     let as_num = |s: &Option<String>| s.as_ref().and_then(|t| t.parse::<f64>().ok()).unwrap_or(-1.0);
     let use_procs = latest_proc.is_some() && as_num(&latest_proc) > as_num(&latest_root);
     let (dirs, t): (Vec<PathBuf>, String) = if use_procs {
-        (procs, latest_proc.unwrap_or_default())
+        (decomposition(case)?, latest_proc.unwrap_or_default())
     } else if let Some(t) = latest_root {
         (vec![case.to_path_buf()], t)
     } else {
-        return Err(FoamError::Case {
-            path: case.to_path_buf(),
-            msg: format!(
-                "no time directory with U{}",
-                time.map(|t| format!(" at time {t}")).unwrap_or_default()
-            ),
-        });
+        return Err(case_err(
+            case,
+            format!("no time directory with U{}", time.map(|t| format!(" at time {t}")).unwrap_or_default()),
+        ));
     };
-    let mut out = CellData { time: t.clone(), decomposed: use_procs, ..Default::default() };
+    let mut parts = Vec::with_capacity(dirs.len());
     for d in &dirs {
         let td = d.join(&t);
-        let mesh_dir = d.join("constant/polyMesh");
-        // Volumes always come from the mesh (they tell the resampler where
-        // the mesh has no cells); centres from `C` when the case wrote it.
-        let (computed, volumes) = PolyMesh::read(&mesh_dir)?.cell_centres_and_volumes();
-        let centres: Vec<[f64; 3]> = if existing(&td.join("C")).is_some() {
-            to_vec3(read_internal_field(&td.join("C"), 3, Some(computed.len()))?)
-        } else {
-            computed
-        };
-        let n = centres.len();
-        let u = to_vec3(read_internal_field(&td.join("U"), 3, Some(n))?);
-        let k = read_internal_field(&td.join("k"), 1, Some(n))?;
-        let e = read_internal_field(&td.join("epsilon"), 1, Some(n))?;
-        out.sizes.extend(volumes.iter().map(|v| v.abs().cbrt()));
-        out.centres.extend(centres);
-        out.u.extend(u);
-        out.k.extend(k);
-        out.epsilon.extend(e);
+        if use_procs && existing(&td.join("U")).is_none() {
+            return Err(case_err(
+                d,
+                format!("subdomain has no time {t} with U (the other subdomains have it)"),
+            ));
+        }
+        parts.push(read_domain(d, &td)?);
+    }
+    let mut out = CellData { time: t, decomposed: use_procs, ..Default::default() };
+    if !use_procs {
+        out.append(parts.pop().unwrap_or_default());
+        return Ok(out);
+    }
+    let addressing = cell_addressing(case, &dirs, &parts)?;
+    let total = addressing.iter().map(Vec::len).sum::<usize>();
+    out.centres = vec![[0.0; 3]; total];
+    out.u = vec![[0.0; 3]; total];
+    out.k = vec![0.0; total];
+    out.epsilon = vec![0.0; total];
+    out.sizes = vec![0.0; total];
+    for (part, map) in parts.into_iter().zip(&addressing) {
+        for (local, &g) in map.iter().enumerate() {
+            out.centres[g] = part.centres[local];
+            out.u[g] = part.u[local];
+            out.k[g] = part.k[local];
+            out.epsilon[g] = part.epsilon[local];
+            out.sizes[g] = part.sizes[local];
+        }
     }
     Ok(out)
+}
+
+/// Each subdomain's `cellProcAddressing`, checked to be a one-to-one map of
+/// all subdomain cells onto 0..total (and total the reconstructed mesh's
+/// cell count when its owner file says it).
+fn cell_addressing(case: &Path, dirs: &[PathBuf], parts: &[CellData]) -> Result<Vec<Vec<usize>>, FoamError> {
+    let total: usize = parts.iter().map(|p| p.centres.len()).sum();
+    if let Some(n) = root_cell_count(case).filter(|n| *n != total) {
+        return Err(case_err(
+            case,
+            format!("the subdomains hold {total} cells, constant/polyMesh/owner says nCells:{n}"),
+        ));
+    }
+    let mut seen = vec![false; total];
+    let mut maps = Vec::with_capacity(dirs.len());
+    for (d, part) in dirs.iter().zip(parts) {
+        let p = d.join("constant/polyMesh/cellProcAddressing");
+        if existing(&p).is_none() {
+            return Err(case_err(
+                &p,
+                "missing: without it the decomposition cannot be checked (rerun decomposePar)".into(),
+            ));
+        }
+        let f = FoamFile::open(&p)?;
+        let n = part.centres.len();
+        let map = f.cursor().label_list_len(
+            Len::Exactly(n, "one per cell of the subdomain"),
+            total,
+            "a cell of the whole mesh",
+        )?;
+        for (local, &g) in map.iter().enumerate() {
+            if std::mem::replace(&mut seen[g], true) {
+                return Err(case_err(
+                    &p,
+                    format!("cell {local} maps to global cell {g}, which another cell already has"),
+                ));
+            }
+        }
+        maps.push(map);
+    }
+    Ok(maps)
+}
+
+/// Cell data of one (sub)domain `d` at time directory `td`.
+fn read_domain(d: &Path, td: &Path) -> Result<CellData, FoamError> {
+    let mesh_dir = d.join("constant/polyMesh");
+    // Volumes always come from the mesh (they tell the resampler where
+    // the mesh has no cells); centres from `C` when the case wrote it.
+    let (computed, volumes) = PolyMesh::read(&mesh_dir)?.cell_centres_and_volumes();
+    let centres: Vec<[f64; 3]> = if existing(&td.join("C")).is_some() {
+        to_vec3(read_internal_field(&td.join("C"), 3, Some(computed.len()))?)
+    } else {
+        computed
+    };
+    let n = centres.len();
+    let u = to_vec3(read_internal_field(&td.join("U"), 3, Some(n))?);
+    let k = read_internal_field(&td.join("k"), 1, Some(n))?;
+    let epsilon = read_internal_field(&td.join("epsilon"), 1, Some(n))?;
+    let sizes = volumes.iter().map(|v| v.abs().cbrt()).collect();
+    Ok(CellData { centres, u, k, epsilon, sizes, ..Default::default() })
+}
+
+impl CellData {
+    fn append(&mut self, o: CellData) {
+        self.centres.extend(o.centres);
+        self.u.extend(o.u);
+        self.k.extend(o.k);
+        self.epsilon.extend(o.epsilon);
+        self.sizes.extend(o.sizes);
+    }
 }
 
 fn to_vec3(v: Vec<f64>) -> Vec<[f64; 3]> {

@@ -47,7 +47,16 @@ impl<'a> PointIndex<'a> {
         let vol: f64 = (0..3).map(|a| (hi[a] - lo[a]).max(1e-9)).product();
         // About two points per bucket.
         let size = (2.0 * vol / pts.len().max(1) as f64).cbrt().max(1e-9);
-        let n = [0, 1, 2].map(|a| (((hi[a] - lo[a]) / size) as usize + 1).min(1 << 10));
+        // Clamped in floating point: a far-away centre (1e30) makes the ratio
+        // exceed usize, and a saturated `as usize + 1` wrapped to 0 buckets.
+        let n = [0, 1, 2].map(|a| {
+            let r = (hi[a] - lo[a]) / size;
+            if r.is_finite() {
+                r.clamp(0.0, 1023.0) as usize + 1
+            } else {
+                1
+            }
+        });
         let bucket = |p: &[f64; 3]| {
             let c = [0, 1, 2].map(|a| (((p[a] - lo[a]) / size) as usize).min(n[a] - 1));
             (c[2] * n[1] + c[1]) * n[0] + c[0]
@@ -79,19 +88,22 @@ impl<'a> PointIndex<'a> {
         }
         let c = [0, 1, 2]
             .map(|a| (((q[a] - self.origin[a]) / self.size).floor() as i64).clamp(0, self.n[a] as i64 - 1));
-        let max_r = *self.n.iter().max().unwrap_or(&1) as i64;
+        let n = self.n.map(|v| v as i64);
+        // Beyond this radius every shell lies outside the buckets.
+        let max_r = (0..3).map(|a| c[a].max(n[a] - 1 - c[a])).max().unwrap_or(0);
         for r in 0..=max_r {
-            // Only the shell at Chebyshev radius r.
-            for dz in -r..=r {
-                for dy in -r..=r {
-                    for dx in -r..=r {
-                        if dx.abs().max(dy.abs()).max(dz.abs()) != r {
+            // Only the shell at Chebyshev radius r, clipped to the buckets (a
+            // flat index, 1024 × 1 × 1, would otherwise walk (2r+1)³ offsets per shell).
+            let lo = [0, 1, 2].map(|a| (-r).max(-c[a]));
+            let hi = [0, 1, 2].map(|a| r.min(n[a] - 1 - c[a]));
+            for dz in lo[2]..=hi[2] {
+                for dy in lo[1]..=hi[1] {
+                    let on_shell = dz.abs() == r || dy.abs() == r;
+                    for dx in lo[0]..=hi[0] {
+                        if !on_shell && dx.abs() != r {
                             continue;
                         }
                         let b = [c[0] + dx, c[1] + dy, c[2] + dz];
-                        if (0..3).any(|a| b[a] < 0 || b[a] >= self.n[a] as i64) {
-                            continue;
-                        }
                         let bi = ((b[2] as usize * self.n[1]) + b[1] as usize) * self.n[0] + b[0] as usize;
                         for &i in &self.items[self.start[bi] as usize..self.start[bi + 1] as usize] {
                             let p = self.pts[i as usize];
