@@ -1,5 +1,6 @@
 //! Writes a small synthetic `teevtol-wind/1` asset to the path given as the
-//! first argument (optionally a compression as the second, e.g. `zstd`).
+//! first argument (optionally a compression as the second, e.g. `zstd`, and
+//! a city grid.json as the third, whose `frame` becomes the asset's CRS).
 //! Used by `pipeline/tests/test_wind_asset.py` to check that stock h5py and
 //! xarray read what the Rust writer produces.
 
@@ -8,10 +9,14 @@ use teevtol::Grid;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut args = std::env::args().skip(1);
-    let out = args.next().ok_or("usage: wind_sample_asset OUT.h5 [COMPRESSION]")?;
+    let out = args.next().ok_or("usage: wind_sample_asset OUT.h5 [COMPRESSION [CITY_GRID_JSON]]")?;
     let compression: Compression = match args.next() {
         Some(s) => s.parse()?,
         None => Compression::default(),
+    };
+    let frame = match args.next() {
+        Some(p) => teevtol::city::CityGridFile::load(&p)?.frame,
+        None => None,
     };
     let grid = Grid { origin: [100.0, -40.0, 0.0], spacing: [10.0, 10.0, 10.0], shape: [12, 9, 5] };
     let n = grid.n_cells();
@@ -38,6 +43,6 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     f.meta.solver = "synthetic".into();
     f.meta.convergence_criterion = "synthetic".into();
     f.meta.generator_version = format!("teevtol {}", env!("CARGO_PKG_VERSION"));
-    write_asset(std::path::Path::new(&out), &f, &WriteOptions { compression, ..Default::default() })?;
+    write_asset(std::path::Path::new(&out), &f, &WriteOptions { compression, frame, ..Default::default() })?;
     Ok(())
 }

@@ -1,12 +1,14 @@
 """The Rust writer's `teevtol-wind/1` assets open in stock h5py and in xarray
 (h5netcdf engine) with named dimensions, matching DESIGN.md."""
 
+import json
 import os
 import pathlib
 import subprocess
 
 import h5py
 import numpy as np
+import pyproj
 import pytest
 import xarray as xr
 
@@ -14,11 +16,15 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 TARGET = pathlib.Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target"))
 
 
+CITY_GRID = ROOT / "assets" / "city" / "helsinki.grid.json"
+
+
 @pytest.fixture(scope="module")
 def asset(tmp_path_factory):
+    """A small asset written by the Rust writer with the Helsinki frame."""
     out = tmp_path_factory.mktemp("wind") / "D090-S08.h5"
     subprocess.run(
-        ["cargo", "run", "--release", "-q", "--example", "wind_sample_asset", "--", str(out)],
+        ["cargo", "run", "--release", "-q", "--example", "wind_sample_asset", "--", str(out), "deflate", str(CITY_GRID)],
         cwd=ROOT,
         check=True,
     )
@@ -50,6 +56,46 @@ def test_xarray_h5netcdf_opens_with_named_dims(asset):
         v = ds["v"].sel(x=155.0, y=-35.0, z=45.0).item()
         assert v == pytest.approx(8.0, rel=1e-6)
         assert int(ds["solid"].sum()) == 2 * 2 * 2
+    finally:
+        ds.close()
+
+
+def test_cf_names_and_positive_up(asset):
+    ds = xr.open_dataset(asset, engine="h5netcdf")
+    try:
+        assert ds.attrs["Conventions"] == "CF-1.8"
+        assert ds["u"].attrs["standard_name"] == "eastward_wind"
+        assert ds["v"].attrs["standard_name"] == "northward_wind"
+        assert ds["w"].attrs["standard_name"] == "upward_air_velocity"
+        assert ds["z"].attrs["positive"] == "up"
+        assert ds["z"].attrs["standard_name"] == "height"
+        assert ds["x"].attrs["standard_name"] == "projection_x_coordinate"
+        assert list(ds.attrs["shape_xyz"]) == [12, 9, 5]
+        assert ds.attrs["axis_order_of_arrays"] == "z,y,x"
+        assert ds["u"].shape == tuple(reversed(ds.attrs["shape_xyz"]))
+    finally:
+        ds.close()
+
+
+def test_pyproj_places_the_asset_at_the_city_origin(asset):
+    frame = json.loads(CITY_GRID.read_text())["frame"]
+    ds = xr.open_dataset(asset, engine="h5netcdf")
+    try:
+        assert ds["u"].attrs["grid_mapping"] == "crs"
+        crs = pyproj.CRS.from_cf(ds["crs"].attrs)
+        to_lonlat = pyproj.Transformer.from_crs(crs, "EPSG:4326", always_xy=True)
+        # The local frame's (0, 0) is the city origin of grid.json.
+        lon, lat = to_lonlat.transform(0.0, 0.0)
+        assert lon == pytest.approx(frame["lon0_deg"], abs=1e-9)
+        assert lat == pytest.approx(frame["lat0_deg"], abs=1e-9)
+        # The first cell centre, by the city's own projection inverted.
+        x0, y0 = float(ds["x"][0]), float(ds["y"][0])
+        r, lat0 = frame["earth_radius_m"], np.deg2rad(frame["lat0_deg"])
+        want_lon = frame["lon0_deg"] + np.rad2deg(x0 / (r * np.cos(lat0)))
+        want_lat = frame["lat0_deg"] + np.rad2deg(y0 / r)
+        lon, lat = to_lonlat.transform(x0, y0)
+        assert (lon, lat) == (pytest.approx(want_lon, abs=1e-9), pytest.approx(want_lat, abs=1e-9))
+        assert float(ds["crs"].attrs["longitude_of_projection_origin"]) == frame["lon0_deg"]
     finally:
         ds.close()
 

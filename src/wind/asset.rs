@@ -5,8 +5,22 @@
 //! datasets `x y z` (cell centres, metres) marked as HDF5 dimension scales
 //! and attached to every data dataset, so netCDF-aware readers
 //! (`xarray.open_dataset(path, engine="h5netcdf")`) see named dimensions.
-//! Root attributes carry the [`WindMeta`] record plus `schema`, `origin`,
-//! `spacing` and `shape`, the last three in (x, y, z) order like [`Grid`].
+//! Root attributes carry the [`WindMeta`] record plus `schema` and the grid
+//! as `origin_xyz`, `spacing_xyz`, `shape_xyz` (named for their (x, y, z)
+//! order, unlike the arrays' (z, y, x)); assets written before that carry
+//! `origin`, `spacing`, `shape` (same order), still written and read.
+//!
+//! CF-1.8: `standard_name`s on u, v, w (eastward_wind, northward_wind,
+//! upward_air_velocity) and the coordinates (projection_x/y_coordinate,
+//! height with `positive = "up"`); k and epsilon have no CF standard name and
+//! carry `long_name` only. With [`WriteOptions::frame`] the local frame is
+//! written as the grid mapping `crs` (WKT2 of the spherical equidistant
+//! cylindrical projection the city uses, `crs_wkt` and `spatial_ref`, plus
+//! the origin's lon/lat) and every data variable names it in `grid_mapping`.
+//!
+//! Reading checks what it trusts: dtypes (float32 data, uint8 solid),
+//! shapes, coordinates against the grid, finite values, k and epsilon ≥ 0,
+//! solid ∈ {0, 1}; writing checks the same before touching disk.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -17,6 +31,7 @@ use hdf5::types::VarLenUnicode;
 use super::error::WindError;
 use super::{h5ds, h5file};
 use super::{WindField, WindMeta};
+use crate::city::LocalFrame;
 use crate::Grid;
 
 /// Value of the root attribute `schema`.
@@ -88,6 +103,9 @@ pub struct WriteOptions {
     /// Extra string attributes stored at the root (provenance that is not
     /// part of [`WindMeta`], such as the runner's inputs hash).
     pub extra_attrs: BTreeMap<String, String>,
+    /// The city's local frame (`frame` of its grid.json): written as the
+    /// CF grid mapping so GIS tools place the field.
+    pub frame: Option<LocalFrame>,
 }
 
 const DATA_F32: [&str; 5] = ["u", "v", "w", "k", "epsilon"];
@@ -103,6 +121,7 @@ fn h5err(path: &Path, action: impl Into<String>) -> impl FnOnce(hdf5::Error) -> 
 /// [`WindError::FieldLength`] when an array does not match the grid;
 /// [`WindError::Hdf5`]/[`WindError::Io`] naming the file on write failures.
 pub fn write_asset(path: &Path, field: &WindField, opts: &WriteOptions) -> Result<(), WindError> {
+    check_grid(&field.grid, path)?;
     let n = field.grid.n_cells();
     for (name, len) in [
         ("u", field.u.len()),
@@ -114,6 +133,21 @@ pub fn write_asset(path: &Path, field: &WindField, opts: &WriteOptions) -> Resul
     ] {
         if len != n {
             return Err(WindError::FieldLength { field: name.into(), expected: n, found: len });
+        }
+    }
+    check_values(field, path)?;
+    if let Some(fr) = &opts.frame {
+        if ![fr.lon0_deg, fr.lat0_deg, fr.earth_radius_m].iter().all(|v| v.is_finite())
+            || fr.lat0_deg.abs() >= 90.0
+            || fr.earth_radius_m <= 0.0
+        {
+            return Err(WindError::Invalid {
+                path: path.to_path_buf(),
+                field: "frame".into(),
+                reason: format!(
+                    "expected a finite lon/lat origin (|lat| < 90) and a positive radius, found {fr:?}"
+                ),
+            });
         }
     }
     let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
@@ -150,6 +184,15 @@ fn write_to(path: &Path, field: &WindField, opts: &WriteOptions) -> Result<(), W
         str_attr(&ds, "units", "m", path)?;
         str_attr(&ds, "long_name", long, path)?;
         str_attr(&ds, "axis", &name.to_uppercase(), path)?;
+        let standard = match name {
+            "x" => "projection_x_coordinate",
+            "y" => "projection_y_coordinate",
+            _ => "height",
+        };
+        str_attr(&ds, "standard_name", standard, path)?;
+        if name == "z" {
+            str_attr(&ds, "positive", "up", path)?;
+        }
         h5ds::set_scale(&ds, name).map_err(|reason| WindError::Invalid {
             path: path.to_path_buf(),
             field: name.into(),
@@ -160,14 +203,17 @@ fn write_to(path: &Path, field: &WindField, opts: &WriteOptions) -> Result<(), W
 
     let chunk = opts.chunk_zyx.unwrap_or_else(|| default_chunk(g.shape));
     let chunk = [chunk[0].clamp(1, nz.max(1)), chunk[1].clamp(1, ny.max(1)), chunk[2].clamp(1, nx.max(1))];
-    let attrs: [(&str, &str, &str); 5] = [
-        ("u", "m s-1", "wind velocity towards +x (eastward in the local frame)"),
-        ("v", "m s-1", "wind velocity towards +y (northward in the local frame)"),
-        ("w", "m s-1", "upward wind velocity"),
-        ("k", "m2 s-2", "turbulent kinetic energy"),
-        ("epsilon", "m2 s-3", "turbulent kinetic energy dissipation rate"),
+    if let Some(fr) = &opts.frame {
+        write_crs(&file, fr, path)?;
+    }
+    let attrs: [(&str, &str, &str, Option<&str>); 5] = [
+        ("u", "m s-1", "wind velocity towards +x (eastward in the local frame)", Some("eastward_wind")),
+        ("v", "m s-1", "wind velocity towards +y (northward in the local frame)", Some("northward_wind")),
+        ("w", "m s-1", "upward wind velocity", Some("upward_air_velocity")),
+        ("k", "m2 s-2", "turbulent kinetic energy", None),
+        ("epsilon", "m2 s-3", "turbulent kinetic energy dissipation rate", None),
     ];
-    for (name, units, long) in attrs {
+    for (name, units, long, standard) in attrs {
         let data = match name {
             "u" => &field.u,
             "v" => &field.v,
@@ -184,6 +230,12 @@ fn write_to(path: &Path, field: &WindField, opts: &WriteOptions) -> Result<(), W
             .map_err(h5err(path, format!("writing `{name}`")))?;
         str_attr(&ds, "units", units, path)?;
         str_attr(&ds, "long_name", long, path)?;
+        if let Some(sn) = standard {
+            str_attr(&ds, "standard_name", sn, path)?;
+        }
+        if opts.frame.is_some() {
+            str_attr(&ds, "grid_mapping", "crs", path)?;
+        }
         attach(&ds, &scales, path, name)?;
     }
     let view = ndarray::ArrayView3::from_shape((nz, ny, nx), field.solid.as_slice()).map_err(|e| {
@@ -195,6 +247,11 @@ fn write_to(path: &Path, field: &WindField, opts: &WriteOptions) -> Result<(), W
         .map_err(h5err(path, "writing `solid`"))?;
     str_attr(&ds, "long_name", "1 inside a building or below ground, else 0", path)?;
     str_attr(&ds, "units", "1", path)?;
+    str_attr(&ds, "flag_values", "0 1", path)?;
+    str_attr(&ds, "flag_meanings", "free solid", path)?;
+    if opts.frame.is_some() {
+        str_attr(&ds, "grid_mapping", "crs", path)?;
+    }
     attach(&ds, &scales, path, "solid")?;
 
     write_root_attrs(&file, field, opts, path)?;
@@ -285,10 +342,16 @@ fn write_root_attrs(
     str_attr(file, "name", &m.name, path)?;
     f64_attr(file, "speed_ms", &[m.speed_ms], path)?;
     f64_attr(file, "direction_deg", &[m.direction_deg], path)?;
+    f64_attr(file, "origin_xyz", &g.origin, path)?;
+    f64_attr(file, "spacing_xyz", &g.spacing, path)?;
+    i64_attr(file, "shape_xyz", &g.shape.map(|s| s as i64), path)?;
+    // The names of schema teevtol-wind/1 as first shipped (same x, y, z order),
+    // kept so readers of those assets keep working on new ones.
     f64_attr(file, "origin", &g.origin, path)?;
     f64_attr(file, "spacing", &g.spacing, path)?;
     i64_attr(file, "shape", &g.shape.map(|s| s as i64), path)?;
     str_attr(file, "axis_order_of_origin_spacing_shape", "x,y,z", path)?;
+    str_attr(file, "axis_order_of_arrays", "z,y,x", path)?;
     str_attr(file, "geometry_sha256", &m.geometry_sha256, path)?;
     str_attr(file, "openfoam_version", &m.openfoam_version, path)?;
     str_attr(file, "solver", &m.solver, path)?;
@@ -311,12 +374,110 @@ fn write_root_attrs(
     Ok(())
 }
 
+/// WKT2 of the city frame: `x = R cos(lat0) (lon - lon0)`, `y = R (lat - lat0)`
+/// on a sphere of radius R is EPSG method 1029 with both latitudes lat0.
+pub fn frame_wkt(fr: &LocalFrame) -> String {
+    let deg = "ANGLEUNIT[\"degree\",0.0174532925199433]";
+    let m = "LENGTHUNIT[\"metre\",1]";
+    format!(
+        "PROJCRS[\"teevtol local frame\",BASEGEOGCRS[\"sphere\",DATUM[\"sphere R={r}\",\
+         ELLIPSOID[\"sphere\",{r},0,{m}]],PRIMEM[\"Greenwich\",0,{deg}]],\
+         CONVERSION[\"local equirectangular\",METHOD[\"Equidistant Cylindrical (Spherical)\",ID[\"EPSG\",1029]],\
+         PARAMETER[\"Latitude of 1st standard parallel\",{lat},{deg},ID[\"EPSG\",8823]],\
+         PARAMETER[\"Latitude of natural origin\",{lat},{deg},ID[\"EPSG\",8801]],\
+         PARAMETER[\"Longitude of natural origin\",{lon},{deg},ID[\"EPSG\",8802]],\
+         PARAMETER[\"False easting\",0,{m},ID[\"EPSG\",8806]],\
+         PARAMETER[\"False northing\",0,{m},ID[\"EPSG\",8807]]],\
+         CS[Cartesian,2],AXIS[\"easting (x)\",east,ORDER[1],{m}],AXIS[\"northing (y)\",north,ORDER[2],{m}]]",
+        r = fr.earth_radius_m,
+        lat = fr.lat0_deg,
+        lon = fr.lon0_deg,
+    )
+}
+
+fn write_crs(file: &hdf5::File, fr: &LocalFrame, path: &Path) -> Result<(), WindError> {
+    let ds = file
+        .new_dataset::<i32>()
+        .shape(())
+        .create("crs")
+        .map_err(h5err(path, "writing the grid mapping `crs`"))?;
+    let wkt = frame_wkt(fr);
+    // No CF grid_mapping_name exists for this projection; CF-1.7+ `crs_wkt`
+    // carries it (`spatial_ref` is the same text, where GDAL looks).
+    str_attr(&ds, "crs_wkt", &wkt, path)?;
+    str_attr(&ds, "spatial_ref", &wkt, path)?;
+    str_attr(&ds, "long_name", "local frame of the city: spherical equidistant cylindrical", path)?;
+    f64_attr(&ds, "longitude_of_projection_origin", &[fr.lon0_deg], path)?;
+    f64_attr(&ds, "latitude_of_projection_origin", &[fr.lat0_deg], path)?;
+    f64_attr(&ds, "standard_parallel", &[fr.lat0_deg], path)?;
+    f64_attr(&ds, "earth_radius", &[fr.earth_radius_m], path)?;
+    f64_attr(&ds, "false_easting", &[0.0], path)?;
+    f64_attr(&ds, "false_northing", &[0.0], path)
+}
+
+fn invalid(path: &Path, field: &str, reason: String) -> WindError {
+    WindError::Invalid { path: path.to_path_buf(), field: field.into(), reason }
+}
+
+/// Largest grid an asset may claim (2^32 cells = 80 GiB of arrays).
+pub const MAX_CELLS: usize = 1 << 32;
+
+fn check_grid(g: &Grid, path: &Path) -> Result<(), WindError> {
+    if !g.origin.iter().all(|o| o.is_finite()) {
+        return Err(invalid(path, "origin", format!("expected three finite numbers, found {:?}", g.origin)));
+    }
+    if !g.spacing.iter().all(|s| s.is_finite() && *s > 0.0) {
+        return Err(invalid(
+            path,
+            "spacing",
+            format!("expected three positive numbers, found {:?}", g.spacing),
+        ));
+    }
+    let cells = g.shape.iter().try_fold(1usize, |acc, &s| if s == 0 { None } else { acc.checked_mul(s) });
+    if !cells.is_some_and(|c| c <= MAX_CELLS) {
+        return Err(invalid(
+            path,
+            "shape",
+            format!(
+                "expected three positive integers of at most {MAX_CELLS} cells in all, found {:?}",
+                g.shape
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// Finite wind and turbulence, k and epsilon non-negative, solid 0 or 1;
+/// errors name the array, the (z, y, x) cell and the value.
+fn check_values(f: &WindField, path: &Path) -> Result<(), WindError> {
+    let [nx, ny, _] = f.grid.shape;
+    let at = |i: usize| format!("(z, y, x) = ({}, {}, {})", i / (nx * ny), (i / nx) % ny, i % nx);
+    for (name, data, nonneg) in [
+        ("u", &f.u, false),
+        ("v", &f.v, false),
+        ("w", &f.w, false),
+        ("k", &f.k, true),
+        ("epsilon", &f.epsilon, true),
+    ] {
+        if let Some(i) = data.iter().position(|v| !v.is_finite() || (nonneg && *v < 0.0)) {
+            let want = if nonneg { "finite non-negative values" } else { "finite values" };
+            return Err(invalid(path, name, format!("expected {want}, found {} at {}", data[i], at(i))));
+        }
+    }
+    if let Some(i) = f.solid.iter().position(|&s| s > 1) {
+        return Err(invalid(path, "solid", format!("expected 0 or 1, found {} at {}", f.solid[i], at(i))));
+    }
+    Ok(())
+}
+
 /// The root attributes of an asset, checked against the schema, without
 /// reading the arrays.
 #[derive(Clone, Debug)]
 pub struct AssetHeader {
     pub grid: Grid,
     pub meta: WindMeta,
+    /// The local frame from the grid mapping `crs` (assets written with a frame).
+    pub frame: Option<LocalFrame>,
     /// Every string attribute at the root (includes `extra_attrs`).
     pub strings: BTreeMap<String, String>,
 }
@@ -382,17 +543,10 @@ fn header_of(file: &hdf5::File, path: &Path) -> Result<AssetHeader, WindError> {
     if schema != SCHEMA {
         return Err(WindError::Schema { path: path.to_path_buf(), found: schema, expected: SCHEMA.into() });
     }
-    let origin = read_f64s(file, "origin", path, 3)?;
-    let spacing = read_f64s(file, "spacing", path, 3)?;
-    let shape = read_f64s(file, "shape", path, 3)?;
-    if spacing.iter().any(|s| !(s.is_finite() && *s > 0.0)) {
-        return Err(WindError::Invalid {
-            path: path.to_path_buf(),
-            field: "spacing".into(),
-            reason: format!("expected three positive numbers, found {spacing:?}"),
-        });
-    }
-    if shape.iter().any(|s| *s < 1.0 || s.fract() != 0.0) {
+    let origin = grid_attr(file, "origin", path)?;
+    let spacing = grid_attr(file, "spacing", path)?;
+    let shape = grid_attr(file, "shape", path)?;
+    if shape.iter().any(|s| !(*s >= 1.0 && s.fract() == 0.0 && *s <= MAX_CELLS as f64)) {
         return Err(WindError::Invalid {
             path: path.to_path_buf(),
             field: "shape".into(),
@@ -404,6 +558,7 @@ fn header_of(file: &hdf5::File, path: &Path) -> Result<AssetHeader, WindError> {
         spacing: [spacing[0], spacing[1], spacing[2]],
         shape: [shape[0] as usize, shape[1] as usize, shape[2] as usize],
     };
+    check_grid(&grid, path)?;
     let mut strings = BTreeMap::new();
     for name in file.attr_names().map_err(h5err(path, "listing attributes"))? {
         if let Ok(a) = file.attr(&name) {
@@ -431,13 +586,57 @@ fn header_of(file: &hdf5::File, path: &Path) -> Result<AssetHeader, WindError> {
         solver: s("solver"),
         n_cfd_cells: num("n_cfd_cells")? as u64,
         iterations: num("iterations")? as u64,
-        converged: num("converged")? != 0.0,
+        converged: match num("converged")? {
+            c if c == 0.0 => false,
+            c if c == 1.0 => true,
+            c => return Err(invalid(path, "converged", format!("expected 0 or 1, found {c}"))),
+        },
         convergence_criterion: s("convergence_criterion"),
         final_residuals,
         generator_version: s("generator_version"),
         created: s("created"),
     };
-    Ok(AssetHeader { grid, meta, strings })
+    let frame = read_frame(file, path)?;
+    Ok(AssetHeader { grid, meta, frame, strings })
+}
+
+/// `NAME_xyz` (new assets) or `NAME` (assets as first shipped); both must agree.
+fn grid_attr(file: &hdf5::File, name: &str, path: &Path) -> Result<Vec<f64>, WindError> {
+    let named = format!("{name}_xyz");
+    let has = |n: &str| file.attr(n).is_ok();
+    match (has(&named), has(name)) {
+        (true, true) => {
+            let a = read_f64s(file, &named, path, 3)?;
+            let b = read_f64s(file, name, path, 3)?;
+            if a.iter().zip(&b).any(|(x, y)| x.to_bits() != y.to_bits()) {
+                return Err(invalid(path, &named, format!("{a:?} disagrees with `{name}` {b:?}")));
+            }
+            Ok(a)
+        }
+        (true, false) => read_f64s(file, &named, path, 3),
+        _ => read_f64s(file, name, path, 3),
+    }
+}
+
+fn read_frame(file: &hdf5::File, path: &Path) -> Result<Option<LocalFrame>, WindError> {
+    let Ok(crs) = file.dataset("crs") else { return Ok(None) };
+    let num = |name: &str| -> Result<f64, WindError> {
+        let a = crs.attr(name).map_err(|_| WindError::Missing {
+            path: path.to_path_buf(),
+            what: "attribute of `crs`",
+            name: name.into(),
+        })?;
+        let v: f64 = a.read_scalar().map_err(|e| invalid(path, name, format!("expected a number: {e}")))?;
+        if v.is_finite() {
+            Ok(v)
+        } else {
+            Err(invalid(path, name, format!("expected a finite number, found {v}")))
+        }
+    };
+    let mut fr =
+        LocalFrame::new(num("longitude_of_projection_origin")?, num("latitude_of_projection_origin")?);
+    fr.earth_radius_m = num("earth_radius")?;
+    Ok(Some(fr))
 }
 
 /// Reads and checks a whole asset.
@@ -468,22 +667,34 @@ pub fn read_asset(path: &Path) -> Result<WindField, WindError> {
         }
         Ok(ds)
     };
+    use hdf5::types::{FloatSize, IntSize, TypeDescriptor};
+    // HDF5 converts on read (an int16 `u` or a float `solid` of 0.5 would
+    // come back as numbers); the schema's dtypes are checked first instead.
+    let typed = |name: &str, want: TypeDescriptor, want_name: &str| -> Result<hdf5::Dataset, WindError> {
+        let ds = get(name)?;
+        let td = ds
+            .dtype()
+            .and_then(|t| t.to_descriptor())
+            .map_err(h5err(path, format!("reading the type of `{name}`")))?;
+        if td != want {
+            return Err(invalid(path, name, format!("stored as {}, expected {want_name}", type_name(&td))));
+        }
+        Ok(ds)
+    };
     let mut f32s: Vec<Vec<f32>> = Vec::with_capacity(5);
     for name in DATA_F32 {
-        let v = get(name)?.read_raw::<f32>().map_err(h5err(path, format!("reading `{name}` as float32")))?;
+        let v = typed(name, TypeDescriptor::Float(FloatSize::U4), "float32")?
+            .read_raw::<f32>()
+            .map_err(h5err(path, format!("reading `{name}` as float32")))?;
         f32s.push(v);
     }
-    let solid = get("solid")?.read_raw::<u8>().map_err(h5err(path, "reading `solid` as uint8"))?;
-    if let Some(bad) = solid.iter().find(|&&s| s > 1) {
-        return Err(WindError::Invalid {
-            path: path.to_path_buf(),
-            field: "solid".into(),
-            reason: format!("expected 0 or 1, found {bad}"),
-        });
-    }
+    let solid = typed("solid", TypeDescriptor::Unsigned(IntSize::U1), "uint8 (0 or 1)")?
+        .read_raw::<u8>()
+        .map_err(h5err(path, "reading `solid` as uint8"))?;
+    check_coordinates(&file, &h.grid, path)?;
     let mut it = f32s.into_iter();
     let mut next = || it.next().unwrap_or_default();
-    Ok(WindField {
+    let field = WindField {
         grid: h.grid,
         u: next(),
         v: next(),
@@ -492,7 +703,58 @@ pub fn read_asset(path: &Path) -> Result<WindField, WindError> {
         epsilon: next(),
         solid,
         meta: h.meta,
-    })
+    };
+    check_values(&field, path)?;
+    Ok(field)
+}
+
+fn type_name(td: &hdf5::types::TypeDescriptor) -> String {
+    use hdf5::types::TypeDescriptor as T;
+    match td {
+        T::Integer(s) => format!("int{}", *s as usize * 8),
+        T::Unsigned(s) => format!("uint{}", *s as usize * 8),
+        T::Float(s) => format!("float{}", *s as usize * 8),
+        T::Boolean => "bool".into(),
+        other => format!("{other:?}"),
+    }
+}
+
+/// The coordinate datasets `x y z` hold the cell centres the root attributes describe.
+fn check_coordinates(file: &hdf5::File, g: &Grid, path: &Path) -> Result<(), WindError> {
+    for (axis, name) in ["x", "y", "z"].into_iter().enumerate() {
+        let ds = file.dataset(name).map_err(|_| WindError::Missing {
+            path: path.to_path_buf(),
+            what: "coordinate dataset",
+            name: name.into(),
+        })?;
+        let n = g.shape[axis];
+        if ds.shape() != vec![n] {
+            return Err(WindError::Shape {
+                path: path.to_path_buf(),
+                field: name.into(),
+                expected: vec![n],
+                found: ds.shape(),
+            });
+        }
+        let c: Vec<f64> = ds.read_raw().map_err(h5err(path, format!("reading `{name}`")))?;
+        let tol = 1e-6 * g.spacing[axis].max(g.origin[axis].abs());
+        if let Some(i) =
+            (0..n).find(|&i| !((c[i] - (g.origin[axis] + (i as f64 + 0.5) * g.spacing[axis])).abs() <= tol))
+        {
+            return Err(invalid(
+                path,
+                name,
+                format!(
+                    "cell centre {i} is {}, the grid (origin {}, spacing {}) puts it at {}",
+                    c[i],
+                    g.origin[axis],
+                    g.spacing[axis],
+                    g.origin[axis] + (i as f64 + 0.5) * g.spacing[axis]
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// Whether the coordinate datasets of `path` are dimension scales (used by
@@ -597,6 +859,169 @@ mod tests {
         }
         let e = read_asset(&p2).unwrap_err().to_string();
         assert!(e.contains("y.h5") && e.contains("`w`") && e.contains("[3, 5, 7]"), "{e}");
+    }
+
+    /// Writes `sample()` to `name` in `dir`, then lets `edit` change it with plain HDF5.
+    fn edited(dir: &Path, name: &str, edit: impl FnOnce(&hdf5::File)) -> PathBuf {
+        let p = dir.join(name);
+        write_asset(&p, &sample(), &WriteOptions::default()).unwrap();
+        let f = h5file::open(&p, h5file::Mode::ReadWrite).unwrap();
+        edit(&f);
+        f.close().unwrap();
+        p
+    }
+
+    fn replace<T: hdf5::H5Type>(f: &hdf5::File, name: &str, data: &[T]) {
+        f.unlink(name).unwrap();
+        let view = ndarray::ArrayView3::from_shape((3, 5, 7), data).unwrap();
+        f.new_dataset_builder().with_data(&view).create(name).unwrap();
+    }
+
+    #[test]
+    fn wrong_dtypes_and_values_are_refused_on_read() {
+        // Regressions: HDF5 converted an int16 `u` and a float `solid` (0.5 → 0,
+        // the buildings vanished) silently; NaN wind passed.
+        let dir = tempfile::tempdir().unwrap();
+        let n = 105;
+        let cases: Vec<(&str, Box<dyn FnOnce(&hdf5::File)>, &str)> = vec![
+            (
+                "int16 u",
+                Box::new(|f| replace(f, "u", &vec![3i16; n])),
+                "`u` is invalid: stored as int16, expected float32",
+            ),
+            (
+                "float solid",
+                Box::new(|f| replace(f, "solid", &vec![0.5f64; n])),
+                "`solid` is invalid: stored as float64",
+            ),
+            (
+                "solid 2",
+                Box::new(|f| replace(f, "solid", &vec![2u8; n])),
+                "`solid` is invalid: expected 0 or 1, found 2",
+            ),
+            (
+                "NaN v",
+                Box::new(|f| {
+                    let mut v = vec![1.0f32; n];
+                    v[8] = f32::NAN;
+                    replace(f, "v", &v)
+                }),
+                "`v` is invalid: expected finite values, found NaN at (z, y, x) = (0, 1, 1)",
+            ),
+            (
+                "negative k",
+                Box::new(|f| replace(f, "k", &vec![-1.0f32; n])),
+                "`k` is invalid: expected finite non-negative",
+            ),
+            (
+                "shifted x",
+                Box::new(|f| {
+                    f.unlink("x").unwrap();
+                    f.new_dataset_builder().with_data(&[0.0f64; 7]).create("x").unwrap();
+                }),
+                "`x` is invalid: cell centre 0 is 0",
+            ),
+            (
+                "NaN origin",
+                Box::new(|f| {
+                    for a in ["origin", "origin_xyz"] {
+                        f.delete_attr(a).unwrap();
+                        f.new_attr_builder().with_data(&[f64::NAN, 0.0, 0.0]).create(a).unwrap();
+                    }
+                }),
+                "`origin` is invalid: expected three finite numbers",
+            ),
+            (
+                "old and new grid names disagree",
+                Box::new(|f| {
+                    f.delete_attr("spacing").unwrap();
+                    f.new_attr_builder().with_data(&[1.0f64, 1.0, 1.0]).create("spacing").unwrap();
+                }),
+                "`spacing_xyz` is invalid",
+            ),
+            (
+                "converged 2",
+                Box::new(|f| {
+                    f.delete_attr("converged").unwrap();
+                    f.new_attr::<i64>().shape(()).create("converged").unwrap().write_scalar(&2).unwrap();
+                }),
+                "`converged` is invalid: expected 0 or 1, found 2",
+            ),
+        ];
+        for (i, (what, edit, says)) in cases.into_iter().enumerate() {
+            let p = edited(dir.path(), &format!("e{i}.h5"), edit);
+            let e = read_asset(&p).err().unwrap_or_else(|| panic!("{what}: read back")).to_string();
+            assert!(e.contains(&format!("e{i}.h5")) && e.contains(says), "{what}: {e}");
+        }
+    }
+
+    #[test]
+    fn bad_values_are_refused_on_write_before_touching_disk() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("w.h5");
+        let mut cases: Vec<(WindField, &str)> = Vec::new();
+        let mut f = sample();
+        f.u[3] = f32::INFINITY;
+        cases.push((f, "`u` is invalid: expected finite values, found inf"));
+        let mut f = sample();
+        f.solid[0] = 3;
+        cases.push((f, "`solid` is invalid: expected 0 or 1, found 3"));
+        let mut f = sample();
+        f.epsilon[1] = -0.5;
+        cases.push((f, "`epsilon` is invalid"));
+        let mut f = sample();
+        f.grid.origin[1] = f64::NAN;
+        cases.push((f, "`origin` is invalid"));
+        for (f, says) in cases {
+            let e = write_asset(&p, &f, &WriteOptions::default()).unwrap_err().to_string();
+            assert!(e.contains("w.h5") && e.contains(says), "{e}");
+            assert!(!p.exists());
+        }
+    }
+
+    #[test]
+    fn cf_names_and_the_grid_mapping_are_written_and_the_frame_reads_back() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("cf.h5");
+        let frame = LocalFrame::new(24.944290350000003, 60.1715863);
+        write_asset(&p, &sample(), &WriteOptions { frame: Some(frame), ..Default::default() }).unwrap();
+        let h = read_header(&p).unwrap();
+        assert_eq!(h.frame, Some(frame));
+        let f = h5file::open(&p, h5file::Mode::Read).unwrap();
+        let s = |ds: &str, a: &str| -> String {
+            f.dataset(ds)
+                .unwrap()
+                .attr(a)
+                .unwrap()
+                .read_scalar::<VarLenUnicode>()
+                .unwrap()
+                .as_str()
+                .to_string()
+        };
+        assert_eq!(s("u", "standard_name"), "eastward_wind");
+        assert_eq!(s("w", "standard_name"), "upward_air_velocity");
+        assert_eq!(s("z", "positive"), "up");
+        assert_eq!(s("x", "standard_name"), "projection_x_coordinate");
+        assert_eq!(s("solid", "grid_mapping"), "crs");
+        assert!(s("crs", "crs_wkt").contains("Longitude of natural origin\",24.944290350000003"));
+        let shape: Vec<i64> = f.attr("shape_xyz").unwrap().read_raw().unwrap();
+        assert_eq!(shape, vec![7, 5, 3]);
+        // Without a frame there is no grid mapping (and none is invented).
+        let q = dir.path().join("plain.h5");
+        write_asset(&q, &sample(), &WriteOptions::default()).unwrap();
+        assert_eq!(read_header(&q).unwrap().frame, None);
+    }
+
+    #[test]
+    fn assets_without_the_named_grid_attributes_still_read() {
+        // Assets as first shipped carry only `origin`, `spacing`, `shape`.
+        let dir = tempfile::tempdir().unwrap();
+        let p = edited(dir.path(), "old.h5", |f| {
+            for a in ["origin_xyz", "spacing_xyz", "shape_xyz", "axis_order_of_arrays"] {
+                f.delete_attr(a).unwrap();
+            }
+        });
+        assert_eq!(read_asset(&p).unwrap(), sample());
     }
 
     #[test]
