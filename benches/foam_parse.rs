@@ -73,6 +73,14 @@ fn best_of<F: FnMut() -> usize>(n: usize, mut f: F) -> (f64, usize) {
     (best, out)
 }
 
+fn met(ok: bool) -> &'static str {
+    if ok {
+        "met"
+    } else {
+        "NOT met"
+    }
+}
+
 fn fluidfoam_seconds(case: &Path) -> Option<f64> {
     let py = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(".venv/bin/python");
     let code = format!(
@@ -93,17 +101,32 @@ fn main() {
         "OpenFOAM volVectorField parse, {N} cells (best of 3; fluidfoam best of 2), machine: {}",
         std::env::consts::ARCH
     );
-    println!("| format | size MB | teevtol s | teevtol MB/s | teevtol Mcells/s | fluidfoam s | fluidfoam MB/s | speed-up |");
-    println!("|---|---|---|---|---|---|---|---|");
+    println!(
+        "(teevtol on {} rayon threads; `read s` = reading the file's bytes alone, the memory-speed floor)",
+        rayon::current_num_threads()
+    );
+    println!("| format | size MB | read s | teevtol s | teevtol MB/s | teevtol Mcells/s | fluidfoam s | fluidfoam MB/s | speed-up |");
+    println!("|---|---|---|---|---|---|---|---|---|");
+    let mut goals = Vec::new();
     for binary in [false, true] {
         let dir = root.join(if binary { "binary" } else { "ascii" });
         let p = write_case(&dir, binary);
         let mb = std::fs::metadata(&p).unwrap().len() as f64 / 1e6;
+        let (t_read, _) = best_of(3, || std::fs::read(&p).unwrap().len());
         let (t, n) = best_of(3, || read_internal_field(&p, 3, Some(N)).unwrap().len() / 3);
         assert_eq!(n, N);
         let ff = fluidfoam_seconds(&dir);
+        if binary {
+            goals.push(format!("binary >= 2000 MB/s: {:.0} MB/s -> {}", mb / t, met(mb / t >= 2000.0)));
+        } else {
+            let x = ff.map_or(0.0, |s| s / t);
+            goals.push(format!(
+                "ascii <= 0.100 s and >= 20x fluidfoam: {t:.3} s, {x:.1}x -> {}",
+                met(t <= 0.1 && x >= 20.0)
+            ));
+        }
         println!(
-            "| {} | {mb:.1} | {t:.3} | {:.0} | {:.2} | {} | {} | {} |",
+            "| {} | {mb:.1} | {t_read:.3} | {t:.3} | {:.0} | {:.2} | {} | {} | {} |",
             if binary { "binary" } else { "ascii" },
             mb / t,
             N as f64 / t / 1e6,
@@ -111,6 +134,9 @@ fn main() {
             ff.map(|s| format!("{:.0}", mb / s)).unwrap_or("n/a".into()),
             ff.map(|s| format!("{:.1}x", s / t)).unwrap_or("n/a".into()),
         );
+    }
+    for g in goals {
+        println!("goal (issue 15) {g}");
     }
     // Resampling: 1M scattered cell centres in a 1.5 x 2.1 x 0.28 km box onto
     // the Helsinki asset grid (106 x 170 x 10 voxels of 10 m).

@@ -23,6 +23,9 @@ pub const MAX_LIST_VALUES: usize = 1 << 31;
 /// inflated): 4 GiB is an ASCII vector field of ~90 M cells.
 pub const MAX_GZIP_BYTES: u64 = 4 << 30;
 
+/// ASCII lists of at least this many items are parsed on all threads.
+pub const PAR_MIN_ITEMS: usize = 1 << 16;
+
 /// Items a compact `N{v}` list may expand to when the caller knows no bound
 /// (only the fuzz targets and tests: every reader passes one).
 pub const MAX_COMPACT_ITEMS: usize = 1 << 20;
@@ -70,6 +73,37 @@ pub struct FoamFile {
     pub scalar_bytes: usize,
     /// Offset just past the header.
     pub body: usize,
+}
+
+/// An empty vector with room for `n` items whose memory the kernel may back
+/// with transparent huge pages: filling a fresh 24 MB buffer page by page
+/// cost more than parsing it (one fault per 4 KiB); with 2 MiB pages far fewer.
+pub fn big_vec<T>(n: usize) -> Vec<T> {
+    let v: Vec<T> = Vec::with_capacity(n);
+    let bytes = n.saturating_mul(std::mem::size_of::<T>());
+    const HUGE: usize = 2 << 20;
+    if bytes >= 2 * HUGE {
+        let p = v.as_ptr() as usize;
+        let start = (p + HUGE - 1) & !(HUGE - 1);
+        let end = (p + bytes) & !(HUGE - 1);
+        if end > start {
+            // SAFETY: advice only, on whole pages inside this vector's own
+            // allocation; it changes no contents and no mapping.
+            unsafe {
+                libc::madvise(start as *mut libc::c_void, end - start, libc::MADV_HUGEPAGE);
+            }
+        }
+    }
+    v
+}
+
+/// Reads a whole file into a [`big_vec`].
+fn read_file(path: &Path) -> std::io::Result<Vec<u8>> {
+    let mut f = std::fs::File::open(path)?;
+    let len = f.metadata().map(|m| m.len() as usize).unwrap_or(0);
+    let mut v = big_vec(len + 1);
+    f.read_to_end(&mut v)?;
+    Ok(v)
 }
 
 /// Resolves `path` or `path.gz`.
@@ -120,7 +154,7 @@ impl FoamFile {
             path: path.to_path_buf(),
             cause: std::io::Error::new(std::io::ErrorKind::NotFound, "no such file (nor .gz)"),
         })?;
-        let raw = std::fs::read(&real).map_err(FoamError::io(&real))?;
+        let raw = read_file(&real).map_err(FoamError::io(&real))?;
         let bytes = if raw.starts_with(&[0x1f, 0x8b]) { gunzip_capped(&real, &raw, gzip_cap)? } else { raw };
         FoamFile::from_bytes(real, bytes)
     }
@@ -556,23 +590,20 @@ impl<'a> Cursor<'a> {
         if self.f.binary {
             let size = if label { self.f.label_bytes } else { self.f.scalar_bytes };
             let raw = self.binary_items(n, n_comp, size)?;
-            let out: Vec<f64> = match (size, label) {
-                (8, false) => {
-                    raw.chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().unwrap_or([0; 8]))).collect()
-                }
-                (4, false) => raw
-                    .chunks_exact(4)
-                    .map(|c| f32::from_le_bytes(c.try_into().unwrap_or([0; 4])) as f64)
-                    .collect(),
-                (8, true) => raw
-                    .chunks_exact(8)
-                    .map(|c| i64::from_le_bytes(c.try_into().unwrap_or([0; 8])) as f64)
-                    .collect(),
-                _ => raw
-                    .chunks_exact(4)
-                    .map(|c| i32::from_le_bytes(c.try_into().unwrap_or([0; 4])) as f64)
-                    .collect(),
-            };
+            let mut out = big_vec::<f64>(total);
+            match (size, label) {
+                (8, false) => out
+                    .extend(raw.chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().unwrap_or([0; 8])))),
+                (4, false) => out.extend(
+                    raw.chunks_exact(4).map(|c| f32::from_le_bytes(c.try_into().unwrap_or([0; 4])) as f64),
+                ),
+                (8, true) => out.extend(
+                    raw.chunks_exact(8).map(|c| i64::from_le_bytes(c.try_into().unwrap_or([0; 8])) as f64),
+                ),
+                _ => out.extend(
+                    raw.chunks_exact(4).map(|c| i32::from_le_bytes(c.try_into().unwrap_or([0; 4])) as f64),
+                ),
+            }
             if let Some(bad) = out.iter().position(|v| !v.is_finite()) {
                 return Err(self
                     .err("finite binary values", &format!("{} at item {} of {n}", out[bad], bad / n_comp)));
@@ -588,7 +619,13 @@ impl<'a> Cursor<'a> {
                 &format!("only {} bytes before end of file", self.remaining()),
             ));
         }
-        let mut out = Vec::with_capacity(total);
+        if n >= PAR_MIN_ITEMS && rayon::current_num_threads() > 1 {
+            if let Some(out) = self.par_ascii(n, n_comp) {
+                self.expect(b')')?;
+                return Ok(out);
+            }
+        }
+        let mut out = big_vec(total);
         for i in 0..n {
             self.item_into(n_comp, &mut out).map_err(|e| match e {
                 FoamError::Parse { path, line, expected, found } => {
@@ -599,6 +636,73 @@ impl<'a> Cursor<'a> {
         }
         self.expect(b')')?;
         Ok(out)
+    }
+
+    /// An ASCII list body parsed by all threads: the bytes after `(` are cut
+    /// at line starts that begin an item, each piece parsed on its own until
+    /// its end or the list's `)`, the pieces joined in order. `None` whenever
+    /// that is not exactly the `n` items the sequential parse would give (a
+    /// piece that fails, a wrong count): the caller then parses sequentially,
+    /// which also yields the precise error.
+    fn par_ascii(&mut self, n: usize, n_comp: usize) -> Option<Vec<f64>> {
+        use rayon::prelude::*;
+        let b = &self.f.bytes;
+        let (start, end) = (self.pos, b.len());
+        let threads = rayon::current_num_threads().min(16);
+        let starts_item = |c: u8| {
+            if n_comp == 1 {
+                c.is_ascii_digit() || matches!(c, b'-' | b'+' | b'.')
+            } else {
+                c == b'('
+            }
+        };
+        let mut cuts = vec![start];
+        for t in 1..threads {
+            let mut p = (start + (end - start) / threads * t).max(*cuts.last()?);
+            loop {
+                p += b[p..].iter().position(|&c| c == b'\n')? + 1;
+                if b.get(p).is_some_and(|&c| starts_item(c)) {
+                    break;
+                }
+            }
+            cuts.push(p);
+        }
+        cuts.push(end);
+        let want = n * n_comp;
+        let f = self.f;
+        let parts: Vec<Option<(Vec<f64>, Option<usize>)>> = (0..cuts.len() - 1)
+            .into_par_iter()
+            .map(|i| {
+                let mut c = Cursor { f, pos: cuts[i] };
+                let mut vals = Vec::with_capacity(want.min((cuts[i + 1] - cuts[i]) / 2 + 1));
+                loop {
+                    c.ws();
+                    if c.pos >= cuts[i + 1] {
+                        return Some((vals, None));
+                    }
+                    if c.peek() == Some(b')') {
+                        return Some((vals, Some(c.pos)));
+                    }
+                    if vals.len() >= want {
+                        return None;
+                    }
+                    c.item_into(n_comp, &mut vals).ok()?;
+                }
+            })
+            .collect();
+        let mut out = big_vec(want);
+        for part in parts {
+            let (vals, closed) = part?;
+            out.extend_from_slice(&vals);
+            if let Some(p) = closed {
+                if out.len() != want {
+                    return None;
+                }
+                self.pos = p;
+                return Some(out);
+            }
+        }
+        None
     }
 
     /// The `n`·`n_comp` raw items of `size` bytes after `(`, cursor moved past them.
@@ -874,6 +978,36 @@ mod tests {
         let f = file(b"FoamFile { format ascii; class labelList; }\n3 ( 1 5 3 )");
         let e = f.cursor().label_list_len(Len::Any, 4, "cells").unwrap_err().to_string();
         assert!(e.contains("labels in 0..4 (cells)") && e.contains("5 at item 1 of 3"), "{e}");
+    }
+
+    #[test]
+    fn parallel_ascii_parse_equals_the_sequential_one_and_falls_back_on_errors() {
+        let n = PAR_MIN_ITEMS + 1234;
+        let mut t = String::from("FoamFile { format ascii; class vectorField; }\n");
+        t += &format!("{n}\n(\n");
+        for i in 0..n {
+            t += &format!("({} {}.5 -{}e-3)\n", i, i % 7, i % 13);
+            if i == 40_000 {
+                t += "// a comment line inside the list\n/* and\n(9 9 9)\n a block */\n";
+            }
+        }
+        t += ")\n;\nboundaryField { b { value nonuniform List<vector> 1((1 2 3)); } }\n";
+        let f = file(t.as_bytes());
+        let mut c = f.cursor();
+        let v = c.number_list(3, false).unwrap();
+        assert_eq!(v.len(), 3 * n);
+        for i in [0, 1, 40_000, 40_001, n - 1] {
+            assert_eq!(&v[3 * i..3 * i + 3], &[i as f64, (i % 7) as f64 + 0.5, -((i % 13) as f64) * 1e-3]);
+        }
+        assert_eq!(c.peek(), Some(b'\n'), "cursor just past the list's `)`");
+        // One item short: the count is wrong, reported by the sequential parse.
+        let short = t.replacen(&format!("{n}\n("), &format!("{}\n(", n + 1), 1);
+        let e = file(short.as_bytes()).cursor().number_list(3, false).err().map(|e| e.to_string());
+        assert!(e.as_ref().is_some_and(|e| e.contains(&format!("item {n} of {}", n + 1))), "{e:?}");
+        let k = 50_000;
+        let bad = t.replacen(&format!("({k} {}.5", k % 7), &format!("({k} nan"), 1);
+        let e = file(bad.as_bytes()).cursor().number_list(3, false).err().map(|e| e.to_string());
+        assert!(e.as_ref().is_some_and(|e| e.contains("finite") && e.contains("item 50000")), "{e:?}");
     }
 
     #[test]
