@@ -47,6 +47,20 @@ impl StepBuffers {
     }
 }
 
+/// When a training-mode env that ended starts its next episode.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Autoreset {
+    /// In the step that ended it: that step returns the new episode's first
+    /// observation and the last one goes to [`BatchEnv::final_obs`]
+    /// (Gymnasium `SAME_STEP`, Stable-Baselines3).
+    #[default]
+    SameStep,
+    /// In the following step, whose action is ignored: it returns the new
+    /// first observation with reward 0 and both flags false (Gymnasium's
+    /// default `NEXT_STEP`, which its observation wrappers require).
+    NextStep,
+}
+
 /// Per-env state. What every step touches stays inline; what only resets,
 /// gusts and evaluation touch is boxed, so the hot array stays small
 /// (≈ 2 cache lines per env) at large batch sizes.
@@ -55,6 +69,8 @@ struct Slot {
     episode: Episode,
     /// Evaluation mode: the episode ended and the env is frozen.
     finished: bool,
+    /// [`Autoreset::NextStep`]: the episode ended; the next step resets.
+    pending_reset: bool,
     cold: Box<ColdSlot>,
 }
 
@@ -79,6 +95,7 @@ pub struct BatchEnv {
     slots: Vec<Slot>,
     final_obs: Vec<f32>,
     evaluation: bool,
+    autoreset: Autoreset,
     curriculum: Curriculum,
     shaping: ShapingTable,
     counts: CauseCounts,
@@ -146,6 +163,7 @@ impl BatchEnv {
             .map(|i| Slot {
                 episode: proto.clone(),
                 finished: false,
+                pending_reset: false,
                 cold: Box::new(ColdSlot {
                     rng: env_rng(seed, i),
                     last_info: EpisodeInfo::default(),
@@ -161,6 +179,7 @@ impl BatchEnv {
             slots,
             final_obs: vec![0.0; n * OBS_DIM],
             evaluation,
+            autoreset: Autoreset::SameStep,
             counts: [0; Termination::NAMES.len()],
             seed,
             world,
@@ -181,6 +200,15 @@ impl BatchEnv {
 
     pub fn is_evaluation(&self) -> bool {
         self.evaluation
+    }
+
+    pub fn autoreset(&self) -> Autoreset {
+        self.autoreset
+    }
+
+    /// Chooses when training-mode envs restart (evaluation mode never does).
+    pub fn set_autoreset(&mut self, mode: Autoreset) {
+        self.autoreset = mode;
     }
 
     /// Seed given at construction or at the last seeded reset.
@@ -214,6 +242,7 @@ impl BatchEnv {
             } else {
                 redraw(world, curriculum, slot);
             }
+            slot.pending_reset = false;
             slot.episode.write_obs(world, world.model.config().battery_j, o);
         });
         Ok(())
@@ -260,6 +289,7 @@ impl BatchEnv {
         let rules = &self.rules;
         let curriculum = &self.curriculum;
         let evaluation = self.evaluation;
+        let next_step = self.autoreset == Autoreset::NextStep;
         // Chunks of CHUNK envs: first every env's target record is
         // prefetched, then the envs are stepped, so their cache misses overlap.
         const CHUNK: usize = 32;
@@ -287,6 +317,7 @@ impl BatchEnv {
                         rules,
                         curriculum,
                         evaluation,
+                        next_step,
                         slot,
                         a.into() as usize,
                         o,
@@ -380,6 +411,7 @@ fn step_one(
     rules: &Rules,
     curriculum: &Curriculum,
     evaluation: bool,
+    next_step: bool,
     slot: &mut Slot,
     a: usize,
     o: &mut [f32],
@@ -389,6 +421,15 @@ fn step_one(
     tr: &mut bool,
 ) {
     if slot.finished {
+        *r = 0.0;
+        *te = false;
+        *tr = false;
+        return;
+    }
+    if slot.pending_reset {
+        slot.pending_reset = false;
+        redraw(world, curriculum, slot);
+        slot.episode.write_obs(world, rules.battery_j, o);
         *r = 0.0;
         *te = false;
         *tr = false;
@@ -409,6 +450,8 @@ fn step_one(
         fo.copy_from_slice(o);
         if evaluation {
             slot.finished = true;
+        } else if next_step {
+            slot.pending_reset = true;
         } else {
             redraw(world, curriculum, slot);
             slot.episode.write_obs(world, rules.battery_j, o);
@@ -427,5 +470,62 @@ fn check_len(what: &'static str, found: usize, expected: usize) -> Result<(), Fl
         Ok(())
     } else {
         Err(FlightError::BufferLength { what, found, expected })
+    }
+}
+
+#[cfg(test)]
+mod autoreset_tests {
+    use super::*;
+    use crate::flight::synthetic::{synthetic_world, SyntheticSpec};
+    use crate::flight::EnergyConfig;
+
+    /// Next-step mode: the ending step returns the last observation itself,
+    /// the following step ignores its action and returns a fresh start; the
+    /// episodes and their order match same-step mode for the same seed.
+    #[test]
+    fn next_step_resets_one_step_later_with_the_same_episodes() {
+        let world = synthetic_world(&SyntheticSpec::default(), &EnergyConfig::default());
+        let cfg = EnvConfig::default();
+        let n = 16;
+        let mut same = BatchEnv::new(world.clone(), &cfg, n, 5).unwrap();
+        let mut next = BatchEnv::new(world, &cfg, n, 5).unwrap();
+        next.set_autoreset(Autoreset::NextStep);
+        let (mut bs, mut bn) = (StepBuffers::new(n), StepBuffers::new(n));
+        let mut pending = vec![false; n];
+        let mut ended = 0;
+        for t in 0..200usize {
+            let acts: Vec<u8> = (0..n).map(|i| ((t * 7 + i * 3) % 27) as u8).collect();
+            // Next-step envs that must reset get a step of their own first.
+            if pending.iter().any(|&p| p) {
+                let before = bn.obs.clone();
+                next.step(&acts, &mut bn).unwrap();
+                for i in 0..n {
+                    let row = i * OBS_DIM..(i + 1) * OBS_DIM;
+                    if pending[i] {
+                        assert_eq!(bn.obs[row.clone()], bs.obs[row], "env {i} restarts where same-step did");
+                        assert!(bn.reward[i] == 0.0 && !bn.terminated[i] && !bn.truncated[i]);
+                    } else {
+                        assert_ne!(bn.obs[row.clone()], before[row], "env {i} moved");
+                    }
+                }
+                // Keep the two batches in lockstep: re-step the others in same-step mode.
+                break;
+            }
+            same.step(&acts, &mut bs).unwrap();
+            next.step(&acts, &mut bn).unwrap();
+            for i in 0..n {
+                let row = i * OBS_DIM..(i + 1) * OBS_DIM;
+                assert_eq!(bs.reward[i], bn.reward[i]);
+                assert_eq!((bs.terminated[i], bs.truncated[i]), (bn.terminated[i], bn.truncated[i]));
+                if bs.terminated[i] || bs.truncated[i] {
+                    assert_eq!(bn.obs[row.clone()], same.final_obs()[row], "env {i}: the last observation");
+                    pending[i] = true;
+                    ended += 1;
+                } else {
+                    assert_eq!(bn.obs[row.clone()], bs.obs[row]);
+                }
+            }
+        }
+        assert!(ended > 0, "some episode ended");
     }
 }

@@ -29,7 +29,7 @@ pub mod synthetic;
 
 pub use actions::{action_index, action_offset, move_actions, ACTION_OFFSETS, N_ACTIONS, STAY_ACTION};
 pub use assets::{load_world, pools_of, AssetWorld};
-pub use batch::{BatchEnv, CauseCounts, EvalEpisode, StepBuffers};
+pub use batch::{Autoreset, BatchEnv, CauseCounts, EvalEpisode, StepBuffers};
 pub use config::{CurriculumConfig, EnvConfig, FlightConfig, RewardConfig, Strategy};
 pub use curriculum::{Curriculum, OdDraw, OdPair, OdPools, ShapingTable, STAGE_NAMES};
 pub use energy::{EnergyConfig, EnergyMode, EnergyModel, MoveCost};
