@@ -1,15 +1,14 @@
 //! `World.from_assets`: the crate's asset loader, wrapped.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use pyo3::PyResult;
 use teevtol::flight::{load_world, FlightConfig, OdPair};
 
-use crate::{value_err, NamedPair, PyWorld};
+use crate::{value_err, NamedPair, PyWorld, Recipe};
 
-pub(crate) fn load(wind_paths: &[String], od: &str, config: FlightConfig) -> PyResult<PyWorld> {
-    let paths: Vec<PathBuf> = wind_paths.iter().map(PathBuf::from).collect();
-    let aw = load_world(&paths, od.as_ref(), &config.energy).map_err(value_err)?;
+pub(crate) fn load(wind_paths: &[PathBuf], od: &Path, config: FlightConfig) -> PyResult<PyWorld> {
+    let aw = load_world(wind_paths, od, &config.energy).map_err(value_err)?;
     let eval_pairs = aw
         .od
         .eval
@@ -24,5 +23,9 @@ pub(crate) fn load(wind_paths: &[String], od: &str, config: FlightConfig) -> PyR
             distance_m: e.distance_m,
         })
         .collect();
-    Ok(PyWorld { world: aw.world, config, eval_pairs })
+    // The files were just read, so they exist and canonicalize.
+    let absolute = |p: &Path| std::fs::canonicalize(p).unwrap_or_else(|_| p.to_owned());
+    let recipe =
+        Recipe::Assets { wind_paths: wind_paths.iter().map(|p| absolute(p)).collect(), od: absolute(od) };
+    Ok(PyWorld { world: aw.world, config, eval_pairs, recipe })
 }

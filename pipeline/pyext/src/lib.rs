@@ -2,18 +2,18 @@
 //! here is glue: worlds are built, stepped and costed by the `teevtol`
 //! crate; this file converts arguments and results to and from numpy.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1};
 use pyo3::exceptions::{PyIndexError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList};
+use pyo3::types::{PyDict, PyList, PyTuple};
 
 use teevtol::flight::synthetic::{synthetic_world, SyntheticSpec};
 use teevtol::flight::{
-    BatchEnv, EpisodeInfo, EvalEpisode, FlightConfig, FlightEnv, OdPair, PathRecord, Strategy, Termination,
-    World, ACTION_OFFSETS, N_ACTIONS, OBS_DIM, OBS_NAMES, OBS_VERSION, STAGE_NAMES, STAY_ACTION,
+    Autoreset, BatchEnv, EpisodeInfo, EvalEpisode, FlightConfig, FlightEnv, OdPair, PathRecord, Strategy,
+    Termination, World, ACTION_OFFSETS, N_ACTIONS, OBS_DIM, OBS_NAMES, OBS_VERSION, STAGE_NAMES, STAY_ACTION,
 };
 
 mod assets;
@@ -78,12 +78,26 @@ pub(crate) struct NamedPair {
     pub distance_m: f64,
 }
 
+/// How a world was built, so that pickling sends the recipe (a few paths or
+/// numbers) and the receiving process rebuilds it, instead of shipping
+/// hundreds of MB of fields through a pipe.
+#[derive(Clone, Debug)]
+pub(crate) enum Recipe {
+    Synthetic(SyntheticSpec),
+    /// Absolute paths, so a worker with another working directory finds them.
+    Assets {
+        wind_paths: Vec<PathBuf>,
+        od: PathBuf,
+    },
+}
+
 /// Wind fields + OD pools + energy model, shared by every env built on it.
 #[pyclass(name = "World", module = "teevtol._teevtol", frozen)]
 pub struct PyWorld {
     pub(crate) world: Arc<World>,
     pub(crate) config: FlightConfig,
     pub(crate) eval_pairs: Vec<NamedPair>,
+    pub(crate) recipe: Recipe,
 }
 
 impl PyWorld {
@@ -145,7 +159,36 @@ impl PyWorld {
                 pair: p,
             })
             .collect();
-        Ok(PyWorld { world, config, eval_pairs })
+        Ok(PyWorld { world, config, eval_pairs, recipe: Recipe::Synthetic(spec) })
+    }
+
+    /// Pickling sends how the world was built; unpickling rebuilds it (asset
+    /// worlds re-read their files, which must exist where the copy is made,
+    /// as with `AsyncVectorEnv` workers on the same machine).
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let py = slf.py();
+        let me = slf.get();
+        let cls = slf.get_type();
+        let config = py.import("json")?.call_method1("loads", (me.config_json()?,))?;
+        match &me.recipe {
+            Recipe::Synthetic(s) => {
+                let args = (
+                    (s.shape[0], s.shape[1], s.shape[2]),
+                    s.spacing_m,
+                    (s.wind_m_s[0], s.wind_m_s[1]),
+                    s.n_fields,
+                    s.n_pairs,
+                    s.building_cover,
+                    s.seed,
+                    config,
+                );
+                Ok((cls.getattr("synthetic")?, args.into_pyobject(py)?))
+            }
+            Recipe::Assets { wind_paths, od } => {
+                let args = (wind_paths.clone(), od.clone(), config);
+                Ok((cls.getattr("from_assets")?, args.into_pyobject(py)?))
+            }
+        }
     }
 
     /// Worlds are immutable: copies share the Rust object (gym.make deep-copies kwargs).
@@ -157,10 +200,15 @@ impl PyWorld {
         slf
     }
 
-    /// Wind assets (teevtol-wind/1 HDF5) on one grid plus an OD set JSON.
+    /// Wind assets (teevtol-wind/1 HDF5) on one grid plus an OD set JSON;
+    /// paths as `str` or `os.PathLike`.
     #[staticmethod]
     #[pyo3(signature = (wind_paths, od, config=None))]
-    fn from_assets(wind_paths: Vec<String>, od: String, config: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+    fn from_assets(
+        wind_paths: Vec<PathBuf>,
+        od: PathBuf,
+        config: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
         let config = config_from_py(config, None)?;
         assets::load(&wind_paths, &od, config)
     }
@@ -495,26 +543,168 @@ impl PyFlightEnv {
     }
 }
 
-/// N envs stepped in parallel in Rust (behind `UrbanWindVectorEnv`).
+/// The arrays one batched step writes, allocated once: Rust fills them in
+/// place with the GIL released and `step` hands back the same objects.
+struct StepArrays {
+    obs: Py<PyArray2<f32>>,
+    reward: Py<PyArray1<f32>>,
+    terminated: Py<PyArray1<bool>>,
+    truncated: Py<PyArray1<bool>>,
+}
+
+impl StepArrays {
+    fn new(py: Python<'_>, n: usize) -> Self {
+        StepArrays {
+            obs: PyArray2::zeros(py, [n, OBS_DIM], false).unbind(),
+            reward: PyArray1::zeros(py, n, false).unbind(),
+            terminated: PyArray1::zeros(py, n, false).unbind(),
+            truncated: PyArray1::zeros(py, n, false).unbind(),
+        }
+    }
+}
+
+/// Per-env info of the most recently finished episode, as arrays [N] kept in
+/// one dict; rows are rewritten only for the envs that just ended.
+struct EpisodeArrays {
+    dict: Py<PyDict>,
+    f64s: [(&'static str, Py<PyArray1<f64>>); 4],
+    i64s: [(&'static str, Py<PyArray1<i64>>); 4],
+    cause: Py<PyArray1<u8>>,
+}
+
+impl EpisodeArrays {
+    const F64: [&'static str; 4] = ["energy_j", "time_s", "path_m", "return"];
+    const I64: [&'static str; 4] = ["steps", "field", "stage", "pair_id"];
+
+    fn new(py: Python<'_>, n: usize) -> PyResult<Self> {
+        let dict = PyDict::new(py);
+        let f64s = Self::F64.map(|k| (k, PyArray1::<f64>::zeros(py, n, false).unbind()));
+        let i64s = Self::I64.map(|k| (k, PyArray1::<i64>::zeros(py, n, false).unbind()));
+        let cause = PyArray1::<u8>::zeros(py, n, false).unbind();
+        for (k, a) in &f64s {
+            dict.set_item(*k, a.bind(py))?;
+        }
+        for (k, a) in &i64s {
+            dict.set_item(*k, a.bind(py))?;
+        }
+        dict.set_item("cause", cause.bind(py))?;
+        Ok(EpisodeArrays { dict: dict.unbind(), f64s, i64s, cause })
+    }
+
+    fn fill(&self, py: Python<'_>, env: &BatchEnv, rows: &[usize]) -> PyResult<()> {
+        let f: [fn(&EpisodeInfo) -> f64; 4] =
+            [|i| i.energy_j, |i| i.time_s, |i| i.path_m, |i| i.episode_return];
+        let g: [fn(&EpisodeInfo) -> i64; 4] = [
+            |i| i.steps.into(),
+            |i| i.field.into(),
+            |i| i.stage.into(),
+            |i| if i.pair_id == u32::MAX { -1 } else { i.pair_id.into() },
+        ];
+        for ((_, a), get) in self.f64s.iter().zip(f) {
+            let mut w = a.bind(py).readwrite();
+            let s = w.as_slice_mut()?;
+            rows.iter().for_each(|&r| s[r] = get(env.last_info(r)));
+        }
+        for ((_, a), get) in self.i64s.iter().zip(g) {
+            let mut w = a.bind(py).readwrite();
+            let s = w.as_slice_mut()?;
+            rows.iter().for_each(|&r| s[r] = get(env.last_info(r)));
+        }
+        let mut w = self.cause.bind(py).readwrite();
+        let s = w.as_slice_mut()?;
+        rows.iter().for_each(|&r| s[r] = env.last_info(r).cause as u8);
+        Ok(())
+    }
+}
+
+fn parse_autoreset(mode: &str) -> PyResult<Autoreset> {
+    match mode {
+        "same_step" => Ok(Autoreset::SameStep),
+        "next_step" => Ok(Autoreset::NextStep),
+        _ => Err(value_err(format!("autoreset must be \"same_step\" or \"next_step\"; got {mode:?}"))),
+    }
+}
+
+/// N envs stepped in parallel in Rust (behind `UrbanWindVectorEnv` and the
+/// Stable-Baselines3 `VecEnv`).
+///
+/// Zero-copy: `reset`/`step` write into numpy arrays allocated once and
+/// return those same objects. Training mode alternates two sets, so the
+/// arrays of one step stay intact through the next step (Stable-Baselines3
+/// stores the previous observation after stepping) and are overwritten by
+/// the one after; evaluation mode keeps one set, so frozen rows stay frozen.
 #[pyclass(name = "BatchEnv", module = "teevtol._teevtol")]
 pub struct PyBatchEnv {
     env: BatchEnv,
+    sets: Vec<StepArrays>,
+    current: usize,
+    final_obs: Py<PyArray2<f32>>,
+    done: Py<PyArray1<bool>>,
+    episode: EpisodeArrays,
+    /// Rows of the envs that ended in the latest step (reused allocation).
+    ended: Vec<usize>,
+}
+
+impl PyBatchEnv {
+    fn wrap(py: Python<'_>, env: BatchEnv) -> PyResult<Self> {
+        let n = env.num_envs();
+        let sets = (0..if env.is_evaluation() { 1 } else { 2 }).map(|_| StepArrays::new(py, n)).collect();
+        let me = PyBatchEnv {
+            sets,
+            current: 0,
+            final_obs: PyArray2::zeros(py, [n, OBS_DIM], false).unbind(),
+            done: PyArray1::zeros(py, n, false).unbind(),
+            episode: EpisodeArrays::new(py, n)?,
+            ended: Vec::with_capacity(n),
+            env,
+        };
+        me.episode.fill(py, &me.env, &(0..n).collect::<Vec<_>>())?;
+        Ok(me)
+    }
+
+    /// After a step: the done mask, the final observations (same-step mode)
+    /// and the episode infos of the envs that ended.
+    fn collect_ended(&mut self, py: Python<'_>) -> PyResult<()> {
+        let set = &self.sets[self.current];
+        let (te, tr) = (set.terminated.bind(py).readonly(), set.truncated.bind(py).readonly());
+        let (te, tr) = (te.as_slice()?, tr.as_slice()?);
+        let mut done = self.done.bind(py).readwrite();
+        let done = done.as_slice_mut()?;
+        self.ended.clear();
+        for (i, d) in done.iter_mut().enumerate() {
+            *d = te[i] || tr[i];
+            if *d {
+                self.ended.push(i);
+            }
+        }
+        let mut fo = self.final_obs.bind(py).readwrite();
+        let fo = fo.as_slice_mut()?;
+        let src = self.env.final_obs();
+        for &i in &self.ended {
+            let row = i * OBS_DIM..(i + 1) * OBS_DIM;
+            fo[row.clone()].copy_from_slice(&src[row]);
+        }
+        self.episode.fill(py, &self.env, &self.ended)
+    }
 }
 
 #[pymethods]
 impl PyBatchEnv {
     #[new]
-    #[pyo3(signature = (world, num_envs, seed=0, strategy=None, config=None))]
+    #[pyo3(signature = (world, num_envs, seed=0, strategy=None, config=None, autoreset="same_step"))]
     fn new(
+        py: Python<'_>,
         world: &PyWorld,
         num_envs: usize,
         seed: u64,
         strategy: Option<&str>,
         config: Option<&Bound<'_, PyAny>>,
+        autoreset: &str,
     ) -> PyResult<Self> {
         let cfg = config_of(world, config, strategy)?;
-        let env = BatchEnv::new(world.world.clone(), &cfg.env, num_envs, seed).map_err(value_err)?;
-        Ok(PyBatchEnv { env })
+        let mut env = BatchEnv::new(world.world.clone(), &cfg.env, num_envs, seed).map_err(value_err)?;
+        env.set_autoreset(parse_autoreset(autoreset)?);
+        Self::wrap(py, env)
     }
 
     /// Evaluation mode over `cases = [(field, origin, dest), ...]`.
@@ -522,6 +712,7 @@ impl PyBatchEnv {
     #[pyo3(signature = (world, cases, strategy=None, config=None))]
     #[allow(clippy::type_complexity)]
     fn evaluation(
+        py: Python<'_>,
         world: &PyWorld,
         cases: Vec<(usize, (usize, usize, usize), (usize, usize, usize))>,
         strategy: Option<&str>,
@@ -533,7 +724,7 @@ impl PyBatchEnv {
             .map(|&(field, o, d)| EvalEpisode { field, pair: OdPair { origin: cell3(o), dest: cell3(d) } })
             .collect();
         let env = BatchEnv::evaluation(world.world.clone(), &cfg.env, &episodes).map_err(value_err)?;
-        Ok(PyBatchEnv { env })
+        Self::wrap(py, env)
     }
 
     #[getter]
@@ -546,10 +737,26 @@ impl PyBatchEnv {
         self.env.is_evaluation()
     }
 
+    /// `"same_step"` (the default) or `"next_step"`; see `teevtol::flight::Autoreset`.
+    #[getter]
+    fn autoreset(&self) -> &'static str {
+        match self.env.autoreset() {
+            Autoreset::SameStep => "same_step",
+            Autoreset::NextStep => "next_step",
+        }
+    }
+
+    #[setter]
+    fn set_autoreset(&mut self, mode: &str) -> PyResult<()> {
+        self.env.set_autoreset(parse_autoreset(mode)?);
+        Ok(())
+    }
+
+    /// Observations [N, 22] float32 of the restarted envs (a reused array).
     #[pyo3(signature = (seed=None))]
     fn reset<'py>(&mut self, py: Python<'py>, seed: Option<u64>) -> PyResult<Bound<'py, PyArray2<f32>>> {
-        let n = self.env.num_envs();
-        let obs = PyArray2::<f32>::zeros(py, [n, OBS_DIM], false);
+        self.current = 0;
+        let obs = self.sets[0].obs.bind(py).clone();
         {
             let mut w = obs.readwrite();
             let o = w.as_slice_mut()?;
@@ -560,7 +767,8 @@ impl PyBatchEnv {
     }
 
     /// `(obs [N,22] f32, reward [N] f32, terminated [N] bool, truncated [N] bool, n_done)`;
-    /// Rust writes straight into the new numpy arrays with the GIL released.
+    /// Rust writes into this env's reused arrays with the GIL released
+    /// (`actions`: int64 [N], contiguous).
     #[allow(clippy::type_complexity)]
     fn step<'py>(
         &mut self,
@@ -573,11 +781,10 @@ impl PyBatchEnv {
         Bound<'py, PyArray1<bool>>,
         usize,
     )> {
-        let n = self.env.num_envs();
-        let obs = PyArray2::<f32>::zeros(py, [n, OBS_DIM], false);
-        let rew = PyArray1::<f32>::zeros(py, n, false);
-        let term = PyArray1::<bool>::zeros(py, n, false);
-        let trunc = PyArray1::<bool>::zeros(py, n, false);
+        let next = (self.current + 1) % self.sets.len();
+        let set = &self.sets[next];
+        let (obs, rew, term, trunc) =
+            (set.obs.bind(py), set.reward.bind(py), set.terminated.bind(py), set.truncated.bind(py));
         let n_done = {
             let a = actions.as_slice()?;
             let (mut wo, mut wr, mut wte, mut wtr) =
@@ -587,38 +794,40 @@ impl PyBatchEnv {
             let env = &mut self.env;
             py.detach(|| env.step_into(a, o, r, te, tr)).map_err(value_err)?
         };
-        Ok((obs, rew, term, trunc, n_done))
+        let out = (obs.clone(), rew.clone(), term.clone(), trunc.clone(), n_done);
+        self.current = next;
+        if n_done > 0 {
+            self.collect_ended(py)?;
+        }
+        Ok(out)
     }
 
-    /// Last observations of the envs that ended in the latest step, [N, 22]
-    /// (rows of other envs are stale).
-    fn final_obs<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f32>>> {
-        PyArray1::from_slice(py, self.env.final_obs()).reshape([self.env.num_envs(), OBS_DIM])
+    /// Last observations [N, 22] of the envs that ended in the latest step
+    /// (other rows keep older values); a reused array.
+    fn final_obs<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f32>> {
+        self.final_obs.bind(py).clone()
     }
 
-    /// Most recent finished episode of every env, as arrays [N].
-    fn episode_info<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let n = self.env.num_envs();
-        let infos: Vec<&EpisodeInfo> = (0..n).map(|i| self.env.last_info(i)).collect();
-        let d = PyDict::new(py);
-        let f64s = |f: fn(&EpisodeInfo) -> f64| infos.iter().map(|i| f(i)).collect::<Vec<f64>>();
-        let i64s = |f: fn(&EpisodeInfo) -> i64| infos.iter().map(|i| f(i)).collect::<Vec<i64>>();
-        d.set_item("energy_j", PyArray1::from_vec(py, f64s(|i| i.energy_j)))?;
-        d.set_item("time_s", PyArray1::from_vec(py, f64s(|i| i.time_s)))?;
-        d.set_item("path_m", PyArray1::from_vec(py, f64s(|i| i.path_m)))?;
-        d.set_item("return", PyArray1::from_vec(py, f64s(|i| i.episode_return)))?;
-        d.set_item("steps", PyArray1::from_vec(py, i64s(|i| i.steps as i64)))?;
-        d.set_item("field", PyArray1::from_vec(py, i64s(|i| i.field as i64)))?;
-        d.set_item("stage", PyArray1::from_vec(py, i64s(|i| i.stage as i64)))?;
-        d.set_item(
-            "pair_id",
-            PyArray1::from_vec(py, i64s(|i| if i.pair_id == u32::MAX { -1 } else { i.pair_id as i64 })),
-        )?;
-        d.set_item(
-            "cause",
-            PyArray1::from_vec(py, infos.iter().map(|i| i.cause as u8).collect::<Vec<u8>>()),
-        )?;
-        Ok(d)
+    /// `terminated | truncated` of the latest step that ended an episode; a
+    /// reused array, rewritten only by steps with `n_done > 0`.
+    fn done_mask<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<bool>> {
+        self.done.bind(py).clone()
+    }
+
+    /// Most recent finished episode of every env, as arrays [N]: the reused
+    /// dict that each step updates for the envs that ended (`copy=True` for
+    /// a snapshot).
+    #[pyo3(signature = (copy=true))]
+    fn episode_info<'py>(&self, py: Python<'py>, copy: bool) -> PyResult<Bound<'py, PyDict>> {
+        let d = self.episode.dict.bind(py);
+        if !copy {
+            return Ok(d.clone());
+        }
+        let out = PyDict::new(py);
+        for (k, v) in d.iter() {
+            out.set_item(k, v.call_method0("copy")?)?;
+        }
+        Ok(out)
     }
 
     /// Evaluation mode: every env's path (cells, per-move energy and time) and cause.
