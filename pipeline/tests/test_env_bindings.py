@@ -57,7 +57,8 @@ def test_single_env_is_seeded_and_reports_episodes(world):
 
 def test_vector_env_same_step_autoreset_and_info(world):
     n = 64
-    venv = teevtol.UrbanWindVectorEnv(world, num_envs=n, strategy="all", seed=1)
+    venv = teevtol.UrbanWindVectorEnv(world, num_envs=n, strategy="all", seed=1,
+                                      autoreset_mode=gym.vector.AutoresetMode.SAME_STEP)
     obs, _ = venv.reset(seed=1)
     assert obs.shape == (n, 22) and obs.dtype == np.float32
     rng = np.random.default_rng(0)
@@ -69,7 +70,8 @@ def test_vector_env_same_step_autoreset_and_info(world):
         if done.any():
             ended += int(done.sum())
             assert np.array_equal(info["_final_obs"], done)
-            ep = info["episode"]
+            assert np.array_equal(info["_flight"], done)
+            ep = info["flight"]
             assert set(ep) >= {"energy_j", "time_s", "path_m", "steps", "cause", "return", "field", "stage"}
             assert np.all(ep["cause"][done] > 0)
             # The new episode starts fresh: no energy of the last moves yet.

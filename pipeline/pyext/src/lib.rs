@@ -18,6 +18,7 @@ use teevtol::flight::{
 
 mod assets;
 mod plan;
+mod rules;
 
 fn value_err(e: impl std::fmt::Display) -> PyErr {
     PyValueError::new_err(e.to_string())
@@ -939,6 +940,7 @@ fn _teevtol(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("ACTION_OFFSETS", PyArray1::from_vec(py, offsets).reshape([N_ACTIONS, 3])?)?;
     m.add_function(wrap_pyfunction!(action_index, m)?)?;
     m.add_function(wrap_pyfunction!(default_config_json, m)?)?;
+    rules::register(m)?;
     m.add_class::<PyWorld>()?;
     m.add_class::<PyFlightEnv>()?;
     m.add_class::<PyBatchEnv>()?;

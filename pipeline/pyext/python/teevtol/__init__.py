@@ -15,22 +15,30 @@ from ._teevtol import (
     OBS_DIM,
     OBS_NAMES,
     OBS_VERSION,
+    PAPER_FIELDS,
     STAGE_NAMES,
     STAY_ACTION,
     STRATEGIES,
+    TABLE1_FIELDS,
+    TABLE2_FIELDS,
     TERMINATION_NAMES,
     BatchEnv,
     FlightEnv,
     World,
     action_index,
     default_config_json,
+    gap_pct,
 )
-from .envs import UrbanWindEnv, UrbanWindVectorEnv
+from .envs import INFO_KEY, UrbanWindEnv, UrbanWindVectorEnv
+from .worlds import assets_dir, load_config, load_world
 
 OBS_NAMES = tuple(OBS_NAMES)
 STRATEGIES = tuple(STRATEGIES)
 STAGE_NAMES = tuple(STAGE_NAMES)
 TERMINATION_NAMES = tuple(TERMINATION_NAMES)
+PAPER_FIELDS = tuple(PAPER_FIELDS)
+TABLE1_FIELDS = tuple(TABLE1_FIELDS)
+TABLE2_FIELDS = tuple(TABLE2_FIELDS)
 ACTION_OFFSETS.flags.writeable = False
 
 
@@ -41,7 +49,8 @@ def default_config():
 
 ENV_ID = "teevtol/UrbanWind-v0"
 if ENV_ID not in _gym.registry:
-    _gym.register(id=ENV_ID, entry_point="teevtol.envs:UrbanWindEnv")
+    _gym.register(id=ENV_ID, entry_point="teevtol.envs:UrbanWindEnv",
+                  vector_entry_point="teevtol.envs:UrbanWindVectorEnv")
 
 __all__ = [
     "ACTION_OFFSETS",
@@ -49,16 +58,24 @@ __all__ = [
     "OBS_DIM",
     "OBS_NAMES",
     "OBS_VERSION",
+    "PAPER_FIELDS",
     "STAGE_NAMES",
     "STAY_ACTION",
     "STRATEGIES",
+    "TABLE1_FIELDS",
+    "TABLE2_FIELDS",
     "TERMINATION_NAMES",
     "ENV_ID",
+    "INFO_KEY",
     "BatchEnv",
     "FlightEnv",
     "World",
     "UrbanWindEnv",
     "UrbanWindVectorEnv",
     "action_index",
+    "assets_dir",
     "default_config",
+    "gap_pct",
+    "load_config",
+    "load_world",
 ]
