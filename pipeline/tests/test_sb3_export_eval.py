@@ -37,8 +37,16 @@ def test_sb3_ppo_export_runs_through_teevtol_eval(tmp_path, inputs, world):
 
     onnx_path = tmp_path / "sb3.onnx"
     dummy = th.randn(1, *model.observation_space.shape)
-    th.onnx.export(OnnxableSB3Policy(model.policy), dummy, str(onnx_path), opset_version=17,
-                   input_names=["input"], dynamo=False)
+    # SB3's recipe on torch 2.15's default (dynamo) exporter: torch.distributions'
+    # argument checks have no ONNX form (aten._is_all_true), so switch them off
+    # for the export (DEPENDENCY_NOTES.md); the graph itself is unchanged.
+    validate = th.distributions.Distribution._validate_args
+    th.distributions.Distribution.set_default_validate_args(False)
+    try:
+        th.onnx.export(OnnxableSB3Policy(model.policy), dummy, str(onnx_path), opset_version=18,
+                       input_names=["input"], dynamo=True)
+    finally:
+        th.distributions.Distribution.set_default_validate_args(validate)
 
     out = tmp_path / "eval"
     res = testing.teevtol_cli("eval", "--policy", str(onnx_path), "--wind", str(wind), "--od", str(od),

@@ -20,6 +20,7 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
+from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 
 from . import _teevtol
@@ -41,6 +42,7 @@ class UrbanWindSB3VecEnv(VecEnv):
                                       config=_with_max_steps(config, max_episode_steps), autoreset="same_step")
         self._seed = seed
         obs_space, act_space = _spaces(self.world)
+        self.render_mode = None
         super().__init__(self._env.num_envs, obs_space, act_space)
         self._final_obs = self._env.final_obs()
         self._episode = self._env.episode_info(copy=False)
@@ -104,6 +106,39 @@ class UrbanWindSB3VecEnv(VecEnv):
     @stage.setter
     def stage(self, value):
         self._env.stage = int(value)
+
+
+def _cols(first, last):
+    # Observation columns by name, from the Rust layout (never by number).
+    names = _teevtol.OBS_NAMES
+    return list(range(names.index(first), names.index(last) + 1))
+
+
+class UrbanWindFeatures(BaseFeaturesExtractor):
+    """Features for the raw observation: every entry scaled to [0, 1] by the
+    observation space's bounds, plus the destination relative to the cell
+    (in cells, scaled by the grid size, and its sign). Part of the policy, so
+    the ONNX export carries it: pass ``policy_kwargs={"features_extractor_class":
+    UrbanWindFeatures}`` and leave ``VecNormalize(norm_obs=False)``."""
+
+    def __init__(self, observation_space):
+        import torch
+
+        cell, dest = _cols("cx", "cz"), _cols("dx_", "dz_")
+        super().__init__(observation_space, features_dim=observation_space.shape[0] + 2 * len(cell))
+        low, high = observation_space.low.astype(np.float64), observation_space.high.astype(np.float64)
+        finite = np.isfinite(low) & np.isfinite(high) & (high > low)
+        self.register_buffer("low", torch.as_tensor(np.where(finite, low, 0.0), dtype=torch.float32))
+        self.register_buffer("inv_span", torch.as_tensor(np.where(finite, 1.0 / np.where(finite, high - low, 1.0), 1.0),
+                                                         dtype=torch.float32))
+        self.register_buffer("cell_span", torch.as_tensor(high[cell] - low[cell] + 1.0, dtype=torch.float32))
+        self.cell, self.dest = cell, dest
+
+    def forward(self, obs):
+        import torch
+
+        delta = obs[:, self.dest] - obs[:, self.cell]
+        return torch.cat([(obs - self.low) * self.inv_span, delta / self.cell_span, torch.sign(delta)], dim=1)
 
 
 def _policy_module(policy, vec_normalize: VecNormalize | None):
@@ -174,3 +209,35 @@ def export_onnx(model, path, *, vec_normalize: VecNormalize | None = None, strat
         Path(tmp).unlink(missing_ok=True)
         raise
     return path
+
+
+# The recipe measured on near pairs (pipeline/tests/test_env_sb3.py): small
+# minibatches and 10 epochs (many updates per sample), masked actions, the
+# scaling + relative features above inside the policy, rewards normalised
+# by VecNormalize (observations not: the extractor does it, so the export
+# needs nothing else).
+RECIPE = {
+    "n_steps": 32,
+    "batch_size": 64,
+    "n_epochs": 10,
+    "learning_rate": 1e-3,
+    "gamma": 0.99,
+    "ent_coef": 0.0,
+    "policy_kwargs": {"features_extractor_class": UrbanWindFeatures},
+}
+
+
+def recipe_env(world=None, num_envs=16, strategy="energy", seed=0, config=None, *, max_episode_steps=40,
+               wind=None, od=None):
+    """The recipe's env: :class:`UrbanWindSB3VecEnv` under ``VecNormalize``
+    (rewards only)."""
+    base = UrbanWindSB3VecEnv(world, num_envs, strategy, seed, config, max_episode_steps=max_episode_steps,
+                              wind=wind, od=od)
+    return VecNormalize(base, norm_obs=False, norm_reward=True, gamma=RECIPE["gamma"])
+
+
+def maskable_ppo(env, seed=0, **overrides):
+    """sb3-contrib ``MaskablePPO`` with :data:`RECIPE`'s settings (``overrides`` win)."""
+    from sb3_contrib import MaskablePPO
+
+    return MaskablePPO("MlpPolicy", env, seed=seed, device="cpu", **{**RECIPE, **overrides})
