@@ -32,7 +32,7 @@ pub use actions::{
     ALL_ACTIONS_MASK, N_ACTIONS, STAY_ACTION,
 };
 pub use assets::{load_world, pools_of, AssetWorld};
-pub use batch::{BatchEnv, CauseCounts, EvalEpisode, StepBuffers};
+pub use batch::{Autoreset, BatchEnv, CauseCounts, EvalEpisode, StepBuffers};
 pub use config::{CurriculumConfig, EnvConfig, FlightConfig, RewardConfig, Strategy};
 pub use curriculum::{Curriculum, OdDraw, OdPair, OdPools, ShapingTable, STAGE_NAMES};
 pub use energy::{AirspeedLimit, EnergyConfig, EnergyMode, EnergyModel, MoveCost};
