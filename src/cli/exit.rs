@@ -154,6 +154,7 @@ fn foam(f: &FoamError) -> Exit {
         FoamError::Io { path, cause } => io_on(Some(path), cause),
         FoamError::Condition(_) => Exit::Usage,
         FoamError::Command { .. } => Exit::Software,
+        FoamError::Case { path, .. } if !path.exists() => Exit::NoInput,
         FoamError::Wind(w) => wind(w),
         _ => Exit::Data,
     }

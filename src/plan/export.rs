@@ -111,9 +111,12 @@ fn path_arrays(path: &PathRecord, scene: &Scene, model: &EnergyModel) -> Result<
 }
 
 fn data_array<T: std::fmt::Display>(s: &mut String, ty: &str, name: &str, comps: usize, values: &[T]) {
+    // NumberOfTuples is required for FieldData arrays and harmless elsewhere.
     let _ = write!(
         s,
-        "        <DataArray type=\"{ty}\" Name=\"{name}\" NumberOfComponents=\"{comps}\" format=\"ascii\">"
+        "        <DataArray type=\"{ty}\" Name=\"{name}\" NumberOfComponents=\"{comps}\" \
+         NumberOfTuples=\"{}\" format=\"ascii\">",
+        values.len() / comps
     );
     for (i, v) in values.iter().enumerate() {
         s.push_str(if i == 0 { "" } else { " " });
