@@ -35,7 +35,11 @@ const KNOWN_OPEN: &[(&str, &str, &str)] = &[
     ("foam-mesh-owner-label-beyond-cells", "readers", "owner label 5000 blamed on 100/U, not owner"),
     ("foam-mesh-points-nan-point", "readers", "NaN mesh point accepted (exit 0)"),
     ("foam-mesh-points-inf-point", "readers", "inf mesh point accepted (exit 0)"),
-    ("foam-mesh-points-huge-point", "readers", "1e30 point reaches the voxel cap (exit 64), not a points error"),
+    (
+        "foam-mesh-points-huge-point",
+        "readers",
+        "1e30 point reaches the voxel cap (exit 64), not a points error",
+    ),
     ("foam-decomposed-processor1-missing", "readers", "half the case imported (exit 0)"),
     ("foam-decomposed-dict-says-three", "readers", "decomposeParDict count not checked (exit 0)"),
     ("h5-u-nan", "readers", "NaN wind accepted (exit 0)"),
@@ -56,8 +60,16 @@ const KNOWN_OPEN: &[(&str, &str, &str)] = &[
     ("cli-baselines-unknown-pair", "eval", "untyped bail (exit 70, not 64)"),
     ("cli-eval-unknown-pair", "eval", "untyped bail (exit 70, not 64)"),
     // lead (src/city mesh checks, unowned this session).
-    ("obj-degrees-extent", "lead (src/city)", "zero-volume check fires before the extent check; no 'expected'"),
-    ("obj-index-out-of-range", "lead (src/city)", "tobj's 'face vertex index out of bounds' names no line/index"),
+    (
+        "obj-degrees-extent",
+        "lead (src/city)",
+        "zero-volume check fires before the extent check; no 'expected'",
+    ),
+    (
+        "obj-index-out-of-range",
+        "lead (src/city)",
+        "tobj's 'face vertex index out of bounds' names no line/index",
+    ),
 ];
 
 struct Case {
@@ -594,7 +606,8 @@ fn obj_cases(s: &mut Suite) {
     let a = obj_args(s, &good, "good");
     s.add("obj/good (must succeed)", a, &[0], &[]);
     let first_f = |t: &str| t.lines().position(|l| l.starts_with("f ")).unwrap();
-    let edits: Vec<(&str, Box<dyn Fn(&str) -> String>, &[&str])> = vec![
+    type ObjEdit = (&'static str, Box<dyn Fn(&str) -> String>, &'static [&'static str]);
+    let edits: Vec<ObjEdit> = vec![
         ("empty", Box::new(|_| String::new()), &["expected"]),
         ("garbage", Box::new(|_| "\u{0}\u{1}\u{2}binary\u{ff}junk\n".repeat(40)), &[]),
         ("truncated-half", Box::new(|t: &str| t[..t.len() / 2].to_owned()), &[]),
