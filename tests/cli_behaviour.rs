@@ -121,3 +121,35 @@ fn baselines_write_vtp_paths_and_clean_a_killed_runs_temporaries() {
     assert!(summary.to_string().contains("vtk/D090-S08_OD1_time.vtp"));
     assert!(repo("assets/winds/D090-S08.h5").is_file());
 }
+
+#[test]
+fn a_grid_too_fine_for_memory_is_refused_before_anything_is_written() {
+    use teevtol::city::{box_object, CityMesh};
+    let dir = tempfile::tempdir().unwrap();
+    let input = dir.path().join("wide.obj");
+    let objects = vec![
+        box_object("a", [0.0, 0.0, 0.0], [30.0, 30.0, 40.0]),
+        box_object("b", [2970.0, 2970.0, 0.0], [3000.0, 3000.0, 40.0]),
+    ];
+    CityMesh { objects }.write_obj(&input, "two corners of a 3 km city").unwrap();
+    let out = dir.path().join("city/wide.obj");
+    let run = teevtol()
+        .args(["city", "--spacing", "0.5", "--obj"])
+        .arg(&input)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(64), "{err}");
+    assert!(err.contains("--spacing 0.5") && err.contains("voxels"), "{err}");
+    assert!(!out.exists() && !dir.path().join("city").exists(), "nothing written");
+    let ok = teevtol()
+        .args(["city", "--spacing", "20", "--obj"])
+        .arg(&input)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(ok.status.success(), "{}", String::from_utf8_lossy(&ok.stderr));
+}

@@ -74,6 +74,13 @@ fn sibling(obj: &Path, suffix: &str) -> PathBuf {
     obj.with_file_name(format!("{stem}{suffix}"))
 }
 
+/// Refuses a city whose grid at --spacing would not fit in memory, before
+/// anything is written.
+fn check_grid(mesh: &CityMesh, args: &Args) -> Result<()> {
+    let grid = teevtol::city::grid_for_mesh(mesh, args.spacing);
+    super::args::check_voxels(&grid, &format!("the city at --spacing {}", args.spacing))
+}
+
 pub fn run(args: Args) -> Result<()> {
     let name = args.name.clone().unwrap_or_else(|| {
         args.out.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "city".into())
@@ -93,6 +100,7 @@ pub fn run(args: Args) -> Result<()> {
             report.frame.lon0_deg,
             report.frame.lat0_deg
         );
+        check_grid(&mesh, &args)?;
         mesh.write_obj(&args.out, &header)?;
         let frame = Some(report.frame);
         let source =
@@ -103,6 +111,7 @@ pub fn run(args: Args) -> Result<()> {
         let obj_sha = sha256_file(obj).with_context(|| format!("reading {}", obj.display()))?;
         let (mesh, log) = CityMesh::load_obj_checked(obj)?;
         let header = format!("teevtol city '{name}' checked from {} (sha256 {obj_sha})", obj.display());
+        check_grid(&mesh, &args)?;
         mesh.write_obj(&args.out, &header)?;
         let source = json!({"kind": "obj", "file": obj.display().to_string(), "sha256": obj_sha});
         (mesh, source, None, log, None)
@@ -121,10 +130,6 @@ pub fn run(args: Args) -> Result<()> {
         );
     }
     let obj_sha = sha256_file(&args.out)?;
-    super::args::check_voxels(
-        &teevtol::city::grid_for_mesh(&mesh_on_disk, args.spacing),
-        &format!("{} at --spacing {}", args.out.display(), args.spacing),
-    )?;
     let city = City::from_mesh(&name, mesh_on_disk, args.spacing, args.out.clone(), obj_sha.clone());
     let grid_path = sibling(&args.out, ".grid.json");
     let grid_file =

@@ -18,9 +18,14 @@ mod report;
 mod winds;
 mod world_io;
 
+/// Shown under every `--help`; the codes are decided in `exit.rs`.
+const EXIT_STATUS: &str = "Exit status: 0 success, 64 bad command line, 65 malformed input data, \
+66 input missing or unreadable, 69 ONNX Runtime library missing, 70 internal error, \
+73 output cannot be created, 74 other I/O error.";
+
 /// teevtol: city model → OpenFOAM wind fields → eVTOL flight planning.
 #[derive(Parser, Debug)]
-#[command(name = "teevtol", version, about, long_about = None)]
+#[command(name = "teevtol", version, about, long_about = None, after_help = EXIT_STATUS)]
 pub struct Cli {
     #[command(subcommand)]
     command: Command,
