@@ -1,5 +1,5 @@
 //! `teevtol city` end to end: a user OBJ becomes checked OBJ + grid json +
-//! summary + OD set; a broken one fails with a message and exit code 1
+//! summary + OD set; a broken one fails with a message and exit code 65 (EX_DATAERR)
 //! (never a panic, which would be 101).
 
 use std::process::Command;
@@ -73,7 +73,7 @@ fn broken_obj_fails_cleanly() {
         .arg(dir.path().join("x.obj"))
         .output()
         .unwrap();
-    assert_eq!(run.status.code(), Some(1));
+    assert_eq!(run.status.code(), Some(65));
     let err = String::from_utf8_lossy(&run.stderr);
     assert!(err.contains("object 'lid'") && err.contains("not watertight"), "{err}");
     assert!(!dir.path().join("x.obj").exists(), "nothing is written for a refused OBJ");
