@@ -97,9 +97,9 @@ fn baselines_cli_writes_tables_paths_vtk_and_fronts() {
     assert_eq!(doc["schema"], "teevtol-path/1");
     let e: f64 = doc["energy_j"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).sum();
     assert!((e - doc["total_energy_j"].as_f64().unwrap()).abs() < 1e-6);
-    assert!(std::fs::read_to_string(out.join("vtk/T000-S08_OD1_energy.vtk"))
+    assert!(std::fs::read_to_string(out.join("vtk/T000-S08_OD1_energy.vtp"))
         .unwrap()
-        .contains("DATASET POLYDATA"));
+        .contains("<VTKFile type=\"PolyData\""));
     let front = std::fs::read_to_string(out.join("pareto/T000-S08_OD3.csv")).unwrap();
     assert!(front.lines().count() >= 2);
     assert!(dir.path().join("slices/T000-S08.json").exists());
