@@ -119,8 +119,49 @@ def mlp(
     return nn.Sequential(*layers)
 
 
+# Logit of an illegal action (sb3-contrib's MaskableCategorical uses the same):
+# exp(-1e8) is 0 in float32, and unlike -inf it keeps p·log p finite in the entropy.
+MASKED_LOGIT = -1e8
+
+
+def mask_logits(logits: torch.Tensor, mask: torch.Tensor | None) -> torch.Tensor:
+    """Illegal actions (``mask`` False) get ``MASKED_LOGIT``; ``None`` leaves the logits as they are."""
+    return logits if mask is None else logits.masked_fill(~mask, MASKED_LOGIT)
+
+
+def obs_columns(names) -> tuple[slice, slice]:
+    """Slices of the current cell and the destination cell in the raw observation, looked up by
+    name in the layout the bindings publish (``teevtol.OBS_NAMES``), so no offset is spelled here."""
+    names = list(names)
+    cell, dest = names.index("cx"), names.index("dx_")
+    assert names[cell:cell + 3] == ["cx", "cy", "cz"] and names[dest:dest + 3] == ["dx_", "dy_", "dz_"], names
+    return slice(cell, cell + 3), slice(dest, dest + 3)
+
+
+class RelFeatures(nn.Module):
+    """Raw observation → [raw, dest − cell, |dest − cell|, (dest − cell)/|dest − cell|] (+7 columns).
+
+    The observation carries absolute cell and destination indices, so without
+    this a network must learn the relative vector for every pair; computed
+    here it is part of the exported graph and the ONNX input stays the raw
+    observation (obs v1).
+    """
+
+    EXTRA = 7
+
+    def __init__(self, cell: slice, dest: slice):
+        super().__init__()
+        self.cell, self.dest = (cell.start, cell.stop), (dest.start, dest.stop)
+
+    def forward(self, obs: torch.Tensor) -> torch.Tensor:
+        rel = obs[:, self.dest[0]:self.dest[1]] - obs[:, self.cell[0]:self.cell[1]]
+        dist = torch.sqrt((rel * rel).sum(1, keepdim=True))
+        return torch.cat([obs, rel, dist, rel / torch.clamp(dist, min=1e-6)], 1)
+
+
 class Agent(nn.Module):
-    """Separate actor and critic MLPs over the normalised observation."""
+    """Separate actor and critic MLPs over the normalised observation (with ``rel_columns`` =
+    (cell slice, dest slice): over the observation extended by :class:`RelFeatures`)."""
 
     def __init__(
         self,
@@ -131,46 +172,64 @@ class Agent(nn.Module):
         layer_norm: bool = True,
         batch_norm: bool = True,
         dropout: float = 0.0,
+        rel_columns: tuple[slice, slice] | None = None,
     ):
         super().__init__()
-        self.obs_norm = ObsNorm(obs_dim)
+        self.features = RelFeatures(*rel_columns) if rel_columns is not None else nn.Identity()
+        feat_dim = obs_dim + (RelFeatures.EXTRA if rel_columns is not None else 0)
+        self.obs_norm = ObsNorm(feat_dim)
         kw = dict(layer_norm=layer_norm, batch_norm=batch_norm, dropout=dropout)
-        self.actor = mlp(obs_dim, hidden, n_actions, 0.01, **kw)
-        self.critic = mlp(obs_dim, hidden, 1, 1.0, **kw)
+        self.actor = mlp(feat_dim, hidden, n_actions, 0.01, **kw)
+        self.critic = mlp(feat_dim, hidden, 1, 1.0, **kw)
+
+    @torch.no_grad()
+    def featurize(self, obs: np.ndarray) -> np.ndarray:
+        """What the normaliser sees (its statistics are taken over this)."""
+        return self.features(torch.as_tensor(obs, dtype=torch.float32)).numpy()
+
+    def _x(self, obs: torch.Tensor) -> torch.Tensor:
+        return self.obs_norm(self.features(obs))
 
     def get_value(self, obs: torch.Tensor) -> torch.Tensor:
-        return self.critic(self.obs_norm(obs))
+        return self.critic(self._x(obs))
 
-    def logits(self, obs: torch.Tensor) -> torch.Tensor:
-        return self.actor(self.obs_norm(obs))
+    def logits(self, obs: torch.Tensor, mask: torch.Tensor | None = None) -> torch.Tensor:
+        return mask_logits(self.actor(self._x(obs)), mask)
 
-    def get_action_and_value(self, obs: torch.Tensor, action: torch.Tensor | None = None):
-        x = self.obs_norm(obs)
-        logits = self.actor(x)
-        dist = Categorical(logits=logits)
+    def get_action_and_value(self, obs: torch.Tensor, action: torch.Tensor | None = None,
+                             mask: torch.Tensor | None = None):
+        """MaskablePPO's masked distribution when ``mask`` is given: sampling, log-prob and
+        entropy all see only the legal actions."""
+        x = self._x(obs)
+        dist = Categorical(logits=mask_logits(self.actor(x), mask))
         if action is None:
             action = dist.sample()
         return action, dist.log_prob(action), dist.entropy(), self.critic(x)
 
 
 class ExportedPolicy(nn.Module):
-    """What goes into the ONNX file: raw obs → (logits, value), in eval mode."""
+    """What goes into the ONNX file: raw obs → (logits, value), in eval mode (the mask is
+    applied by the rollout, from the scene)."""
 
     def __init__(self, agent: Agent):
         super().__init__()
         self.agent = agent
 
     def forward(self, obs: torch.Tensor):
-        x = self.agent.obs_norm(obs)
+        x = self.agent._x(obs)
         return self.agent.actor(x), self.agent.critic(x)
 
 
+def _mask(mask: np.ndarray | None) -> torch.Tensor | None:
+    return None if mask is None else torch.as_tensor(np.asarray(mask, bool))
+
+
 @torch.no_grad()
-def greedy_actions(agent: Agent, obs: np.ndarray) -> np.ndarray:
-    return agent.logits(torch.as_tensor(obs)).argmax(1).numpy()
+def greedy_actions(agent: Agent, obs: np.ndarray, mask: np.ndarray | None = None) -> np.ndarray:
+    return agent.logits(torch.as_tensor(obs), _mask(mask)).argmax(1).numpy()
 
 
-def sampled_actions(agent: Agent, obs: np.ndarray, gen: torch.Generator) -> np.ndarray:
+def sampled_actions(agent: Agent, obs: np.ndarray, gen: torch.Generator, mask: np.ndarray | None = None) -> np.ndarray:
     with torch.no_grad():
-        p = torch.softmax(agent.logits(torch.as_tensor(obs)), 1)
+        p = torch.softmax(agent.logits(torch.as_tensor(obs), _mask(mask)), 1)
     return torch.multinomial(p, 1, generator=gen).squeeze(1).numpy()

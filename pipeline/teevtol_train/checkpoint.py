@@ -11,7 +11,7 @@ from types import SimpleNamespace
 
 import torch
 
-from .agent import Agent
+from .agent import Agent, obs_columns
 
 
 def _fields(args) -> SimpleNamespace:
@@ -20,8 +20,15 @@ def _fields(args) -> SimpleNamespace:
 
 
 def make_agent(args, obs_dim: int, n_actions: int) -> Agent:
+    """The agent ``args`` describe; checkpoints from before ``rel_features`` existed have none."""
     a = _fields(args)
-    return Agent(obs_dim, n_actions, a.hidden, layer_norm=a.layer_norm, batch_norm=a.batch_norm, dropout=a.dropout)
+    rel = None
+    if getattr(a, "rel_features", False):
+        import teevtol
+
+        rel = obs_columns(teevtol.OBS_NAMES)
+    return Agent(obs_dim, n_actions, a.hidden, layer_norm=a.layer_norm, batch_norm=a.batch_norm, dropout=a.dropout,
+                 rel_columns=rel)
 
 
 def export_metadata(args, global_step: int) -> dict[str, str]:
@@ -33,6 +40,9 @@ def export_metadata(args, global_step: int) -> dict[str, str]:
         "teevtol.seed": str(a.seed),
         "teevtol.global_step": str(global_step),
         "teevtol.trainer": "pipeline/teevtol_train/ppo.py",
+        # The policy field classes of `teevtol eval` (trained / held-out / unseen) read this key.
+        "teevtol.train_fields": ",".join(Path(w).stem for w in a.winds),
+        "teevtol.masked_training": str(bool(getattr(a, "mask_actions", False))).lower(),
     }
 
 

@@ -1,11 +1,15 @@
-"""Behaviour cloning from Dijkstra demonstrations and DAgger rounds (the ``--expert`` warm start of PPO).
+"""Behaviour cloning from Dijkstra demonstrations and DAgger rounds (the expert warm start of PPO).
 
 See ``teevtol_train.expert`` for how the demonstrations are made and why.
+Demonstrations are (obs float32 [N, 22], action int64 [N], mask bool [N, 27]):
+the mask is the scene's legal actions at each state, so the cloned policy
+learns the expert's choice among the legal moves, as it is flown (masked).
 """
 
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Callable
 
 import numpy as np
 import torch
@@ -14,48 +18,60 @@ from torch import nn, optim
 from .agent import Agent, greedy_actions, sampled_actions
 from .runlog import CsvLog
 
+Demos = tuple[torch.Tensor, torch.Tensor, torch.Tensor]
 
-def load_expert(path: str) -> tuple[torch.Tensor, torch.Tensor]:
+
+def as_demos(obs: np.ndarray, act: np.ndarray, mask: np.ndarray | None = None) -> Demos:
+    o = torch.as_tensor(np.asarray(obs, np.float32))
+    a = torch.as_tensor(np.asarray(act, np.int64))
+    m = torch.ones(o.shape[0], 27, dtype=torch.bool) if mask is None else torch.as_tensor(np.asarray(mask, bool))
+    return o, a, m
+
+
+def load_expert(path: str) -> Demos:
     d = np.load(path)
-    obs, act = torch.as_tensor(d["obs"], dtype=torch.float32), torch.as_tensor(d["action"], dtype=torch.long)
+    obs, act = d["obs"], d["action"]
     if obs.ndim != 2 or obs.shape[0] != act.shape[0] or obs.shape[0] == 0:
         raise SystemExit(f"--expert {path}: expected obs [N, 22] and action [N] with N > 0, "
                          f"found {tuple(obs.shape)} and {tuple(act.shape)}")
-    return obs, act
+    return as_demos(obs, act, d["mask"] if "mask" in d.files else None)
 
 
-def behaviour_clone(agent: Agent, expert: tuple[torch.Tensor, torch.Tensor], args, out: Path,
-                    env=None) -> tuple[torch.Tensor, torch.Tensor]:
+def bc_loss(agent: Agent, demos: Demos, idx: torch.Tensor, masked: bool) -> torch.Tensor:
+    obs, act, mask = demos
+    return nn.functional.cross_entropy(agent.logits(obs[idx], mask[idx] if masked else None), act[idx])
+
+
+def behaviour_clone(agent: Agent, demos: Demos, args, out: Path,
+                    dagger: Callable[[Callable], tuple[np.ndarray, np.ndarray, np.ndarray]] | None = None) -> Demos:
     """Cross-entropy on the expert's actions (actor only), then ``args.dagger_rounds`` of DAgger.
 
-    Each DAgger round flies the cloned policy (greedy, or sampled with
-    ``args.dagger_sample``) over training OD pairs
-    in the Rust env, labels every state it visits with the expert's action
-    there (``expert.dagger_states``) and refits on the aggregate. Logged to
-    ``out/bc.csv``; returns the aggregated demonstrations.
+    Each DAgger round calls ``dagger(act)``, which flies ``act(obs, mask)``
+    (the cloned policy: greedy, or sampled with ``args.dagger_sample``;
+    masked with ``args.mask_actions``) and returns the states it visited with
+    the expert's labels; they join the aggregate and the policy is refit.
+    Logged to ``out/bc.csv``; returns the aggregated demonstrations.
     """
-    from . import expert as demos
-
-    obs, act = expert
+    masked = bool(getattr(args, "mask_actions", False))
     opt = optim.Adam(agent.actor.parameters(), lr=1e-3, eps=args.adam_eps)
-    log = CsvLog(out / "bc.csv", ["round", "epoch", "states", "loss", "accuracy"])
-    pairs = []
-    if args.dagger_rounds > 0 and env is not None and env.od_path:
-        pairs = demos.training_pairs(env.od_path, env.world, args.dagger_pairs_per_field, args.seed + 1)
-        # The evaluation pairs are in every round, as they are in PPO's own
-        # draw (eval_pair_fraction): the far one is where the cloned policy
-        # crashed (measured: 3 of 18 training-field evaluation episodes).
-        pairs += [(f, tuple(p["origin"]), tuple(p["dest"])) for f in range(env.world.n_fields)
-                  for p in env.world.eval_pairs] * 4
-    batch = 2048
+    log = CsvLog(out / "bc.csv", ["round", "epoch", "states", "loss", "accuracy", "wall_s"])
+    batch = 4096
     gen = torch.Generator().manual_seed(args.seed + 2)
-    fly = (lambda o: sampled_actions(agent, o, gen)) if args.dagger_sample else (lambda o: greedy_actions(agent, o))
-    for rnd in range(args.dagger_rounds + 1 if pairs else 1):
+
+    def fly(o, m):
+        m = m if masked else None
+        agent.eval()
+        return sampled_actions(agent, o, gen, m) if args.dagger_sample else greedy_actions(agent, o, m)
+
+    import time
+
+    t0 = time.time()
+    rounds = args.dagger_rounds + 1 if dagger is not None else 1
+    for rnd in range(rounds):
         if rnd > 0:
-            new_obs, new_act = demos.dagger_states(env.world, pairs, args.strategy, fly)
-            obs = torch.cat([obs, torch.as_tensor(new_obs)])
-            act = torch.cat([act, torch.as_tensor(new_act)])
-        n = obs.shape[0]
+            new = as_demos(*dagger(fly))
+            demos = tuple(torch.cat([a, b]) for a, b in zip(demos, new))
+        n = demos[0].shape[0]
         epochs = args.bc_epochs if rnd == 0 else max(args.bc_epochs // 3, 1)
         for epoch in range(epochs):
             agent.train()
@@ -65,7 +81,7 @@ def behaviour_clone(agent: Agent, expert: tuple[torch.Tensor, torch.Tensor], arg
                 idx = perm[s : s + batch]
                 if idx.shape[0] < 2:  # BatchNorm needs two rows
                     continue
-                loss = nn.functional.cross_entropy(agent.logits(obs[idx]), act[idx])
+                loss = bc_loss(agent, demos, idx, masked)
                 opt.zero_grad()
                 loss.backward()
                 nn.utils.clip_grad_norm_(agent.actor.parameters(), args.max_grad_norm)
@@ -73,8 +89,10 @@ def behaviour_clone(agent: Agent, expert: tuple[torch.Tensor, torch.Tensor], arg
                 total += loss.item() * idx.shape[0]
             agent.eval()
             with torch.no_grad():
-                acc = float((agent.logits(obs).argmax(1) == act).float().mean())
-            log.row(round=rnd, epoch=epoch + 1, states=n, loss=total / n, accuracy=acc)
+                sub = torch.randperm(n)[:50_000]
+                acc = float((agent.logits(demos[0][sub], demos[2][sub] if masked else None).argmax(1)
+                             == demos[1][sub]).float().mean())
+            log.row(round=rnd, epoch=epoch + 1, states=n, loss=total / n, accuracy=acc, wall_s=time.time() - t0)
         print(f"behaviour cloning round {rnd}: {n} expert states, {epochs} epochs, loss {total / n:.3f}, "
-              f"greedy agreement {acc:.1%}")
-    return obs, act
+              f"greedy agreement {acc:.1%} ({time.time() - t0:.0f} s)", flush=True)
+    return demos

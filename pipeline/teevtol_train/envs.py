@@ -108,6 +108,35 @@ def training_od(od_path: str, eval_pair_fraction: float, out_dir: Path, near_m: 
     return str(path)
 
 
+def fresh_training_od(args, cfg: dict) -> str:
+    """The training OD set of the fresh-pairs recipe (``Args.fresh_pairs_per_class``): per class,
+    that many fresh random pairs over the flight band's free cells (``expert.fresh_pairs``: never a
+    population pair nor OD1-3), the city's pools, and OD1-3 at ``eval_pair_fraction`` of the draws
+    (Table I flies them). One mixed draw over everything (the curriculum is off: the warm start
+    already flies every distance)."""
+    from .expert import fresh_pairs
+
+    od = json.loads(Path(args.od).read_text())
+    world = make_world(args.winds, args.od, cfg, "")
+    fresh = fresh_pairs(args.od, world, args.fresh_pairs_per_class, args.seed + 17)
+    stages = {c: fresh[c] + od["pools"][c] for c in ("near", "mid", "far")}
+    total = sum(len(v) for v in stages.values())
+    evals = od.get("eval", [])
+    if evals and args.eval_pair_fraction > 0:
+        reps = max(1, round(args.eval_pair_fraction / (1 - args.eval_pair_fraction) * total / len(evals)))
+        for p in evals:
+            stages[p["class"]] += [{k: p[k] for k in ("origin", "dest", "distance_m", "origin_area", "dest_area")}] * reps
+    od["pools"] = stages
+    od.pop("population", None)
+    out_dir = Path(args.out)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    path = out_dir / "train_od.json"
+    path.write_text(json.dumps(od))
+    print(f"training OD set {path}: pools {({k: len(v) for k, v in stages.items()})} "
+          f"({args.fresh_pairs_per_class} fresh pairs per class)", flush=True)
+    return str(path)
+
+
 def make_world(winds: list[str], od: str, cfg: dict, synthetic: str, heldout: bool = False):
     """World of wind assets, or (``synthetic`` = "NX,NY,NZ") a seeded synthetic world.
 
@@ -126,9 +155,14 @@ class TrainEnv:
     """The batched Rust env in training mode (auto-reset, curriculum, shaping)."""
 
     def __init__(self, args):
-        od = "" if args.synthetic else training_od(args.od, args.eval_pair_fraction, Path(args.out))
-        self.od_path = od
         cfg = env_config(args)
+        if args.synthetic:
+            od = ""
+        elif getattr(args, "fresh_pairs_per_class", 0) > 0:
+            od = fresh_training_od(args, cfg)
+        else:
+            od = training_od(args.od, args.eval_pair_fraction, Path(args.out))
+        self.od_path = od
         self.world = make_world(args.winds, od, cfg, args.synthetic)
         self.venv = teevtol.UrbanWindVectorEnv(
             self.world, num_envs=args.num_envs, strategy=args.strategy, seed=args.seed, config=cfg
@@ -166,6 +200,10 @@ class TrainEnv:
                 )
             self.start_dist[idx] = np.maximum(self._dist_m(obs[idx]), 1e-6)
         return np.ascontiguousarray(obs, np.float32), np.asarray(rew, np.float64), term, trunc, finished
+
+    def action_masks(self) -> np.ndarray:
+        """bool [N, 27]: the legal actions of every env's current cell."""
+        return self.venv.action_masks()
 
     def stage(self) -> int:
         return int(self.venv.stage)
@@ -209,13 +247,14 @@ class EvalSet:
             ref[objective] = (r["total_energy_j"], r["total_time_s"]) if r is not None else (math.nan, math.nan)
         return ref
 
-    def rollout(self, act: Callable[[np.ndarray], np.ndarray]) -> list[dict]:
+    def rollout(self, act: Callable[[np.ndarray, np.ndarray], np.ndarray]) -> list[dict]:
+        """Flies ``act(obs, mask) -> actions`` over every case (mask: bool [N, 27] legal actions)."""
         rows = []
         for world, cases, meta in self.groups:
             ev = teevtol.UrbanWindVectorEnv.evaluation(world, cases, strategy=self.strategy)
             obs, _ = ev.reset()
             while not ev.all_finished:
-                obs, *_ = ev.step(act(np.ascontiguousarray(obs, np.float32)))
+                obs, *_ = ev.step(act(np.ascontiguousarray(obs, np.float32), ev.action_masks()))
             for m, p in zip(meta, ev.paths()):
                 e_kj, t_s = p["total_energy_j"] / 1e3, p["total_time_s"]
                 de, dt = m["ref"]["energy"][0] / 1e3, m["ref"]["time"][1]

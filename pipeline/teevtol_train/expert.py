@@ -149,6 +149,171 @@ def dagger_states(world, pairs: list[tuple[int, tuple, tuple]], strategy: str, a
     return o[keep], labels[keep]
 
 
+# The `all` expert: the weighted-sum Dijkstra optimum at this energy weight (energy_j·w + time_s·(1−w)).
+# Measured over 24 pool pairs on D000-S08 / D090-S16: w = 3e-4 gives +1.7 / +3.6 % energy and
+# +0.8 / +1.9 % time over the single-objective optima, w = 1e-3 gives +0.6 / +0.5 % and
+# +1.7 / +4.2 %; the reward-equivalent w = 2.8e-3 is +0.1 / +0.0 % energy, +2.8 / +5.4 % time, i.e.
+# the energy optimum. 5e-4 sits at the knee of the (L-shaped) front: a weighted-sum optimum lies on
+# the exact front by construction, between the energy and time optima on both costs.
+ALL_WEIGHT = 5e-4
+
+
+def expert_objective(strategy: str) -> tuple[str, float | None]:
+    """The Dijkstra objective the strategy's expert follows (``all``: the knee, ALL_WEIGHT)."""
+    if strategy == "all":
+        return "weighted", ALL_WEIGHT
+    return objective_of(strategy)
+
+
+def grid_cells(world) -> np.ndarray:
+    """Every cell [i, j, k] in flat index order (i fastest), int64 [n_cells, 3]."""
+    nx, ny, nz = world.grid_shape
+    k, j, i = np.meshgrid(np.arange(nz), np.arange(ny), np.arange(nx), indexing="ij")
+    return np.stack([i.ravel(), j.ravel(), k.ravel()], 1).astype(np.int64)
+
+
+def table_key(strategy: str, field: int, dest) -> tuple[int, tuple]:
+    """Move times do not depend on the wind (a constant per action), so the time expert's table
+    for a destination serves every field."""
+    return (0 if strategy == "time" else int(field), tuple(int(x) for x in dest))
+
+
+def label_tables(world, pairs: list[tuple[int, tuple, tuple]], strategy: str, threads: int = 2) -> dict:
+    """{(field, dest): int8 [n_cells]}: the expert's action from every cell towards ``dest`` (-1 at
+    ``dest`` or unreachable), one reverse Dijkstra per key (the bindings release the GIL, so
+    ``threads`` run at once)."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    objective, weight = expert_objective(strategy)
+    cells = grid_cells(world)
+    keys = sorted({table_key(strategy, f, d) for f, _, d in pairs})
+
+    def one(key):
+        return world.expert_actions(key[0], key[1], cells, objective=objective, weight=weight).astype(np.int8)
+
+    with ThreadPoolExecutor(max(threads, 1)) as ex:
+        return dict(zip(keys, ex.map(one, keys)))
+
+
+def fly(world, pairs, strategy: str, tables: dict, act=None, detour_prob: float = 0.0, seed: int = 0,
+        max_states: int = 300):
+    """Flies every pair at once (evaluation vector env, masked) and returns the states visited
+    with the expert's labels: (obs float32 [M, 22], mask bool [M, 27], action int64 [M], paths).
+
+    ``act(obs, mask) -> actions`` is the policy flown (DAgger); ``None`` flies the expert itself,
+    taking a random legal move instead with probability ``detour_prob`` per step (DART-style
+    noise: the data also shows the way back from states the optimal path never visits).
+    At most ``max_states`` states are kept per episode (a looping policy would otherwise fill the
+    data with one loop), and flying stops once every live episode is past that.
+    """
+    from .agent import obs_columns
+
+    ev = teevtol.UrbanWindVectorEnv.evaluation(world, pairs, strategy=strategy)
+    nx, ny, _ = world.grid_shape
+    cell_cols, _ = obs_columns(teevtol.OBS_NAMES)
+    keys = list(tables)
+    tab = np.stack([tables[k] for k in keys])
+    index = {k: i for i, k in enumerate(keys)}
+    rows = np.asarray([index[table_key(strategy, f, d)] for f, _, d in pairs])
+    rng = np.random.default_rng(seed)
+    obs, _ = ev.reset()
+    out_obs, out_mask, out_act = [], [], []
+    steps = 0
+    while not ev.all_finished and steps < max_states:
+        steps += 1
+        mask = ev.action_masks()
+        c = np.rint(obs[:, cell_cols]).astype(np.int64)
+        label = tab[rows, (c[:, 2] * ny + c[:, 1]) * nx + c[:, 0]].astype(np.int64)
+        keep = ~np.asarray(ev.finished, bool) & (label >= 0)
+        out_obs.append(np.asarray(obs, np.float32)[keep])
+        out_mask.append(mask[keep])
+        out_act.append(label[keep])
+        if act is None:
+            a = np.where(label >= 0, label, teevtol.STAY_ACTION)
+            detour = np.flatnonzero(rng.random(len(a)) < detour_prob)
+            for r in detour:
+                legal = np.flatnonzero(mask[r])
+                legal = legal[legal != teevtol.STAY_ACTION]
+                if len(legal):
+                    a[r] = rng.choice(legal)
+        else:
+            a = act(np.ascontiguousarray(obs, np.float32), mask)
+        obs, *_ = ev.step(np.asarray(a, np.int64))
+    paths = ev.paths()
+    for p, done in zip(paths, np.asarray(ev.finished, bool)):
+        if not done:
+            p["cause"] = "unfinished"
+    return (np.concatenate(out_obs), np.concatenate(out_mask), np.concatenate(out_act), paths)
+
+
+def expert_pairs(od_path: str, world, strategy: str, dests_per_field: int, pairs_per_dest: int,
+                 seed: int) -> list[tuple[int, tuple, tuple]]:
+    """Fresh pairs for the expert on every field: ``dests_per_field`` destinations, each with
+    ``pairs_per_dest`` origins spread over the three distance classes, so one reverse Dijkstra
+    (``label_tables``) labels several flights (for ``time`` the destinations are shared by all
+    fields, whose tables are the same)."""
+    out = []
+    for f in range(world.n_fields):
+        fs = seed * 1000 + (0 if strategy == "time" else f)
+        dests = [tuple(p["dest"]) for p in fresh_pairs(od_path, world, dests_per_field, fs)["near"]]
+        n = max(dests_per_field * pairs_per_dest // 3, 1)
+        for cls in fresh_pairs(od_path, world, n, seed * 1000 + f + 7, dests=dests).values():
+            out += [(f, tuple(p["origin"]), tuple(p["dest"])) for p in cls]
+    return out
+
+
+_FREE_CACHE: dict = {}
+
+
+def fresh_pairs(od_path: str, world, n_per_class: int, seed: int, dests: list | None = None) -> dict[str, list[dict]]:
+    """Fresh random OD pairs per distance class over all free cells of the OD set's flight band,
+    for training: never a pair of the evaluation population (the OD set's ``population`` key,
+    when present) nor OD1-3, compared exactly (origin and dest)."""
+    od = json.loads(Path(od_path).read_text())
+    grid = od["grid"]
+    spacing, origin = np.asarray(grid["spacing"], float), np.asarray(grid["origin"], float)
+    lo, hi = od["altitude_m"]
+    nz = world.grid_shape[2]
+    ks = [k for k in range(nz) if lo <= origin[2] + (k + 0.5) * spacing[2] <= hi]
+    key = (od_path, world.grid_shape, tuple(ks))
+    if key not in _FREE_CACHE:
+        cells = grid_cells(world)
+        cells = cells[np.isin(cells[:, 2], ks)]
+        # Every field shares the city's solid mask (World checks each OD cell against all of them).
+        free = np.array([world.move_cost(0, tuple(int(x) for x in c), teevtol.STAY_ACTION) is not None
+                         for c in cells])
+        _FREE_CACHE[key] = cells[free]
+    cells = _FREE_CACHE[key]
+    dest_cells = cells if not dests else np.asarray(dests, np.int64)
+    reserved = {(tuple(p["origin"]), tuple(p["dest"])) for p in od.get("eval", [])}
+    for cls_pairs in (od.get("population") or {}).values():
+        if isinstance(cls_pairs, list):
+            reserved |= {(tuple(p["origin"]), tuple(p["dest"])) for p in cls_pairs}
+    rng = np.random.default_rng(seed)
+    out = {}
+    for cls in ("near", "mid", "far"):
+        b_lo, b_hi = od["bounds_m"][cls]
+        found, seen = [], set()
+        tries = 0
+        while len(found) < n_per_class and tries < 2000:
+            tries += 1
+            o = cells[rng.integers(len(cells), size=4096)]
+            d = dest_cells[rng.integers(len(dest_cells), size=4096)]
+            dist = np.linalg.norm((o - d) * spacing, axis=1)
+            for oo, dd, m in zip(o[(dist >= b_lo) & (dist < b_hi)], d[(dist >= b_lo) & (dist < b_hi)],
+                                 dist[(dist >= b_lo) & (dist < b_hi)]):
+                key = (tuple(int(x) for x in oo), tuple(int(x) for x in dd))
+                if key in reserved or key in seen:
+                    continue
+                seen.add(key)
+                found.append({"origin": list(key[0]), "dest": list(key[1]), "distance_m": float(m),
+                              "origin_area": 0, "dest_area": 0})
+                if len(found) == n_per_class:
+                    break
+        out[cls] = found
+    return out
+
+
 def training_pairs(train_od: str, world, n_per_field: int, seed: int) -> list[tuple[int, tuple, tuple]]:
     """OD pairs of the training OD set's stages (the PPO trainer's own draw), ``n_per_field`` per field."""
     od = json.loads(Path(train_od).read_text())
@@ -165,7 +330,8 @@ def training_pairs(train_od: str, world, n_per_field: int, seed: int) -> list[tu
 def save(data: dict, path: Path) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.stem}.tmp.npz")
-    np.savez_compressed(tmp, obs=data["obs"], action=data["action"], stats=json.dumps(data["stats"]))
+    extra = {"mask": data["mask"]} if data.get("mask") is not None else {}
+    np.savez_compressed(tmp, obs=data["obs"], action=data["action"], stats=json.dumps(data["stats"]), **extra)
     os.replace(tmp, path)
     return path
 

@@ -74,9 +74,9 @@ from torch import nn, optim
 
 from .agent import Agent, RewardScaler, RunningMeanStd, greedy_actions
 from .checkpoint import export_metadata, make_agent, save_checkpoint
-from .cloning import behaviour_clone, load_expert
+from . import expert as demos
+from .cloning import as_demos, bc_loss, behaviour_clone, load_expert
 from .envs import EvalSet, TrainEnv
-from .expert import save as save_demonstrations
 from .export import export_agent
 from .runlog import EVAL_FIELDS, PROGRESS_FIELDS, CsvLog, drop_rows_after
 
@@ -186,6 +186,23 @@ class Args:
     greedy route (where an unseen wind field pushes it) get expert labels too"""
     critic_warmup_iters: int = 10
     """after cloning: iterations that train only the critic, so the first policy updates see sane advantages"""
+    mask_actions: bool = False
+    """invalid-action masking (MaskablePPO): illegal moves get logit -1e8 in sampling, log-prob, entropy,
+    cloning and evaluation; the mask comes from the scene (env.action_masks())"""
+    rel_features: bool = False
+    """dest - cell, its length and direction computed in the first layer (inside the exported graph)"""
+    fresh_pairs_per_class: int = 0
+    """> 0: the env's OD pools are this many fresh random pairs per distance class over all free cells of
+    the flight band (never a population pair nor OD1-3), plus the city's pools; no stage training"""
+    expert_dests_per_field: int = 0
+    """> 0: the warm start flies the strategy's Dijkstra expert (teevtol_train.expert.fly) on fresh pairs,
+    this many destinations per field (one reverse Dijkstra each) ..."""
+    expert_pairs_per_dest: int = 6
+    """... with this many origins each (spread over near / mid / far); DAgger flies the same pairs"""
+    expert_detour_prob: float = 0.1
+    """probability per step of a random legal move while the expert flies (DART noise)"""
+    budget_includes_warm_start: bool = False
+    """time_budget_s counts the expert warm start too (the run's whole wall time), not only PPO"""
 
     def apply_variant(self) -> "Args":
         if self.variant == "nostage":
@@ -250,10 +267,10 @@ def _field_docs() -> dict[str, str]:
 # --------------------------------------------------------------- evaluation --
 
 
-def evaluate(agent: Agent, evalset: EvalSet) -> list[dict]:
-    """Greedy rollout of every (field, OD) evaluation episode as one batch."""
+def evaluate(agent: Agent, evalset: EvalSet, masked: bool) -> list[dict]:
+    """Greedy rollout of every (field, OD) evaluation episode as one batch (masked when trained so)."""
     agent.eval()
-    return evalset.rollout(lambda obs: greedy_actions(agent, obs))
+    return evalset.rollout(lambda obs, mask: greedy_actions(agent, obs, mask if masked else None))
 
 
 def gap_summary(rows: list[dict]) -> tuple[float, float]:
@@ -269,6 +286,7 @@ def gap_summary(rows: list[dict]) -> tuple[float, float]:
 
 
 def train(args: Args) -> Path:
+    t_begin = time.time()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     (out / "args.json").write_text(json.dumps(dataclasses.asdict(args), indent=2))
@@ -283,7 +301,8 @@ def train(args: Args) -> Path:
     agent = make_agent(args, obs_dim, n_actions)
     actor_opt = optim.Adam(agent.actor.parameters(), lr=args.actor_lr, eps=args.adam_eps)
     critic_opt = optim.Adam(agent.critic.parameters(), lr=args.critic_lr, eps=args.adam_eps)
-    obs_rms = RunningMeanStd((obs_dim,))
+    feat_dim = agent.obs_norm.mean.shape[0]
+    obs_rms = RunningMeanStd((feat_dim,))
     scaler = RewardScaler(args.num_envs, args.gamma) if args.reward_scaling else None
 
     batch_size = args.num_envs * args.num_steps
@@ -311,22 +330,28 @@ def train(args: Args) -> Path:
         obs_rms.load_state_dict(ck["obs_rms"])
         print(f"warm start from {args.init_from} (trained {ck['global_step']} steps)")
     expert = None
-    if args.expert:
+    if args.expert or args.expert_dests_per_field > 0:
         # The demonstrations aggregated by DAgger are kept beside the run, so a
         # resumed run's cloning term sees the same data.
         aggregated = out / "demonstrations.npz"
-        expert = load_expert(str(aggregated) if aggregated.exists() and global_step > 0 else args.expert)
+        if aggregated.exists() and global_step > 0:
+            expert = load_expert(str(aggregated))
+        else:
+            expert, dagger, stats = warm_start_data(args, env, out)
         if global_step == 0 and not args.init_from:
-            obs_rms.update(expert[0].numpy())
+            obs_rms.update(agent.featurize(expert[0].numpy()))
             agent.obs_norm.set_stats(obs_rms)
-            expert = behaviour_clone(agent, expert, args, out, env)
-            save_demonstrations({"obs": expert[0].numpy(), "action": expert[1].numpy(),
-                                 "stats": {"aggregated_from": args.expert}}, aggregated)
+            expert = behaviour_clone(agent, expert, args, out, dagger)
+            demos.save({"obs": expert[0].numpy(), "action": expert[1].numpy(), "mask": expert[2].numpy(),
+                        "stats": stats}, aggregated)
+            # The cloned policy before any PPO update, to measure what PPO adds.
+            export_agent(agent, out / "policy_bc.onnx", export_metadata(args, 0))
     progress_log = CsvLog(out / "progress.csv", PROGRESS_FIELDS)
     eval_log = CsvLog(out / "eval.csv", EVAL_FIELDS)
 
     # Rollout storage (CleanRL layout: [num_steps, num_envs, ...]).
     obs_buf = torch.zeros((args.num_steps, args.num_envs, obs_dim))
+    masks_buf = torch.ones((args.num_steps, args.num_envs, n_actions), dtype=torch.bool)
     actions_buf = torch.zeros((args.num_steps, args.num_envs), dtype=torch.long)
     logprobs_buf = torch.zeros((args.num_steps, args.num_envs))
     rewards_buf = torch.zeros((args.num_steps, args.num_envs))
@@ -335,12 +360,14 @@ def train(args: Args) -> Path:
 
     next_obs_np = env.reset(args.seed + iteration)
     if obs_rms.count < 1:
-        obs_rms.update(next_obs_np)
+        obs_rms.update(agent.featurize(next_obs_np))
     agent.obs_norm.set_stats(obs_rms)
     next_obs = torch.as_tensor(next_obs_np)
     next_done = torch.zeros(args.num_envs)
 
-    start = time.time() - elapsed_before
+    warm_s = time.time() - t_begin
+    start = time.time() - elapsed_before - (warm_s if args.budget_includes_warm_start and global_step == 0 else 0.0)
+    print(f"set-up and warm start {warm_s:.0f} s", flush=True)
     last_eval, last_ckpt = -1e9, time.time()
     bar = None
     if args.progress:
@@ -363,16 +390,25 @@ def train(args: Args) -> Path:
         # ---- rollout (statistics frozen so behaviour and update see the same normaliser)
         agent.eval()
         ep_returns, ep_success, ep_remaining = [], [], []
+        t_env = t_infer = 0.0
         for step in range(args.num_steps):
             global_step += args.num_envs
             obs_buf[step] = next_obs
             dones_buf[step] = next_done
+            t0 = time.time()
+            mask = torch.as_tensor(env.action_masks()) if args.mask_actions else None
+            if mask is not None:
+                masks_buf[step] = mask
+            t1 = time.time()
             with torch.no_grad():
-                action, logprob, _, value = agent.get_action_and_value(next_obs)
+                action, logprob, _, value = agent.get_action_and_value(next_obs, mask=mask)
             values_buf[step] = value.flatten()
             actions_buf[step] = action
             logprobs_buf[step] = logprob
+            t2 = time.time()
             next_obs_np, reward, terminated, truncated, finished = env.step(action.numpy())
+            t_env += time.time() - t2 + (t1 - t0)
+            t_infer += t2 - t1
             done = np.logical_or(terminated, truncated)
             if scaler is not None:
                 reward = scaler(reward, done)
@@ -404,7 +440,9 @@ def train(args: Args) -> Path:
             returns = advantages + values_buf
 
         # ---- update
+        t_update = time.time()
         b_obs = obs_buf.reshape((-1, obs_dim))
+        b_masks = masks_buf.reshape((-1, n_actions)) if args.mask_actions else None
         b_logprobs = logprobs_buf.reshape(-1)
         b_actions = actions_buf.reshape(-1)
         b_advantages = advantages.reshape(-1)
@@ -417,7 +455,8 @@ def train(args: Args) -> Path:
             np.random.shuffle(b_inds)
             for s in range(0, batch_size, minibatch_size):
                 mb_inds = b_inds[s : s + minibatch_size]
-                _, newlogprob, entropy, newvalue = agent.get_action_and_value(b_obs[mb_inds], b_actions[mb_inds])
+                _, newlogprob, entropy, newvalue = agent.get_action_and_value(
+                    b_obs[mb_inds], b_actions[mb_inds], None if b_masks is None else b_masks[mb_inds])
                 logratio = newlogprob - b_logprobs[mb_inds]
                 ratio = logratio.exp()
                 with torch.no_grad():
@@ -443,9 +482,8 @@ def train(args: Args) -> Path:
                 loss = pg_loss - args.ent_coef * entropy_loss + v_loss * args.vf_coef
                 if expert is not None and args.bc_coef > 0:
                     e_inds = torch.randint(0, expert[1].shape[0], (minibatch_size // 4,))
-                    bc_loss = nn.functional.cross_entropy(agent.logits(expert[0][e_inds]), expert[1][e_inds])
                     decay = max(1.0 - progress_frac() / args.bc_until, 0.0) if args.bc_until > 0 else 1.0
-                    loss = loss + args.bc_coef * decay * bc_loss
+                    loss = loss + args.bc_coef * decay * bc_loss(agent, expert, e_inds, args.mask_actions)
                 actor_opt.zero_grad()
                 critic_opt.zero_grad()
                 loss.backward()
@@ -460,8 +498,9 @@ def train(args: Args) -> Path:
         # (measured: success on the training pairs fell from 12/18 to 2/18
         # after one rollout's update of the statistics).
         if expert is None:
-            obs_rms.update(b_obs.numpy())
+            obs_rms.update(agent.featurize(b_obs.numpy()))
             agent.obs_norm.set_stats(obs_rms)
+        t_update = time.time() - t_update
 
         # ---- log
         now = time.time()
@@ -483,10 +522,13 @@ def train(args: Args) -> Path:
             approx_kl=approx_kl.item(),
             clipfrac=float(np.mean(clipfracs)),
             steps_per_s=sps,
+            env_s=t_env,
+            inference_s=t_infer,
+            update_s=t_update,
         )
         if now - last_eval >= args.eval_every_s or progress_frac() >= 1.0:
             last_eval = now
-            rows = evaluate(agent, evalset)
+            rows = evaluate(agent, evalset, args.mask_actions)
             for r in rows:
                 eval_log.row(iteration=iteration, global_step=global_step, elapsed_s=elapsed, **r)
             for split in ("train", "heldout"):
@@ -506,6 +548,51 @@ def train(args: Args) -> Path:
     onnx_path = export_agent(agent, out / "policy.onnx", export_metadata(args, global_step))
     print(f"wrote {onnx_path} after {global_step} steps in {time.time() - start:.0f} s")
     return onnx_path
+
+
+def warm_start_data(args: Args, env: TrainEnv, out: Path):
+    """(demonstrations, the DAgger callable for behaviour_clone, stats) of the expert warm start.
+
+    ``expert_dests_per_field > 0``: the strategy's Dijkstra expert flies fresh
+    pairs on every training field (label tables from one reverse Dijkstra per
+    destination); DAgger flies the cloned policy over the same pairs and the
+    tables label every state it visits. Otherwise ``--expert`` names a file
+    of demonstrations and DAgger flies the training pools' pairs.
+    """
+    t0 = time.time()
+    if args.expert_dests_per_field > 0:
+        pairs = demos.expert_pairs(args.od, env.world, args.strategy, args.expert_dests_per_field,
+                                   args.expert_pairs_per_dest, args.seed)
+        tables = demos.label_tables(env.world, pairs, args.strategy)
+        t_tables = time.time() - t0
+        obs, mask, act, paths = demos.fly(env.world, pairs, args.strategy, tables, None, args.expert_detour_prob,
+                                          args.seed)
+        stats = {"pairs": len(pairs), "tables": len(tables), "tables_s": round(t_tables, 1),
+                 "expert_success": float(np.mean([p["cause"] == "success" for p in paths])),
+                 "states": int(len(act)), "wall_s": round(time.time() - t0, 1),
+                 "objective": list(demos.expert_objective(args.strategy))}
+        print(f"expert {args.strategy}: {stats}", flush=True)
+
+        def dagger(act_fn):
+            o, m, a, _ = demos.fly(env.world, pairs, args.strategy, tables, act_fn)
+            return o, a, m
+
+        return as_demos(obs, act, mask), dagger, stats
+    data = load_expert(args.expert)
+    if args.dagger_rounds <= 0 or not env.od_path:
+        return data, None, {"aggregated_from": args.expert}
+    pairs = demos.training_pairs(env.od_path, env.world, args.dagger_pairs_per_field, args.seed + 1)
+    # The evaluation pairs are in every round, as they are in PPO's own draw
+    # (eval_pair_fraction): the far one is where the cloned policy crashed
+    # (measured: 3 of 18 training-field evaluation episodes).
+    pairs += [(f, tuple(p["origin"]), tuple(p["dest"])) for f in range(env.world.n_fields)
+              for p in env.world.eval_pairs] * 4
+
+    def dagger_from_pools(act_fn):
+        o, a = demos.dagger_states(env.world, pairs, args.strategy, lambda obs: act_fn(obs, None))
+        return o, a, None
+
+    return data, dagger_from_pools, {"aggregated_from": args.expert}
 
 
 if __name__ == "__main__":

@@ -9,7 +9,7 @@ from pathlib import Path
 PROGRESS_FIELDS = [
     "iteration", "global_step", "elapsed_s", "episodes", "episode_return", "success_rate",
     "remaining_frac", "stage", "lr_actor", "pg_loss", "v_loss", "entropy", "approx_kl", "clipfrac",
-    "steps_per_s",
+    "steps_per_s", "env_s", "inference_s", "update_s",
 ]
 EVAL_FIELDS = [
     "iteration", "global_step", "elapsed_s", "split", "field", "od", "success", "cause", "energy_kj",

@@ -3,13 +3,24 @@
     python -m teevtol_train.train_shipped [--budget-s 600] [--strategies energy time all]
                                           [--ablations] [--runs runs/train] [--dest assets/policies]
 
-Each strategy trains on the training fields (TRAIN_FIELDS, those of the
-paper's Table I) with the held-out fields (HELDOUT_FIELDS) evaluated along
-the way, then its ONNX file goes to ``assets/policies/<strategy>.onnx`` and
-its small artefacts (args.json, progress.csv, eval.csv, curves PNG) to
+Each strategy trains on the training fields (TRAIN_FIELDS: all four
+directions at 4, 8 and 12 m/s, which include the paper's Table I fields) with
+held-out fields (HELDOUT_FIELDS: the 16 and 20 m/s ones) evaluated along the
+way, then its ONNX file goes to ``assets/policies/<strategy>.onnx`` and its
+small artefacts (args.json, progress.csv, eval.csv, bc.csv, curves PNG) to
 ``assets/policies/<strategy>/``. Checkpoints stay under ``runs/`` (not
 committed). A field missing from ``assets/winds`` is skipped with a note, so
 the script works while the wind stage is still producing assets.
+
+``--recipe fresh`` (the default, issue 10): every strategy is warm-started
+from its Dijkstra expert (``all``: the weighted-sum optimum at the knee of the
+energy/time front, expert.ALL_WEIGHT) flown over fresh random pairs on every
+training field, cloned and refined by DAgger over the same pairs, then
+fine-tuned by masked PPO with the cloning term, on OD pools of fresh random
+pairs over the whole flight band; invalid-action masking throughout and the
+relative features in the graph; the whole run (warm start included) within
+``--budget-s``. ``--recipe paper`` is the previous one (Table I's six fields,
+PPO from scratch with stage training, the warm-started energy run beside it).
 """
 
 from __future__ import annotations
@@ -29,8 +40,12 @@ from .ppo import Args, train
 ROOT = Path(__file__).resolve().parents[2]
 # The paper's Table I fields are the training fields; the 16 m/s fields (all
 # four directions) are held out, as is everything else that exists.
-TRAIN_FIELDS = ["D000-S04", "D090-S04", "D180-S04", "D270-S04", "D000-S08", "D000-S12"]
-HELDOUT_FIELDS = ["D000-S16", "D090-S16", "D180-S16", "D270-S16"]
+PAPER_TRAIN_FIELDS = ["D000-S04", "D090-S04", "D180-S04", "D270-S04", "D000-S08", "D000-S12"]
+PAPER_HELDOUT_FIELDS = ["D000-S16", "D090-S16", "D180-S16", "D270-S16"]
+DIRECTIONS = ["D000", "D090", "D180", "D270"]
+TRAIN_FIELDS = [f"{d}-{s}" for s in ("S04", "S08", "S12") for d in DIRECTIONS]
+# Evaluated along the way (the 20 m/s ones are held out too, only not flown during training).
+HELDOUT_FIELDS = [f"{d}-S16" for d in DIRECTIONS]
 
 
 def existing(names: list[str], winds_dir: Path) -> list[str]:
@@ -70,6 +85,16 @@ def run_one(args: Args, dest: Path | None, ship_onnx: bool = True) -> dict:
         else:
             archive_alternative(out, dest)
     return summary
+
+
+def fresh_recipe(strategy: str, base: dict, runs: Path, a) -> Args:
+    """The issue-10 recipe for one strategy (see the module docstring)."""
+    return Args(strategy=strategy, variant="ours", out=str(runs / strategy), time_budget_s=a.budget_s,
+                budget_includes_warm_start=True, mask_actions=True, rel_features=True, curriculum=False,
+                fresh_pairs_per_class=a.fresh_pairs_per_class, eval_pair_fraction=0.05,
+                expert_dests_per_field=a.expert_dests_per_field, expert_pairs_per_dest=a.expert_pairs_per_dest,
+                expert_detour_prob=a.expert_detour_prob, dagger_rounds=a.dagger_rounds, bc_epochs=a.bc_epochs,
+                bc_coef=a.bc_coef, bc_until=0.0, hidden=a.expert_hidden, **base).apply_variant()
 
 
 def demonstrations(strategy: str, base: dict, runs: Path, pairs_per_field: int, detour_prob: float,
@@ -236,7 +261,20 @@ def main(argv: list[str] | None = None) -> None:
                     help="wind fields evaluated during training but never trained on")
     ap.add_argument("--expert-only", action="store_true",
                     help="for the --expert-strategies, skip PPO from scratch and ship the warm-started run")
+    ap.add_argument("--recipe", choices=["fresh", "paper"], default="fresh",
+                    help="fresh: issue 10's recipe (module docstring); paper: the previous one")
+    ap.add_argument("--fresh-pairs-per-class", type=int, default=4000,
+                    help="fresh recipe: random pairs per distance class in the env's OD pools")
+    ap.add_argument("--expert-dests-per-field", type=int, default=30,
+                    help="fresh recipe: expert destinations per training field (one reverse Dijkstra each)")
+    ap.add_argument("--expert-pairs-per-dest", type=int, default=6)
+    ap.add_argument("--bc-coef", type=float, default=0.5, help="weight of the cloning term in PPO (DAPG)")
     a = ap.parse_args(argv)
+    if a.recipe == "paper":
+        if a.train_fields == TRAIN_FIELDS:
+            a.train_fields = PAPER_TRAIN_FIELDS
+        if a.heldout_fields == HELDOUT_FIELDS:
+            a.heldout_fields = PAPER_HELDOUT_FIELDS
     if overlap := set(a.train_fields) & set(a.heldout_fields):
         sys.exit(f"fields both trained on and held out: {' '.join(sorted(overlap))}")
     winds_dir = Path(a.winds_dir)
@@ -250,7 +288,10 @@ def main(argv: list[str] | None = None) -> None:
     if a.only_energy_phase2:
         finetune_energy(base, runs, Path(a.dest), a.energy_phase2_s)
         return
-    if not a.only_ablations:
+    if a.recipe == "fresh" and not a.only_ablations:
+        for s in a.strategies:
+            summaries.append(run_one(fresh_recipe(s, base, runs, a), Path(a.dest)))
+    elif not a.only_ablations:
         for s in a.strategies:
             init = a.init_from.format(strategy=s) if a.init_from else ""
             warm_only = a.expert_only and s in a.expert_strategies

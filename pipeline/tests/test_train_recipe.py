@@ -1,0 +1,168 @@
+"""Issue 10's training recipe: fresh pairs that never touch the evaluation population or OD1-3,
+the masked distribution (MaskablePPO), relative features inside the exported graph, the dynamo
+exporter against the TorchScript one, the expert's label tables, and a tiny masked end-to-end run."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+import onnx
+import onnxruntime as ort
+import pytest
+import torch
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+teevtol = pytest.importorskip("teevtol")
+
+from teevtol_train import expert  # noqa: E402
+from teevtol_train.agent import MASKED_LOGIT, Agent, RunningMeanStd, obs_columns  # noqa: E402
+from teevtol_train.export import export_agent  # noqa: E402
+
+
+def _keys(pairs: dict) -> set:
+    return {(tuple(p["origin"]), tuple(p["dest"])) for cls in pairs.values() for p in cls}
+
+
+def test_fresh_pairs_are_in_their_class_and_never_population_or_eval_pairs(inputs, world, tmp_path):
+    _, od = inputs
+    first = expert.fresh_pairs(str(od), world, 20, seed=5)
+    d = json.loads(Path(od).read_text())
+    for cls, pairs in first.items():
+        lo, hi = d["bounds_m"][cls]
+        assert len(pairs) == 20 and all(lo <= p["distance_m"] < hi for p in pairs)
+        for p in pairs:
+            for c in (p["origin"], p["dest"]):
+                assert world.move_cost(0, tuple(c), teevtol.STAY_ACTION) is not None, c
+    # Declare some of them the evaluation population (and one an OD pair): the same seed must now avoid them.
+    taken = {cls: pairs[:5] for cls, pairs in first.items()}
+    d["population"] = {"seed": 1, **taken}
+    d["eval"][0].update(origin=first["far"][6]["origin"], dest=first["far"][6]["dest"])
+    od2 = tmp_path / "od_pop.json"
+    od2.write_text(json.dumps(d))
+    expert._FREE_CACHE.clear()
+    again = expert.fresh_pairs(str(od2), world, 20, seed=5)
+    reserved = _keys(taken) | {(tuple(first["far"][6]["origin"]), tuple(first["far"][6]["dest"]))}
+    assert not (_keys(again) & reserved)
+    assert len(_keys(again)) == 60
+    assert _keys(expert.fresh_pairs(str(od2), world, 20, seed=5)) == _keys(again), "reproducible from the seed"
+
+
+def test_masked_distribution_samples_only_legal_actions_with_finite_entropy():
+    torch.manual_seed(0)
+    agent = Agent(teevtol.OBS_DIM, teevtol.N_ACTIONS, 16).eval()
+    obs = torch.randn(256, teevtol.OBS_DIM)
+    mask = torch.rand(256, teevtol.N_ACTIONS) < 0.3
+    mask[:, teevtol.STAY_ACTION] = True
+    action, logprob, entropy, _ = agent.get_action_and_value(obs, mask=mask)
+    assert mask[torch.arange(256), action].all()
+    assert torch.isfinite(logprob).all() and torch.isfinite(entropy).all()
+    # The masked distribution is the softmax over the legal actions alone.
+    logits = agent.logits(obs)
+    want = torch.log_softmax(logits.masked_fill(~mask, -torch.inf), 1)[torch.arange(256), action]
+    assert torch.allclose(logprob, want, atol=1e-5)
+    unmasked_entropy = agent.get_action_and_value(obs, action)[2]
+    assert (entropy <= unmasked_entropy + 1e-6).all()
+    assert (agent.logits(obs, mask)[~mask] == MASKED_LOGIT).all()
+
+
+def _trained_like(agent: Agent, obs: np.ndarray) -> Agent:
+    rms = RunningMeanStd(agent.obs_norm.mean.shape)
+    rms.update(agent.featurize(obs))
+    agent.obs_norm.set_stats(rms)
+    agent.train()
+    with torch.no_grad():
+        for _ in range(3):
+            agent.logits(torch.as_tensor(obs))
+            agent.get_value(torch.as_tensor(obs))
+    return agent.eval()
+
+
+def _observations(world) -> np.ndarray:
+    venv = teevtol.UrbanWindVectorEnv(world, num_envs=32, seed=0)
+    obs, _ = venv.reset(seed=0)
+    rng = np.random.default_rng(0)
+    seen = [obs.copy()]
+    for _ in range(20):
+        obs, *_ = venv.step(rng.integers(0, teevtol.N_ACTIONS, 32))
+        seen.append(obs.copy())
+    return np.concatenate(seen).astype(np.float32)
+
+
+def test_relative_features_are_in_the_exported_graph(world, tmp_path):
+    obs = _observations(world)
+    torch.manual_seed(1)
+    agent = _trained_like(Agent(teevtol.OBS_DIM, teevtol.N_ACTIONS, 32, dropout=0.02,
+                                rel_columns=obs_columns(teevtol.OBS_NAMES)), obs)
+    feats = agent.featurize(obs)
+    cell, dest = obs_columns(teevtol.OBS_NAMES)
+    rel = obs[:, dest] - obs[:, cell]
+    np.testing.assert_allclose(feats[:, teevtol.OBS_DIM:teevtol.OBS_DIM + 3], rel)
+    np.testing.assert_allclose(feats[:, teevtol.OBS_DIM + 3], np.linalg.norm(rel, axis=1), rtol=1e-6)
+    path = export_agent(agent, tmp_path / "rel.onnx", {"teevtol.strategy": "energy", "teevtol.train_fields": "A"})
+    m = onnx.load(path)
+    assert [d.dim_value for d in m.graph.input[0].type.tensor_type.shape.dim][1] == teevtol.OBS_DIM
+    logits = ort.InferenceSession(str(path)).run(["logits"], {"obs": obs})[0]
+    with torch.no_grad():
+        want = agent.logits(torch.as_tensor(obs)).numpy()
+    assert np.abs(logits - want).max() < 1e-4
+    assert (logits.argmax(1) == want.argmax(1)).all()
+    assert {p.key: p.value for p in m.metadata_props}["teevtol.train_fields"] == "A"
+
+
+def test_dynamo_export_matches_the_torchscript_export(world, tmp_path):
+    """Re-exporting a policy through the current exporter changes no output (the previous
+    exporter, TorchScript, is the reference)."""
+    obs = _observations(world)
+    torch.manual_seed(2)
+    agent = _trained_like(Agent(teevtol.OBS_DIM, teevtol.N_ACTIONS, 64, dropout=0.02), obs)
+    new = export_agent(agent, tmp_path / "dynamo.onnx", {"teevtol.strategy": "time"})
+    assert onnx.load(new).opset_import[0].version >= 18
+    from teevtol_train.agent import ExportedPolicy
+
+    old = tmp_path / "torchscript.onnx"
+    torch.onnx.export(ExportedPolicy(agent).eval(), (torch.zeros(2, teevtol.OBS_DIM),), str(old),
+                      input_names=["obs"], output_names=["logits", "value"],
+                      dynamic_axes={"obs": {0: "N"}, "logits": {0: "N"}, "value": {0: "N"}}, opset_version=17,
+                      dynamo=False)
+    a = ort.InferenceSession(str(new)).run(None, {"obs": obs})
+    b = ort.InferenceSession(str(old)).run(None, {"obs": obs})
+    assert np.abs(a[0] - b[0]).max() < 1e-5 and np.abs(a[1] - b[1]).max() < 1e-5
+    assert (a[0].argmax(1) == b[0].argmax(1)).all()
+
+
+@pytest.mark.parametrize("strategy", ["energy", "time", "all"])
+def test_expert_tables_fly_the_dijkstra_optimum(inputs, world, strategy):
+    _, od = inputs
+    pairs = expert.expert_pairs(str(od), world, strategy, dests_per_field=2, pairs_per_dest=3, seed=1)
+    tables = expert.label_tables(world, pairs, strategy)
+    obs, mask, act, paths = expert.fly(world, pairs, strategy, tables)
+    assert all(p["cause"] == "success" for p in paths)
+    assert mask[np.arange(len(act)), act].all(), "the expert's action is always legal"
+    objective, weight = expert.expert_objective(strategy)
+    for (f, o, d), p in zip(pairs, paths):
+        ref = world.dijkstra(f, o, d, objective=objective, weight=weight)
+        cost = {"energy": "total_energy_j", "time": "total_time_s"}.get(objective)
+        if cost:
+            assert p[cost] == pytest.approx(ref[cost], rel=1e-9)
+
+
+def test_masked_fresh_recipe_end_to_end(inputs, tmp_path):
+    from teevtol_train.ppo import Args, train
+
+    wind, od = inputs
+    args = Args(winds=[str(wind)], eval_winds=[], od=str(od), out=str(tmp_path / "run"), strategy="all",
+                num_envs=64, num_steps=8, total_timesteps=64 * 8 * 2, time_budget_s=600, eval_every_s=1e9,
+                checkpoint_every_s=0, progress=False, seed=2, mask_actions=True, rel_features=True,
+                fresh_pairs_per_class=10, expert_dests_per_field=3, expert_pairs_per_dest=3, dagger_rounds=1,
+                bc_epochs=2, hidden=32, curriculum=False, budget_includes_warm_start=True).apply_variant()
+    path = train(args)
+    meta = {p.key: p.value for p in onnx.load(path).metadata_props}
+    assert meta["teevtol.train_fields"] == "D000-S08" and meta["teevtol.masked_training"] == "true"
+    assert (tmp_path / "run" / "policy_bc.onnx").exists()
+    rows = (tmp_path / "run" / "progress.csv").read_text().splitlines()
+    assert rows[0].endswith("env_s,inference_s,update_s") and len(rows) == 3
+    pools = json.loads((tmp_path / "run" / "train_od.json").read_text())["pools"]
+    assert all(len(pools[c]) >= 10 for c in ("near", "mid", "far"))
