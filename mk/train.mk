@@ -6,10 +6,14 @@
 # make train-broad      energy on 12 fields instead of 6 (held-out experiment, not shipped)
 # TRAIN_BUDGET_S / ABLATION_BUDGET_S: seconds of training per run (time-boxed; 2 cores).
 
-# The shipped policies: 780 s per strategy; for energy a second 780 s run warm-started from Dijkstra
-# demonstrations (teevtol_train.expert), the better of the two shipped. ENERGY_PHASE2_S > 0 adds the
-# older γ = 0.999 second phase of the plain energy run.
-TRAIN_BUDGET_S ?= 780
+# The shipped policies (issue 10's recipe, teevtol_train.train_shipped --recipe fresh): per strategy one
+# run of TRAIN_BUDGET_S wall seconds in all (Dijkstra-expert warm start on fresh pairs over the 12 training
+# fields, DAgger, then masked PPO with the cloning term), then the quick held-out check of each shipped
+# policy (teevtol_train.check, CHECK_PAIRS fresh pairs per class) -> assets/policies/<strategy>/check.json.
+# TRAIN_RECIPE=paper runs the previous recipe (780 s PPO per strategy on Table I's six fields).
+TRAIN_BUDGET_S ?= 840
+TRAIN_RECIPE ?= fresh
+CHECK_PAIRS ?= 20
 ENERGY_PHASE2_S ?= 0
 ABLATION_BUDGET_S ?= 330
 TRAIN_PY := cd pipeline && ../$(PY)
@@ -17,11 +21,12 @@ TRAIN_PY := cd pipeline && ../$(PY)
 .PHONY: train train-ablations train-figure train-broad
 
 train: build/.venv-stamp pyext
-	$(TRAIN_PY) -m teevtol_train.train_shipped --budget-s $(TRAIN_BUDGET_S) --energy-phase2-s $(ENERGY_PHASE2_S) \
+	$(TRAIN_PY) -m teevtol_train.train_shipped --recipe $(TRAIN_RECIPE) --budget-s $(TRAIN_BUDGET_S) \
+		--energy-phase2-s $(ENERGY_PHASE2_S) --check-pairs-per-class $(CHECK_PAIRS) \
 		--winds-dir ../assets/winds --od ../assets/od/helsinki.json --runs ../runs/train --dest ../assets/policies
 
 train-ablations: build/.venv-stamp pyext
-	$(TRAIN_PY) -m teevtol_train.train_shipped --only-ablations --ablation-budget-s $(ABLATION_BUDGET_S) \
+	$(TRAIN_PY) -m teevtol_train.train_shipped --recipe paper --only-ablations --ablation-budget-s $(ABLATION_BUDGET_S) \
 		--winds-dir ../assets/winds --od ../assets/od/helsinki.json --runs ../runs/train
 
 # The paper's training figure: PPO from scratch (the shipped energy run, or its archived copy when
@@ -37,7 +42,7 @@ train-figure:
 BROAD_FIELDS := $(foreach s,S04 S08 S12,$(foreach d,D000 D090 D180 D270,$(d)-$(s)))
 BROAD_DEST := assets/policies/ablations/energy-broad
 train-broad: build/.venv-stamp pyext build
-	$(TRAIN_PY) -m teevtol_train.train_shipped --budget-s $(TRAIN_BUDGET_S) --strategies energy --expert-only \
+	$(TRAIN_PY) -m teevtol_train.train_shipped --recipe paper --budget-s 780 --strategies energy --expert-only \
 		--train-fields $(BROAD_FIELDS) --winds-dir ../assets/winds --od ../assets/od/helsinki.json \
 		--runs ../runs/broad --dest ../$(BROAD_DEST)
 	$(TEEVTOL) eval --policy $(BROAD_DEST)/energy.onnx --wind $(EVAL_WINDS) \

@@ -43,13 +43,16 @@ def bc_loss(agent: Agent, demos: Demos, idx: torch.Tensor, masked: bool) -> torc
 
 
 def behaviour_clone(agent: Agent, demos: Demos, args, out: Path,
-                    dagger: Callable[[Callable], tuple[np.ndarray, np.ndarray, np.ndarray]] | None = None) -> Demos:
+                    dagger: Callable[[Callable], tuple[np.ndarray, np.ndarray, np.ndarray]] | None = None,
+                    deadline: float | None = None) -> Demos:
     """Cross-entropy on the expert's actions (actor only), then ``args.dagger_rounds`` of DAgger.
 
     Each DAgger round calls ``dagger(act)``, which flies ``act(obs, mask)``
     (the cloned policy: greedy, or sampled with ``args.dagger_sample``;
     masked with ``args.mask_actions``) and returns the states it visited with
     the expert's labels; they join the aggregate and the policy is refit.
+    Past ``deadline`` (a ``time.time()``), the current round stops after its
+    epoch and no further round starts (the first epoch always runs).
     Logged to ``out/bc.csv``; returns the aggregated demonstrations.
     """
     masked = bool(getattr(args, "mask_actions", False))
@@ -68,6 +71,9 @@ def behaviour_clone(agent: Agent, demos: Demos, args, out: Path,
     t0 = time.time()
     rounds = args.dagger_rounds + 1 if dagger is not None else 1
     for rnd in range(rounds):
+        if rnd > 0 and deadline is not None and time.time() > deadline:
+            print(f"behaviour cloning: time is up after round {rnd - 1}", flush=True)
+            break
         if rnd > 0:
             new = as_demos(*dagger(fly))
             demos = tuple(torch.cat([a, b]) for a, b in zip(demos, new))
@@ -93,6 +99,8 @@ def behaviour_clone(agent: Agent, demos: Demos, args, out: Path,
                 acc = float((agent.logits(demos[0][sub], demos[2][sub] if masked else None).argmax(1)
                              == demos[1][sub]).float().mean())
             log.row(round=rnd, epoch=epoch + 1, states=n, loss=total / n, accuracy=acc, wall_s=time.time() - t0)
+            if deadline is not None and time.time() > deadline:
+                break
         print(f"behaviour cloning round {rnd}: {n} expert states, {epochs} epochs, loss {total / n:.3f}, "
               f"greedy agreement {acc:.1%} ({time.time() - t0:.0f} s)", flush=True)
     return demos

@@ -203,6 +203,8 @@ class Args:
     """probability per step of a random legal move while the expert flies (DART noise)"""
     budget_includes_warm_start: bool = False
     """time_budget_s counts the expert warm start too (the run's whole wall time), not only PPO"""
+    warm_start_frac: float = 0.75
+    """with budget_includes_warm_start: cloning and DAgger stop once this fraction of the budget is spent"""
 
     def apply_variant(self) -> "Args":
         if self.variant == "nostage":
@@ -341,7 +343,8 @@ def train(args: Args) -> Path:
         if global_step == 0 and not args.init_from:
             obs_rms.update(agent.featurize(expert[0].numpy()))
             agent.obs_norm.set_stats(obs_rms)
-            expert = behaviour_clone(agent, expert, args, out, dagger)
+            deadline = t_begin + args.warm_start_frac * args.time_budget_s if args.budget_includes_warm_start else None
+            expert = behaviour_clone(agent, expert, args, out, dagger, deadline)
             demos.save({"obs": expert[0].numpy(), "action": expert[1].numpy(), "mask": expert[2].numpy(),
                         "stats": stats}, aggregated)
             # The cloned policy before any PPO update, to measure what PPO adds.

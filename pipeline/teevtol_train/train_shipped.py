@@ -46,6 +46,8 @@ DIRECTIONS = ["D000", "D090", "D180", "D270"]
 TRAIN_FIELDS = [f"{d}-{s}" for s in ("S04", "S08", "S12") for d in DIRECTIONS]
 # Evaluated along the way (the 20 m/s ones are held out too, only not flown during training).
 HELDOUT_FIELDS = [f"{d}-S16" for d in DIRECTIONS]
+# The quick check after training: two trained, two held-out and the two unseen-direction fields.
+CHECK_FIELDS = ["D000-S08", "D180-S12", "D090-S16", "D270-S20", "D030-S14", "D225-S18"]
 
 
 def existing(names: list[str], winds_dir: Path) -> list[str]:
@@ -78,6 +80,19 @@ def run_one(args: Args, dest: Path | None, ship_onnx: bool = True) -> dict:
         demo = np.load(args.expert)
         summary["demonstrations"] = {"file": Path(args.expert).name, "states": int(demo["action"].shape[0]),
                                      **json.loads(str(demo["stats"]))}
+    if rows and "update_s" in rows[0]:
+        # Where the PPO time went: stepping the Rust env (+ masks), the rollout's forward passes, the update.
+        summary["ppo_time_split_s"] = {k: round(sum(float(r[k] or 0) for r in rows), 1)
+                                       for k in ("env_s", "inference_s", "update_s")}
+    aggregated = out / "demonstrations.npz"
+    if args.expert_dests_per_field > 0 and aggregated.exists():
+        import numpy as np
+
+        d = np.load(aggregated)
+        bc = list(csv.DictReader(open(out / "bc.csv"))) if (out / "bc.csv").exists() else []
+        summary["warm_start"] = {**json.loads(str(d["stats"])), "aggregated_states": int(d["action"].shape[0]),
+                                 "cloning_s": float(bc[-1]["wall_s"]) if bc else None,
+                                 "final_agreement": float(bc[-1]["accuracy"]) if bc else None}
     (out / "summary.json").write_text(json.dumps(summary, indent=2))
     if dest is not None:
         if ship_onnx:
@@ -93,8 +108,9 @@ def fresh_recipe(strategy: str, base: dict, runs: Path, a) -> Args:
                 budget_includes_warm_start=True, mask_actions=True, rel_features=True, curriculum=False,
                 fresh_pairs_per_class=a.fresh_pairs_per_class, eval_pair_fraction=0.05,
                 expert_dests_per_field=a.expert_dests_per_field, expert_pairs_per_dest=a.expert_pairs_per_dest,
-                expert_detour_prob=a.expert_detour_prob, dagger_rounds=a.dagger_rounds, bc_epochs=a.bc_epochs,
-                bc_coef=a.bc_coef, bc_until=0.0, hidden=a.expert_hidden, **base).apply_variant()
+                expert_detour_prob=a.expert_detour_prob, dagger_rounds=a.dagger_rounds, bc_epochs=a.fresh_bc_epochs,
+                bc_coef=a.bc_coef, bc_until=0.0, hidden=a.expert_hidden, warm_start_frac=a.warm_start_frac,
+                **base).apply_variant()
 
 
 def demonstrations(strategy: str, base: dict, runs: Path, pairs_per_field: int, detour_prob: float,
@@ -155,7 +171,7 @@ def archive_alternative(run: Path, dest: Path) -> Path:
 
 
 # What of a run sits beside its ONNX file (checkpoints stay under runs/).
-RUN_FILES = ("args.json", "progress.csv", "eval.csv", "bc.csv", "curves.png", "summary.json")
+RUN_FILES = ("args.json", "progress.csv", "eval.csv", "bc.csv", "curves.png", "summary.json", "check.json")
 
 
 def replace_run_files(run: Path, side: Path) -> None:
@@ -269,6 +285,14 @@ def main(argv: list[str] | None = None) -> None:
                     help="fresh recipe: expert destinations per training field (one reverse Dijkstra each)")
     ap.add_argument("--expert-pairs-per-dest", type=int, default=6)
     ap.add_argument("--bc-coef", type=float, default=0.5, help="weight of the cloning term in PPO (DAPG)")
+    ap.add_argument("--fresh-bc-epochs", type=int, default=15,
+                    help="fresh recipe: cloning epochs of the first round (a third of it per DAgger round)")
+    ap.add_argument("--warm-start-frac", type=float, default=0.85,
+                    help="fresh recipe: cloning + DAgger stop at this fraction of --budget-s; PPO gets the rest "
+                         "(measured on 4 fields: 168 s of PPO after cloning changed neither success nor gaps)")
+    ap.add_argument("--check-pairs-per-class", type=int, default=0,
+                    help="after training: teevtol_train.check on this many fresh pairs per class on a trained, "
+                         "held-out and unseen-direction sample of fields -> <dest>/<strategy>/check.json")
     a = ap.parse_args(argv)
     if a.recipe == "paper":
         if a.train_fields == TRAIN_FIELDS:
@@ -291,6 +315,14 @@ def main(argv: list[str] | None = None) -> None:
     if a.recipe == "fresh" and not a.only_ablations:
         for s in a.strategies:
             summaries.append(run_one(fresh_recipe(s, base, runs, a), Path(a.dest)))
+        if a.check_pairs_per_class > 0:
+            fields = existing(CHECK_FIELDS, winds_dir)
+            for s in a.strategies:
+                from . import check
+
+                check.main([str(Path(a.dest) / f"{s}.onnx"), "--winds", *fields, "--od", a.od, "--pairs-per-class",
+                            str(a.check_pairs_per_class), "--out", str(Path(a.dest) / s / "check.json")]
+                           + (["--pareto"] if s == "all" else []))
     elif not a.only_ablations:
         for s in a.strategies:
             init = a.init_from.format(strategy=s) if a.init_from else ""

@@ -125,7 +125,7 @@ def test_sampled_dagger_actions_follow_the_softmax_and_are_seeded():
     class Peaked:
         """Logits with most mass on action 5 and the rest on action 20."""
 
-        def logits(self, obs):
+        def logits(self, obs, mask=None):
             lg = torch.full((obs.shape[0], 27), -30.0)
             lg[:, 5], lg[:, 20] = np.log(0.8), np.log(0.2)
             return lg
