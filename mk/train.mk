@@ -24,6 +24,7 @@ train: build/.venv-stamp pyext
 	$(TRAIN_PY) -m teevtol_train.train_shipped --recipe $(TRAIN_RECIPE) --budget-s $(TRAIN_BUDGET_S) \
 		--energy-phase2-s $(ENERGY_PHASE2_S) --check-pairs-per-class $(CHECK_PAIRS) \
 		--winds-dir ../assets/winds --od ../assets/od/helsinki.json --runs ../runs/train --dest ../assets/policies
+	$(TRAIN_PY) -m teevtol_train.policy_card --eval none --policies ../assets/policies
 
 train-ablations: build/.venv-stamp pyext
 	$(TRAIN_PY) -m teevtol_train.train_shipped --recipe paper --only-ablations --ablation-budget-s $(ABLATION_BUDGET_S) \

@@ -49,7 +49,9 @@ def main() -> None:
     ap.add_argument("--title", default="Shipped policies")
     a = ap.parse_args()
     pol = Path(a.policies)
-    run = json.loads(Path(a.eval).read_text())
+    # "none": no Rust evaluation table (e.g. right after `make train`, before `make demo` has flown
+    # the new policies); the quick check below is there either way.
+    run = json.loads(Path(a.eval).read_text()) if a.eval != "none" else None
     names = ", ".join(f"`{s}.onnx`" for s in ("energy", "time", "all") if (pol / f"{s}.onnx").exists())
     lines = [
         f"# {a.title}",
@@ -87,6 +89,13 @@ def main() -> None:
             steps = f"{int(rows[-1]['global_step']):,}" if rows else "?"
         warm = "none (PPO from scratch)"
         demo = summ.get("demonstrations")
+        ws = summ.get("warm_start")
+        if ws:
+            warm = (f"Dijkstra expert ({ws['objective'][0]}"
+                    f"{'' if ws['objective'][1] is None else ' w=' + str(ws['objective'][1])}) on {ws['pairs']} fresh "
+                    f"pairs ({ws['tables']} reverse-Dijkstra tables, {ws['tables_s']:.0f} s), cloning + DAgger "
+                    f"to {ws['aggregated_states']:,} states, {100 * (ws['final_agreement'] or 0):.0f} % agreement, "
+                    f"{ws['cloning_s'] or 0:.0f} s")
         if demo:
             warm = (f"{demo['episodes']} Dijkstra demonstrations ({demo['states']:,} states, "
                     f"{demo.get('wall_s', 0):.0f} s to collect)")
@@ -99,6 +108,10 @@ def main() -> None:
         lines.append(f"| {s} | {wall:.0f} | {steps} | {warm} | {', '.join(summ['train_fields'])} | "
                      f"{', '.join(summ['heldout_fields']) or '–'} |")
     lines += selections
+    lines += recipe_and_check(pol)
+    if run is None:
+        lines += ["", "The Rust evaluation table (`teevtol eval`, OD1-3 and the population) comes with `make demo`.", ""]
+        return write(pol, lines)
     lines += [
         "",
         f"## Reached (Rust evaluation through ort, greedy, `{os.path.relpath(a.eval, pol)}`)",
@@ -120,6 +133,65 @@ def main() -> None:
         lines.append(f"| {s} | training ({len({r['field'] for r in tr})}) | {stats(tr)} |")
         lines.append(f"| {s} | held out ({len({r['field'] for r in ho})}) | {stats(ho)} |")
     lines += ["", "Objective of each gap: " + "; ".join(f"`{k}`: {v}" for k, v in STRATEGY_OBJECTIVE.items()), ""]
+    write(pol, lines)
+
+
+def recipe_and_check(pol: Path) -> list[str]:
+    """The training recipe and the quick held-out check (``check.json`` beside each policy)."""
+    checks = {s: json.loads((pol / s / "check.json").read_text()) for s in ("energy", "time", "all")
+              if (pol / s / "check.json").exists()}
+    if not checks:
+        return []
+    lines = [
+        "",
+        "## Recipe (`make train`, `train_shipped --recipe fresh`)",
+        "",
+        "Why the previous policies crashed (measured last session): 9 of 12 held-out crashes were axis-aligned "
+        "moves in the lowest three layers into a solid cell that the observation showed one cell away, and on "
+        "fresh pairs the policies failed far more often than on the pairs they had trained on: they had learned "
+        "pairs, not the task. What changed: (1) invalid-action masking of moves into solid or out-of-grid cells "
+        "in training (sampling, log-prob, entropy, cloning) and in every rollout, so collisions cannot happen "
+        "when masked; (2) every strategy is warm-started from its Dijkstra expert (`all`: the weighted-sum "
+        "optimum at the knee of the exact energy/time front) flown over fresh random pairs on every training "
+        "field, then DAgger over the same pairs, then masked PPO with the cloning term on OD pools of fresh "
+        "random pairs over the whole flight band (never a population pair nor OD1-3); (3) `dest - cell`, its "
+        "length and direction computed in the first layer inside the ONNX graph (the input stays obs v1); "
+        "(4) training fields: all four directions at 4, 8 and 12 m/s (`teevtol.train_fields` in the ONNX "
+        "metadata); 16 and 20 m/s are held out, D030-S14 and D225-S18 are unseen directions.",
+        "",
+        "## Quick held-out check (`teevtol_train.check`, greedy, onnxruntime through the Rust env)",
+        "",
+        "Fresh pairs of the check's own seed on two trained, two held-out and two unseen-direction fields; "
+        "success with its 95 % Wilson interval, masked (illegal logits set to -inf from the scene) and unmasked; "
+        "gaps over successful episodes against the Rust Dijkstra optimum of each objective (and for `all` the "
+        "energy above the exact front at the policy's own flight time). Not the evaluation of record: "
+        "`teevtol eval` on the OD set's population is.",
+        "",
+        "| policy | fields | episodes | masked success [95 % CI] | unmasked success [95 % CI] | "
+        "energy gap % mean / median / p95 | time gap % mean / median / p95 | front gap % mean |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+
+    def g(m: dict, key: str) -> str:
+        v = m.get(key)
+        return f"{v['mean']:.1f} / {v['median']:.1f} / {v['p95']:.1f}" if v else "–"
+
+    for s, c in checks.items():
+        for cls, v in c["classes"].items():
+            m, u = v["masked"], v["unmasked"]
+            front = f"{m['front_gap']['mean']:.1f}" if "front_gap" in m else "–"
+            lines.append(
+                f"| {s} | {cls}: {', '.join(v['fields'])} | {v['episodes']} | {100 * m['success']:.1f} % "
+                f"[{100 * m['wilson95'][0]:.1f}, {100 * m['wilson95'][1]:.1f}] | {100 * u['success']:.1f} % "
+                f"[{100 * u['wilson95'][0]:.1f}, {100 * u['wilson95'][1]:.1f}] | {g(m, 'energy_gap')} | "
+                f"{g(m, 'time_gap')} | {front} |")
+    causes = "; ".join(f"{s} {cls}: masked {v['masked']['causes']}, unmasked {v['unmasked']['causes']}"
+                       for s, c in checks.items() for cls, v in c["classes"].items())
+    lines += ["", f"Episode ends: {causes}.", ""]
+    return lines
+
+
+def write(pol: Path, lines: list[str]) -> None:
     out = pol / "README.md"
     tmp = out.with_suffix(".md.tmp")
     tmp.write_text("\n".join(lines))

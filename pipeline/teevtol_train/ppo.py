@@ -54,6 +54,18 @@ above Dijkstra-energy on the training fields), because the energy optimum
 dives into the street canyons at ground level, a detour its exploration did
 not find.
 
+Issue 10's recipe (``make train``; ``train_shipped --recipe fresh``):
+``--mask-actions`` (MaskablePPO: illegal moves get logit -1e8 in sampling,
+log-prob, entropy, cloning and greedy evaluation; the mask comes from the
+scene through ``env.action_masks()``), ``--rel-features`` (dest - cell, its
+length and direction as the first layer, inside the exported graph),
+``--fresh-pairs-per-class`` (the env's pools are fresh random pairs over the
+flight band, never a population pair nor OD1-3) and
+``--expert-dests-per-field`` (the warm start flies the Dijkstra expert over
+fresh pairs from label tables, then DAgger; see teevtol_train.expert).
+Layout: this file is Args + the PPO loop; cloning.py the warm start,
+checkpoint.py / runlog.py what a run leaves behind, export.py the ONNX file.
+
     python -m teevtol_train.ppo --strategy energy --winds a.h5 b.h5 --od od.json --out runs/energy
 """
 
