@@ -35,12 +35,8 @@ const KNOWN_OPEN: &[(&str, &str, &str)] = &[
     ("foam-mesh-owner-label-beyond-cells", "readers", "owner label 5000 blamed on 100/U, not owner"),
     ("foam-mesh-points-nan-point", "readers", "NaN mesh point accepted (exit 0)"),
     ("foam-mesh-points-inf-point", "readers", "inf mesh point accepted (exit 0)"),
-    (
-        "foam-mesh-points-huge-point",
-        "readers",
-        "1e30 point reaches the voxel cap (exit 64), not a points error",
-    ),
     ("foam-decomposed-processor1-missing", "readers", "half the case imported (exit 0)"),
+    ("foam-decomposed-addressing-duplicate", "readers", "cellProcAddressing not read (exit 0)"),
     ("foam-decomposed-dict-says-three", "readers", "decomposeParDict count not checked (exit 0)"),
     ("h5-u-nan", "readers", "NaN wind accepted (exit 0)"),
     ("h5-k-inf", "readers", "inf k accepted (exit 0)"),
@@ -303,12 +299,23 @@ fn decompose_dict(n: usize) -> String {
     format!("{}numberOfSubdomains {n};\nmethod simple;\n", header("dictionary", "decomposeParDict"))
 }
 
-/// A decomposed case: two processors of 2x4x2 cells side by side.
+/// `cellProcAddressing` of processor `p` (2x4x2 cells at x offset 2p) in
+/// the whole 4x4x2 mesh: local i + 2(j + 4k) -> global (i + 2p) + 4(j + 4k).
+fn cell_proc_addressing(p: usize) -> String {
+    let map: String = (0..16).map(|c| format!("{}\n", (c % 2 + 2 * p) + 4 * (c / 2))).collect();
+    format!("{}\n16\n(\n{map})\n", header("labelList", "cellProcAddressing"))
+}
+
+/// A decomposed case: two processors of 2x4x2 cells side by side, with the
+/// decomposeParDict and cellProcAddressing that decomposePar writes.
 fn write_decomposed(dir: &Path) {
     std::fs::create_dir_all(dir.join("system")).unwrap();
     std::fs::write(dir.join("system/decomposeParDict"), decompose_dict(2)).unwrap();
-    write_case(&dir.join("processor0"), [2, 4, 2], [0.0; 3]);
-    write_case(&dir.join("processor1"), [2, 4, 2], [20.0, 0.0, 0.0]);
+    for p in 0..2 {
+        let proc = dir.join(format!("processor{p}"));
+        write_case(&proc, [2, 4, 2], [20.0 * p as f64, 0.0, 0.0]);
+        std::fs::write(proc.join("constant/polyMesh/cellProcAddressing"), cell_proc_addressing(p)).unwrap();
+    }
 }
 
 fn copy_dir(from: &Path, to: &Path) {
@@ -503,7 +510,12 @@ fn foam_cases(s: &mut Suite) {
             copy_dir(&good, &case);
             std::fs::write(case.join("constant/polyMesh").join(f), bad).unwrap();
             let a = args(&case, &name, s);
-            s.add(&name, a, &[DATA], &[&format!("polyMesh/{f}"), "expected"]);
+            if label == "huge-point" {
+                // A finite 1e30 point is not malformed; the grid it spans is refused by size.
+                s.add(&name, a, &[USAGE, DATA], &[&name, "voxels", "coarser spacing"]);
+            } else {
+                s.add(&name, a, &[DATA], &[&format!("polyMesh/{f}"), "expected"]);
+            }
         }
     }
     for f in ["100/U", "constant/polyMesh/faces", "constant/polyMesh/owner"] {
@@ -569,6 +581,16 @@ fn foam_cases(s: &mut Suite) {
         "dict-says-three",
         &|c| std::fs::write(c.join("system/decomposeParDict"), decompose_dict(3)).unwrap(),
         &["decomposeParDict", "3"],
+    );
+    decomposed(
+        s,
+        "addressing-duplicate",
+        &|c| {
+            let p = c.join("processor1/constant/polyMesh/cellProcAddressing");
+            let t = std::fs::read_to_string(&p).unwrap();
+            std::fs::write(&p, list_line(&t, 1, "2").unwrap()).unwrap();
+        },
+        &["cellProcAddressing"],
     );
     decomposed(
         s,
@@ -723,9 +745,16 @@ fn h5_edit(path: &Path, edit: &dyn Fn(&hdf5::File) -> hdf5::Result<()>) {
     f.close().unwrap();
 }
 
+/// Sets a grid attribute under its old name and, where the asset has it,
+/// its axis-named twin (`origin` and `origin_xyz`), so the lie is consistent.
 fn set_f64s(f: &hdf5::File, name: &str, v: &[f64]) -> hdf5::Result<()> {
-    f.delete_attr(name)?;
-    f.new_attr_builder().with_data(v).create(name).map(|_| ())
+    for n in [name.to_owned(), format!("{name}_xyz")] {
+        if f.attr(&n).is_ok() {
+            f.delete_attr(&n)?;
+            f.new_attr_builder().with_data(v).create(n.as_str())?;
+        }
+    }
+    Ok(())
 }
 
 fn replace_ds<T: hdf5::H5Type>(f: &hdf5::File, name: &str, shape: &[usize], data: &[T]) -> hdf5::Result<()> {
