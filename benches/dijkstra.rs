@@ -31,7 +31,9 @@ fn main() {
     if !args.iter().any(|a| a == "--city-only") {
         voxel_million(&args);
     }
-    city_references();
+    if !args.iter().any(|a| a == "--voxel-only") {
+        city_references();
+    }
 }
 
 /// `--quick`: point-to-point figures only.

@@ -4,7 +4,7 @@ PYEXT_DIR := pipeline/pyext
 PYEXT_SRC := $(wildcard $(PYEXT_DIR)/src/*.rs $(PYEXT_DIR)/python/teevtol/*.py) $(PYEXT_DIR)/Cargo.toml \
              $(PYEXT_DIR)/pyproject.toml $(wildcard src/flight/*.rs src/plan/*.rs src/city/*.rs src/wind/*.rs)
 
-.PHONY: pyext baselines bench-env bench-dijkstra
+.PHONY: pyext baselines bench-env bench-dijkstra bench-eval
 
 # The Python bindings: an abi3 wheel built by maturin, installed into the venv
 # (a wheel rather than `maturin develop` so the venv never points into a worktree;
@@ -35,10 +35,16 @@ bench-env: build pyext
 	$(PY) pipeline/bench/bench_env.py --envs 1024
 
 # Single-source Dijkstra on a ~1M-voxel grid vs scipy.sparse.csgraph.dijkstra
-# on the same exported graph and costs (≈ 300 MB of CSR under build/bench/).
+# on the same exported graph and costs (≈ 300 MB of CSR under build/bench/);
+# then the many-pair references on the city grid (A*, landmarks, population).
 bench-dijkstra: build build/.venv-stamp
 	$(CARGO) bench --bench dijkstra -- --export build/bench/dijkstra
 	$(PY) pipeline/bench/bench_dijkstra.py build/bench/dijkstra
 	rm -f build/bench/dijkstra/*.i64 build/bench/dijkstra/*.i32 build/bench/dijkstra/*.f64
 
-BENCH_TARGETS += bench-env bench-dijkstra
+# End-to-end evaluation throughput: `teevtol eval`'s rollout vs bare ort on the
+# same observations vs the Gymnasium vector env + onnxruntime loop, same flights.
+bench-eval: build pyext
+	$(PY) pipeline/bench/eval_bench.py --out results/bench/eval.json
+
+BENCH_TARGETS += bench-env bench-dijkstra bench-eval

@@ -215,9 +215,13 @@ pub fn dijkstra_until(
             }
         }
     }
-    let dist =
-        nodes.iter().map(|x| if x.dist == f64::NEG_INFINITY { f64::INFINITY } else { x.dist }).collect();
-    let parent = nodes.iter().map(|x| x.parent).collect();
+    // One pass over the records for both outputs.
+    let mut dist = Vec::with_capacity(n);
+    let mut parent = Vec::with_capacity(n);
+    for x in &nodes {
+        dist.push(if x.dist == f64::NEG_INFINITY { f64::INFINITY } else { x.dist });
+        parent.push(x.parent);
+    }
     ShortestPaths { dist, parent, source, settled }
 }
 
