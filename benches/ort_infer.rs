@@ -48,7 +48,9 @@ fn eval_throughput(args: &[String]) {
         }
     }
     let cfg = EnvConfig::default();
-    let options = RolloutConfig { mode: ActionMode::Greedy, seed: 0 };
+    // `teevtol eval --greedy`'s options: greedy, seed 0 (and whatever else defaults to).
+    let options = RolloutConfig::default();
+    assert_eq!(options.mode, ActionMode::Greedy);
     // Warm-up (ort's first calls allocate), then the timed rollout.
     rollout(world.clone(), &cfg, &mut policies, &cases[..cases.len().min(64)], options, |_, _| {})
         .expect("warm-up rollout");

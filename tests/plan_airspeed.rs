@@ -134,11 +134,11 @@ fn infeasible_moves_are_never_planned_and_end_the_episode() {
     // Per-field time references (time now depends on the wind) equal per-pair planners.
     let ps = pairs(&world);
     let refs = references(&world, &[0, 1], &ps, RefRequest::default());
-    for f in 0..2 {
+    for (f, field_refs) in refs.iter().enumerate() {
         let g = CellGraph::new(&world.scenes[f], &world.model);
-        for (i, p) in ps.iter().enumerate() {
+        for (p, r) in ps.iter().zip(field_refs) {
             let (o, d) = (grid.index(p.origin), grid.index(p.dest));
-            let t = refs[f][i].time.as_ref().unwrap();
+            let t = r.time.as_ref().unwrap();
             assert!((t.time_s() - lexicographic_time_path(&g, o, d).unwrap().time_s()).abs() <= 1e-9);
             assert_eq!(t.capped_moves, 0);
         }

@@ -84,12 +84,13 @@ fn the_time_optimum_does_not_depend_on_the_wind() {
     let refs =
         references(&world, &[0, 1, 2], &pairs, RefRequest { energy: false, time: true, pareto: false });
     let mut energy_differs = false;
+    assert_eq!(refs[0].len(), pairs.len());
     for i in 0..pairs.len() {
-        let t: Vec<_> = (0..3).map(|f| refs[f][i].time.as_ref().unwrap()).collect();
-        for f in 1..3 {
+        let t: Vec<_> = refs.iter().map(|field| field[i].time.as_ref().unwrap()).collect();
+        for (f, tf) in t.iter().enumerate().skip(1) {
             // Equal up to the rounding of other moves summed in another order.
             assert!(
-                (t[f].time_s() - t[0].time_s()).abs() <= 1e-12 * t[0].time_s(),
+                (tf.time_s() - t[0].time_s()).abs() <= 1e-12 * t[0].time_s(),
                 "pair {i}: same fastest time in every field"
             );
             assert!(refs[f][i].energy.is_none());

@@ -215,21 +215,16 @@ fn perimeter_cells(graph: &CellGraph<'_>, k: usize) -> Vec<usize> {
     let perimeter = 2.0 * (w + h);
     let mut out = Vec::with_capacity(k);
     for j in 0..k {
-        let mut s = perimeter * j as f64 / k as f64;
+        // Arc length along the edges y = 0, x = w, y = h, x = 0 in turn.
+        let s = perimeter * j as f64 / k as f64;
         let (x, y) = if s < w {
             (s, 0.0)
-        } else if {
-            s -= w;
-            s < h
-        } {
-            (w, s)
-        } else if {
-            s -= h;
-            s < w
-        } {
-            (w - s, h)
+        } else if s < w + h {
+            (w, s - w)
+        } else if s < 2.0 * w + h {
+            (w - (s - w - h), h)
         } else {
-            (0.0, h - (s - w))
+            (0.0, h - (s - 2.0 * w - h))
         };
         let (i, jj) = (x.round() as usize, y.round() as usize);
         let zs = (nz / 2..nz).chain((0..nz / 2).rev());
