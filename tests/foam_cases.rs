@@ -98,3 +98,36 @@ fn zero_fields_parse_back_with_the_inflow_values_and_every_patch() {
     assert!((0..3).all(|a| l[a] > d.min[a] && l[a] < d.max[a]) && !s.contains(l));
     assert!(!d.probes.is_empty() && d.probes.iter().all(|p| !s.contains(*p)));
 }
+
+#[test]
+fn cases_without_grid_use_the_citys_shipped_grid_next_to_the_obj() {
+    let dir = tempfile::tempdir().unwrap();
+    let obj = dir.path().join("city.obj");
+    write_boxes_obj(&obj, &[([0.0, 0.0, 0.0], [40.0, 30.0, 30.0]), ([70.0, 10.0, 0.0], [100.0, 40.0, 50.0])])
+        .unwrap();
+    // Wider than the city: a domain sized from the city alone would not contain it.
+    let grid = r#"{"schema": "teevtol-city-grid/1", "grid": {"origin": [-60.0, -60.0, 0.0], "spacing": [10.0, 10.0, 10.0], "shape": [24, 16, 8]}}"#;
+    let lone = dir.path().join("lone");
+    std::fs::create_dir_all(&lone).unwrap();
+    std::fs::copy(&obj, lone.join("city.obj")).unwrap();
+    std::fs::write(dir.path().join("city.grid.json"), grid).unwrap();
+    let cases = |obj: &Path, extra: &[&str], out: &str| {
+        let out = dir.path().join(out);
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_teevtol"))
+            .args(["cases", "--preset", "tiny", "--conditions", "D000-S04", "--obj"])
+            .arg(obj)
+            .arg("--out")
+            .arg(&out)
+            .args(extra)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        std::fs::read_to_string(out.join("mesh/system/blockMeshDict")).unwrap()
+    };
+    let explicit = dir.path().join("city.grid.json");
+    let given = cases(&obj, &["--grid", explicit.to_str().unwrap()], "given");
+    let plain = cases(&obj, &[], "plain");
+    let without = cases(&lone.join("city.obj"), &[], "without");
+    assert_eq!(plain, given, "a plain `teevtol cases` must use city.grid.json next to the OBJ");
+    assert_ne!(without, given, "the test grid must widen the domain");
+}

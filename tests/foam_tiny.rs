@@ -10,7 +10,6 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::OnceLock;
 
-use indicatif::{MultiProgress, ProgressDrawTarget};
 use teevtol::foam::read::{read_case, CellData};
 use teevtol::foam::winds::{run_winds, ConditionResult, WindsJob};
 use teevtol::foam::{write_boxes_obj, CaseSet, Condition, Preset, Surface};
@@ -68,10 +67,9 @@ fn fixture() -> &'static Fixture {
             warm_start: true,
             write: WriteOptions::default(),
         };
-        let mp = MultiProgress::with_draw_target(ProgressDrawTarget::hidden());
-        let results = run_winds(&job, &mp).unwrap();
+        let results = run_winds(&job, &|_| {}).unwrap();
         // Resume: the same inputs skip both conditions without solving.
-        let again = run_winds(&job, &mp).unwrap();
+        let again = run_winds(&job, &|_| {}).unwrap();
         assert!(again.iter().all(|(_, r)| matches!(r, ConditionResult::Skipped { .. })), "{again:?}");
         Fixture { dir, surface, grid, results }
     })

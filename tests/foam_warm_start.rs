@@ -5,7 +5,6 @@
 
 use std::path::PathBuf;
 
-use indicatif::{MultiProgress, ProgressDrawTarget};
 use teevtol::foam::winds::{run_winds, ConditionResult, WindsJob};
 use teevtol::foam::{write_boxes_obj, CaseSet, Condition, Preset, Surface};
 use teevtol::wind::{read_asset, WriteOptions};
@@ -22,7 +21,6 @@ fn warm_start_saves_iterations_and_reaches_the_same_field() {
     let surface = Surface::load_obj(&obj).unwrap();
     let grid = Grid { origin: [-20.0, -20.0, 0.0], spacing: [10.0; 3], shape: [14, 8, 7] };
     let cases = CaseSet::new(&surface, "test".into(), Some(&grid), Preset::Tiny, 1).unwrap();
-    let mp = MultiProgress::with_draw_target(ProgressDrawTarget::hidden());
     let job = |root: &str, conds: &[&str], warm: bool| WindsJob {
         cases: &cases,
         surface: &surface,
@@ -36,8 +34,8 @@ fn warm_start_saves_iterations_and_reaches_the_same_field() {
         warm_start: warm,
         write: WriteOptions::default(),
     };
-    let cold = run_winds(&job("cold", &["D000-S08"], false), &mp).unwrap();
-    let warm = run_winds(&job("warm", &["D000-S04", "D000-S08"], true), &mp).unwrap();
+    let cold = run_winds(&job("cold", &["D000-S08"], false), &|_| {}).unwrap();
+    let warm = run_winds(&job("warm", &["D000-S04", "D000-S08"], true), &|_| {}).unwrap();
     let its = |r: &ConditionResult| match r {
         ConditionResult::Written { iterations, warm_from, .. } => (*iterations, warm_from.clone()),
         other => panic!("{other:?}"),

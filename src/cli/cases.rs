@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 
 use anyhow::Context;
-use teevtol::foam::{CaseSet, Condition, Preset, Surface};
+use teevtol::foam::{CaseSet, Condition, Inflow, Preset, Surface};
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -12,6 +12,7 @@ pub struct Args {
     #[arg(long, default_value = "assets/city/helsinki.obj")]
     pub obj: PathBuf,
     /// Asset voxel grid (JSON `Grid`); the domain is widened to contain it.
+    /// Default: the city's shipped grid, `<obj stem>.grid.json` next to the OBJ.
     #[arg(long)]
     pub grid: Option<PathBuf>,
     #[arg(long, value_enum, default_value = "coarse")]
@@ -25,6 +26,48 @@ pub struct Args {
     /// MPI ranks written into decomposeParDict and the Allrun default.
     #[arg(long, default_value_t = 1)]
     pub np: usize,
+    #[command(flatten)]
+    pub inflow: InflowArgs,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum InflowKind {
+    /// The paper's uniform inlet.
+    Uniform,
+    /// Neutral atmospheric boundary layer (log law, rough ground with the same z0).
+    Abl,
+}
+
+/// The inlet profile options `cases` and `winds` share.
+#[derive(clap::Args, Debug, Clone, Copy)]
+pub struct InflowArgs {
+    /// Inlet profile: uniform (the paper's, default) or abl.
+    #[arg(long, value_enum, default_value = "uniform")]
+    pub inflow: InflowKind,
+    /// Aerodynamic roughness length z0 (m) of the ABL profile and the ground (with --inflow abl).
+    #[arg(long, default_value_t = 0.5, value_parser = positive_metres)]
+    pub z0: f64,
+    /// Height (m) at which the ABL profile has the condition's speed (with --inflow abl).
+    #[arg(long, default_value_t = 10.0, value_parser = positive_metres)]
+    pub zref: f64,
+}
+
+impl InflowArgs {
+    pub fn inflow(&self) -> Inflow {
+        match self.inflow {
+            InflowKind::Uniform => Inflow::Uniform,
+            InflowKind::Abl => Inflow::Abl { z0_m: self.z0, zref_m: self.zref },
+        }
+    }
+}
+
+/// Parses a length in metres that must be finite and positive.
+pub fn positive_metres(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        Ok(v) => Err(format!("expected a finite length > 0 m, found {v}")),
+        Err(e) => Err(format!("expected a length in metres: {e}")),
+    }
 }
 
 /// Parses condition names (or all 20 in shipping order when empty).
@@ -35,12 +78,26 @@ pub fn parse_conditions(names: &[String]) -> anyhow::Result<Vec<Condition>> {
     names.iter().map(|s| Condition::parse(s).map_err(anyhow::Error::from)).collect()
 }
 
+/// The grid file a command uses: the one given, else the city's shipped grid
+/// next to the OBJ (`helsinki.obj` -> `helsinki.grid.json`, what `teevtol city`
+/// writes), so that a plain command makes assets on the grid every consumer
+/// expects. `None` when neither exists.
+pub fn resolve_grid(obj: &std::path::Path, grid: Option<&std::path::Path>) -> Option<PathBuf> {
+    if let Some(g) = grid {
+        return Some(g.to_path_buf());
+    }
+    let stem = obj.file_stem()?.to_string_lossy().into_owned();
+    let sibling = obj.with_file_name(format!("{stem}.grid.json"));
+    sibling.is_file().then_some(sibling)
+}
+
 /// Loads the OBJ and grid and builds the case set both `cases` and `winds` use.
 pub fn load_case_set(
     obj: &std::path::Path,
     grid: Option<&std::path::Path>,
     preset: Preset,
     np: usize,
+    inflow: Inflow,
 ) -> anyhow::Result<(CaseSet, Surface, Option<teevtol::Grid>)> {
     let surface = Surface::load_obj(obj)?;
     let sha = teevtol::util::sha256_file(obj).with_context(|| format!("hashing {}", obj.display()))?;
@@ -48,7 +105,17 @@ pub fn load_case_set(
         Some(p) => Some(read_grid(p)?),
         None => None,
     };
-    let cs = CaseSet::new(&surface, sha, grid.as_ref(), preset, np)?;
+    let cs = CaseSet::new(&surface, sha, grid.as_ref(), preset, np)?.with_inflow(inflow);
+    if let Inflow::Abl { z0_m, .. } = inflow {
+        let first = cs.domain.background_cell_m()[2] / 2f64.powi(cs.params.region_level as i32) / 2.0;
+        if z0_m >= first {
+            anyhow::bail!(
+                "--z0 {z0_m} m: expected a roughness length below the first cell centre height ({first:.2} m) \
+                 of the {} preset (Blocken et al. 2007)",
+                preset.name()
+            );
+        }
+    }
     Ok((cs, surface, grid))
 }
 
@@ -64,7 +131,17 @@ pub fn read_grid(p: &std::path::Path) -> anyhow::Result<teevtol::Grid> {
 
 pub fn run(args: Args) -> anyhow::Result<()> {
     let conds = parse_conditions(&args.conditions)?;
-    let (cs, surface, _) = load_case_set(&args.obj, args.grid.as_deref(), args.preset, args.np)?;
+    let grid = resolve_grid(&args.obj, args.grid.as_deref());
+    match (&grid, &args.grid) {
+        (Some(g), None) => eprintln!("grid: {} (the city's shipped grid)", g.display()),
+        (None, _) => eprintln!(
+            "grid: none given and no {} next to the OBJ; the domain is sized from the city alone",
+            "<stem>.grid.json"
+        ),
+        _ => {}
+    }
+    let (cs, surface, _) =
+        load_case_set(&args.obj, grid.as_deref(), args.preset, args.np, args.inflow.inflow())?;
     cs.write_all(&args.out, &surface, &conds)?;
     let d = &cs.domain;
     println!(

@@ -4,23 +4,28 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
-use indicatif::MultiProgress;
-use teevtol::foam::winds::{run_winds, ConditionResult, WindsJob};
+use std::collections::HashMap;
+use std::sync::Mutex;
+
+use indicatif::{MultiProgress, ProgressBar, ProgressStyle};
+use teevtol::foam::winds::{run_winds, ConditionResult, WindsEvent, WindsJob};
 use teevtol::foam::{Condition, Preset, Surface};
 use teevtol::wind::{Compression, WriteOptions};
 use teevtol::Grid;
 
-use super::cases::{load_case_set, parse_conditions};
+use super::cases::{load_case_set, parse_conditions, positive_metres, resolve_grid, InflowArgs};
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
     #[arg(long, default_value = "assets/city/helsinki.obj")]
     pub obj: PathBuf,
-    /// Asset voxel grid JSON; default: the city's bounding box at --spacing.
+    /// Asset voxel grid JSON. Default: the city's shipped grid, `<obj stem>.grid.json`
+    /// next to the OBJ; without one, the city's bounding box at --spacing.
     #[arg(long)]
     pub grid: Option<PathBuf>,
-    /// Voxel size (m) of the derived grid when --grid is not given.
-    #[arg(long, default_value_t = 10.0)]
+    /// Voxel size (m) of a grid derived from the city's bounding box; only used when
+    /// neither --grid nor a shipped grid next to the OBJ exists.
+    #[arg(long, default_value_t = 10.0, value_parser = positive_metres)]
     pub spacing: f64,
     #[arg(long, value_enum, default_value = "coarse")]
     pub preset: Preset,
@@ -46,9 +51,12 @@ pub struct Args {
     /// Only build (or check) the shared mesh, then stop.
     #[arg(long)]
     pub mesh_only: bool,
-    /// Instead of running, write a Slurm job-array script (one task per condition) to this file.
+    /// Instead of running, write a Slurm job-array script (one task per direction,
+    /// its speeds solved in order so each warm-starts from the previous) to this file.
     #[arg(long)]
     pub slurm: Option<PathBuf>,
+    #[command(flatten)]
+    pub inflow: InflowArgs,
 }
 
 /// Recorded in every asset: the solid voxels are the city stage's mask.
@@ -70,14 +78,35 @@ pub fn asset_grid(surface: &Surface, grid: Option<&Path>, spacing: f64) -> anyho
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
+    install_stop_handler();
     let conds = parse_conditions(&args.conditions)?;
     if let Some(script) = &args.slurm {
         return write_slurm(script, &args, &conds);
     }
-    let (cs, surface, grid) = load_case_set(&args.obj, args.grid.as_deref(), args.preset, args.np)?;
+    let grid_file = resolve_grid(&args.obj, args.grid.as_deref());
+    let (cs, surface, grid) =
+        load_case_set(&args.obj, grid_file.as_deref(), args.preset, args.np, args.inflow.inflow())?;
     let grid = match grid {
-        Some(g) => g,
-        None => asset_grid(&surface, None, args.spacing)?,
+        Some(g) => {
+            if args.grid.is_none() {
+                eprintln!(
+                    "grid: {} (the city's shipped grid)",
+                    grid_file.as_deref().unwrap_or(Path::new("")).display()
+                );
+            }
+            g
+        }
+        None => {
+            let g = asset_grid(&surface, None, args.spacing)?;
+            eprintln!(
+                "grid: no --grid and no <stem>.grid.json next to {}; derived {:?} voxels of {} m \
+                 (not the grid of any shipped OD set)",
+                args.obj.display(),
+                g.shape,
+                args.spacing
+            );
+            g
+        }
     };
     if args.mesh_only {
         let n = teevtol::foam::winds::ensure_mesh(&cs, &surface, &args.cases)?;
@@ -100,14 +129,44 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         warm_start: !args.no_warm_start,
         write: WriteOptions { compression: args.compression, ..Default::default() },
     };
-    let mp = MultiProgress::new();
-    let results = run_winds(&job, &mp).context("running the wind stage")?;
-    let mut failed = 0;
+    let bars = Bars::new();
+    let outcome = run_winds(&job, &|e| bars.draw(e));
+    bars.total.finish_and_clear();
+    let results = match (outcome, teevtol::foam::stop::requested()) {
+        (Ok(r), _) => r,
+        // Interrupted before any condition (while meshing): nothing was kept.
+        (Err(_), Some(_)) => Vec::new(),
+        (Err(e), None) => return Err(e).context("running the wind stage"),
+    };
+    let count = |f: fn(&ConditionResult) -> bool| results.iter().filter(|(_, r)| f(r)).count();
+    let failed = count(|r| matches!(r, ConditionResult::Failed { .. }));
     for (c, r) in &results {
-        if matches!(r, ConditionResult::Failed { .. }) {
-            failed += 1;
-        }
         println!("{c}: {}", teevtol::foam::winds::describe(r));
+    }
+    if let Some(sig) = teevtol::foam::stop::requested() {
+        let kept: Vec<String> = results
+            .iter()
+            .filter(|(_, r)| matches!(r, ConditionResult::Written { .. } | ConditionResult::Skipped { .. }))
+            .map(|(c, _)| c.name())
+            .collect();
+        let stopped: Vec<String> = results
+            .iter()
+            .filter(|(_, r)| matches!(r, ConditionResult::Interrupted))
+            .map(|(c, _)| c.name())
+            .collect();
+        let not_started = job.conditions.len() - results.len();
+        eprintln!(
+            "interrupted by {}: kept {} finished asset(s) in {} [{}]; stopped {} solve(s) [{}] (solvers ended, \
+             partial results removed, no asset written); {not_started} condition(s) not started. \
+             Run the same command again to resume: finished conditions are not redone.",
+            if sig == libc::SIGTERM { "SIGTERM" } else { "SIGINT" },
+            kept.len(),
+            args.out.display(),
+            kept.join(" "),
+            stopped.len(),
+            stopped.join(" ")
+        );
+        std::process::exit(128 + sig);
     }
     if failed > 0 {
         anyhow::bail!(
@@ -119,16 +178,132 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     Ok(())
 }
 
+extern "C" fn on_stop_signal(sig: libc::c_int) {
+    teevtol::foam::stop::request(sig);
+}
+
+/// SIGINT and SIGTERM end the child solvers and let `run` say what was kept.
+fn install_stop_handler() {
+    // SAFETY: the handler only calls the async-signal-safe `stop::request`.
+    unsafe {
+        let mut sa: libc::sigaction = std::mem::zeroed();
+        sa.sa_sigaction = on_stop_signal as *const () as usize;
+        libc::sigemptyset(&mut sa.sa_mask);
+        for sig in [libc::SIGINT, libc::SIGTERM] {
+            libc::sigaction(sig, &sa, std::ptr::null_mut());
+        }
+    }
+}
+
+/// Progress of the wind stage: one bar per condition in flight and plain
+/// timestamped lines (so a nohup log shows progress too).
+struct Bars {
+    mp: MultiProgress,
+    total: ProgressBar,
+    per: Mutex<HashMap<Condition, ProgressBar>>,
+}
+
+fn style(template: &str) -> ProgressStyle {
+    ProgressStyle::with_template(template).unwrap_or_else(|_| ProgressStyle::default_bar())
+}
+
+fn now() -> String {
+    chrono::Utc::now().format("%H:%M:%S").to_string()
+}
+
+impl Bars {
+    fn new() -> Bars {
+        let mp = MultiProgress::new();
+        let total = mp.add(ProgressBar::new_spinner());
+        total.set_style(style("{prefix:>10} {spinner} {pos} conditions done {elapsed_precise}"));
+        total.set_prefix("winds");
+        Bars { mp, total, per: Mutex::new(HashMap::new()) }
+    }
+
+    fn line(&self, text: String) {
+        self.mp.suspend(|| eprintln!("{} {text}", now()));
+    }
+
+    fn draw(&self, e: WindsEvent<'_>) {
+        let mut per = self.per.lock().unwrap_or_else(|e| e.into_inner());
+        match e {
+            WindsEvent::Meshing => self.line("meshing the shared mesh (blockMesh, snappyHexMesh)".into()),
+            WindsEvent::Meshed { cells } => self.line(format!("shared mesh: {cells} cells")),
+            WindsEvent::Solving { condition, warm_from, max_iterations } => {
+                self.line(format!(
+                    "{condition}: solving{}",
+                    warm_from.map(|w| format!(" (warm start from {w})")).unwrap_or_default()
+                ));
+                let bar = self.mp.add(ProgressBar::new(max_iterations as u64));
+                bar.set_style(style("{prefix:>10} [{bar:30}] {pos:>5}/{len} it {elapsed_precise} {msg}"));
+                bar.set_prefix(condition.name());
+                per.insert(condition, bar);
+            }
+            WindsEvent::Iteration { condition, iteration, note } => {
+                if let Some(bar) = per.get(&condition) {
+                    bar.set_position(iteration.time);
+                    let r = |f: &str| iteration.residuals.get(f).copied().unwrap_or(f64::NAN);
+                    bar.set_message(format!(
+                        "Ux {:.1e} Uy {:.1e} p {:.1e} k {:.1e} eps {:.1e} {note}",
+                        r("Ux"),
+                        r("Uy"),
+                        r("p"),
+                        r("k"),
+                        r("epsilon"),
+                    ));
+                }
+            }
+            WindsEvent::Note { condition, message } => self.line(format!("{condition}: {message}")),
+            WindsEvent::Finished { condition, result } => {
+                if let Some(bar) = per.remove(&condition) {
+                    bar.finish_and_clear();
+                    self.mp.remove(&bar);
+                }
+                self.total.inc(1);
+                self.line(format!("{condition}: {}", teevtol::foam::winds::describe(result)));
+            }
+        }
+    }
+}
+
+/// Groups conditions by direction, each group's speeds ascending: one Slurm
+/// array task per group solves them in order, so every later speed
+/// warm-starts from the one before (as a local `--jobs 1` run does).
+pub fn slurm_groups(conds: &[Condition]) -> Vec<Vec<Condition>> {
+    let mut by_dir: std::collections::BTreeMap<u32, Vec<Condition>> = Default::default();
+    for c in conds {
+        by_dir.entry(c.direction_deg).or_default().push(*c);
+    }
+    by_dir
+        .into_values()
+        .map(|mut v| {
+            v.sort_by_key(|c| c.speed_ms);
+            v.dedup();
+            v
+        })
+        .collect()
+}
+
 fn write_slurm(script: &Path, args: &Args, conds: &[Condition]) -> anyhow::Result<()> {
-    let names: Vec<String> = conds.iter().map(|c| c.name()).collect();
+    let groups = slurm_groups(conds);
     let np = args.np.max(1);
-    let grid = args.grid.as_ref().map(|g| format!(" --grid {}", g.display())).unwrap_or_default();
+    // The same grid a local run uses: given, or the city's shipped one.
+    let grid = resolve_grid(&args.obj, args.grid.as_deref())
+        .map(|g| format!(" --grid {}", g.display()))
+        .unwrap_or_default();
+    let inflow = match args.inflow.inflow() {
+        teevtol::foam::Inflow::Uniform => String::new(),
+        teevtol::foam::Inflow::Abl { z0_m, zref_m } => format!(" --inflow abl --z0 {z0_m} --zref {zref_m}"),
+    };
+    let tasks: Vec<String> =
+        groups.iter().map(|g| g.iter().map(|c| c.name()).collect::<Vec<_>>().join(",")).collect();
     let text = format!(
         "#!/bin/bash\n\
-# Slurm job array written by `teevtol winds --slurm`: one task per wind condition,\n\
+# Slurm job array written by `teevtol winds --slurm`: one task per wind direction;\n\
+# a task solves its speeds in ascending order, each warm-started from the one before,\n\
 # each an MPI run of {np} ranks (hierarchical decomposition; scotch is not needed).\n\
 # Submit from the repository root with `teevtol` on PATH:  sbatch {script}\n\
-# The first task to take the lock builds the shared mesh; the others reuse it.\n\
+# The first task to take the lock builds the shared mesh; the others wait for it and reuse it.\n\
 # Results resume like `teevtol winds`: finished conditions are skipped.\n\
 #SBATCH --job-name=teevtol-winds\n\
 #SBATCH --array=0-{last}\n\
@@ -137,14 +312,14 @@ fn write_slurm(script: &Path, args: &Args, conds: &[Condition]) -> anyhow::Resul
 #SBATCH --output=slurm-teevtol-%A_%a.log\n\
 set -euo pipefail\n\
 export WM_PROJECT_DIR=\"${{WM_PROJECT_DIR:-/usr/share/openfoam}}\"\n\
-CONDITIONS=({conds})\n\
-ARGS=\"--obj {obj}{grid} --preset {preset} --cases {cases} --out {out} --np {np} --jobs 1 --compression {comp}\"\n\
+TASKS=({tasks})\n\
+ARGS=\"--obj {obj}{grid} --preset {preset} --cases {cases} --out {out} --np {np} --jobs 1 --compression {comp}{inflow}\"\n\
 mkdir -p {cases}\n\
 flock {cases}/.mesh.lock teevtol winds $ARGS --mesh-only\n\
-exec teevtol winds $ARGS --conditions \"${{CONDITIONS[$SLURM_ARRAY_TASK_ID]}}\"\n",
+exec teevtol winds $ARGS --conditions \"${{TASKS[$SLURM_ARRAY_TASK_ID]}}\"\n",
         script = script.display(),
-        last = names.len().saturating_sub(1),
-        conds = names.join(" "),
+        last = tasks.len().saturating_sub(1),
+        tasks = tasks.join(" "),
         obj = args.obj.display(),
         preset = args.preset.name(),
         cases = args.cases.display(),
@@ -153,6 +328,11 @@ exec teevtol winds $ARGS --conditions \"${{CONDITIONS[$SLURM_ARRAY_TASK_ID]}}\"\
     );
     teevtol::util::write_atomic(script, text.as_bytes())
         .with_context(|| format!("writing {}", script.display()))?;
-    println!("wrote {} ({} tasks, {np} MPI ranks each)", script.display(), names.len());
+    println!(
+        "wrote {} ({} array tasks, one per direction, {} conditions, {np} MPI ranks each)",
+        script.display(),
+        tasks.len(),
+        conds.len()
+    );
     Ok(())
 }

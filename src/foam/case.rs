@@ -20,7 +20,7 @@ impl CaseSet {
         m.insert("system/fvSolution", dicts::fv_solution());
         m.insert("system/decomposeParDict", dicts::decompose_par_dict(self.n_procs));
         m.insert("constant/transportProperties", dicts::transport_properties());
-        m.insert("constant/turbulenceProperties", dicts::turbulence_properties());
+        m.insert("constant/turbulenceProperties", dicts::turbulence_properties(&self.inflow));
         for (name, text) in dicts::zero_fields(self, c) {
             m.insert(name, text);
         }

@@ -3,10 +3,11 @@
 
 use super::condition::Condition;
 use super::spec::{
-    fmt_num, inflow_turbulence, roles, vec3, CaseSet, Domain, Role, C_MU, NU, TURBULENCE_INTENSITY,
+    fmt_num, inflow_turbulence, roles, vec3, CaseSet, Domain, Inflow, Role, C_MU, KAPPA, NU,
+    TURBULENCE_INTENSITY,
 };
 
-fn header(class: &str, location: &str, object: &str) -> String {
+pub(crate) fn header(class: &str, location: &str, object: &str) -> String {
     format!(
         "/*--------------------------------*- C++ -*----------------------------------*\\\n\
          | Written by teevtol {ver} (edit freely; `teevtol cases` rewrites it)        |\n\
@@ -99,6 +100,9 @@ pub fn control_dict(cs: &CaseSet, application: &str) -> String {
     }
     let fmt = if p.write_binary { "binary" } else { "ascii" };
     let mut s = header("dictionary", "system", "controlDict");
+    if matches!(cs.inflow, Inflow::Abl { .. }) {
+        s += "// atmBoundaryLayerInlet* and nutkAtmRoughWallFunction live here.\nlibs            (\"libatmosphericModels.so\");\n\n";
+    }
     s += &format!(
         "application     {application};\nstartFrom       latestTime;\nstartTime       0;\nstopAt          endTime;\n\
 // Iteration cap of the `{preset}` preset: reaching it unconverged means no asset.\n\
@@ -117,6 +121,22 @@ type            probes;\n        libs            (\"libsampling.so\");\n        
 writeInterval   1;\n        fields          (U);\n        probeLocations\n        (\n{probes}        );\n    }}\n}}\n",
         preset = cs.preset.name(),
         cap = p.max_iterations,
+    );
+    s
+}
+
+/// A controlDict without the city's gate (verification cases): `iterations`
+/// SIMPLE steps or the residual criterion, ASCII output at the end.
+pub fn control_dict_plain(iterations: usize, abl_libs: bool) -> String {
+    let mut s = header("dictionary", "system", "controlDict");
+    if abl_libs {
+        s += "libs            (\"libatmosphericModels.so\");\n\n";
+    }
+    s += &format!(
+        "application     simpleFoam;\nstartFrom       latestTime;\nstartTime       0;\nstopAt          endTime;\n\
+endTime         {iterations};\ndeltaT          1;\nwriteControl    timeStep;\nwriteInterval   {iterations};\npurgeWrite      0;\n\
+writeFormat     ascii;\nwritePrecision  8;\nwriteCompression off;\ntimeFormat      general;\ntimePrecision   6;\n\
+runTimeModifiable false;\n"
     );
     s
 }
@@ -161,9 +181,52 @@ pub fn transport_properties() -> String {
         + &format!("transportModel  Newtonian;\n\nnu              {};\n", fmt_num(NU))
 }
 
-pub fn turbulence_properties() -> String {
+pub fn turbulence_properties(inflow: &Inflow) -> String {
+    let coeffs = match inflow {
+        Inflow::Uniform => String::new(),
+        // Richards & Hoxey (1993): the log-law profile solves the k-epsilon
+        // equations only with sigma_eps = kappa^2 / ((C2 - C1) sqrt(Cmu)).
+        Inflow::Abl { .. } => format!(
+            "    kEpsilonCoeffs\n    {{\n        Cmu             {C_MU};\n        C1              1.44;\n        \
+             C2              1.92;\n        sigmak          1.0;\n        sigmaEps        {};\n    }}\n",
+            fmt_num(abl_sigma_eps())
+        ),
+    };
     header("dictionary", "constant", "turbulenceProperties")
-        + "simulationType  RAS;\n\nRAS\n{\n    RASModel        kEpsilon;\n    turbulence      on;\n    printCoeffs     on;\n}\n"
+        + &format!(
+            "simulationType  RAS;\n\nRAS\n{{\n    RASModel        kEpsilon;\n    turbulence      on;\n    printCoeffs     on;\n{coeffs}}}\n"
+        )
+}
+
+/// sigma_eps consistent with the ABL log law (Richards & Hoxey 1993).
+pub fn abl_sigma_eps() -> f64 {
+    KAPPA * KAPPA / ((1.92 - 1.44) * C_MU.sqrt())
+}
+
+/// The `atmBoundaryLayer` keywords shared by the U, k and epsilon entries.
+pub fn abl_keywords(flow_dir: [f64; 2], speed_ms: f64, zref_m: f64, z0_m: f64) -> String {
+    format!(
+        "flowDir {}; zDir (0 0 1); Uref {}; Zref {}; z0 uniform {}; zGround uniform 0; kappa {KAPPA}; Cmu {C_MU};",
+        vec3([flow_dir[0], flow_dir[1], 0.0]),
+        fmt_num(speed_ms),
+        fmt_num(zref_m),
+        fmt_num(z0_m)
+    )
+}
+
+/// Patch entries (U, k, epsilon) that impose the ABL profile on a patch
+/// (inlet and, for horizontal homogeneity, the top).
+pub fn abl_entries(abl: &str, u: [f64; 3], k0: f64, e0: f64) -> [String; 3] {
+    [
+        format!("type atmBoundaryLayerInletVelocity; {abl} value uniform {};", vec3(u)),
+        format!("type atmBoundaryLayerInletK; {abl} value uniform {};", fmt_num(k0)),
+        format!("type atmBoundaryLayerInletEpsilon; {abl} value uniform {};", fmt_num(e0)),
+    ]
+}
+
+/// The ground's nut entry: the rough-wall function with the profile's z0.
+pub fn rough_ground_nut(z0_m: f64) -> String {
+    format!("type nutkAtmRoughWallFunction; z0 uniform {}; value uniform 0;", fmt_num(z0_m))
 }
 
 /// `0/U p k epsilon nut` for one condition.
@@ -196,6 +259,9 @@ pub fn zero_fields(cs: &CaseSet, c: &Condition) -> Vec<(&'static str, String)> {
 top         {{ {top} }}\n    ground      {{ {wall} }}\n    \"buildings.*\" {{ {wall} }}\n}}\n"
                 )
         };
+    if let Inflow::Abl { z0_m, zref_m } = cs.inflow {
+        return abl_zero_fields(c, z0_m, zref_m, &lateral, &field);
+    }
     let uv = vec3(u);
     let note = format!(
         "// Inflow: |U| = {} m/s towards {} deg from +x; I = {} %, l = {} m (0.07 x domain height),\n\
@@ -282,6 +348,125 @@ top         {{ {top} }}\n    ground      {{ {wall} }}\n    \"buildings.*\" {{ {w
     ]
 }
 
+/// `0/` for the ABL inflow: the profile on the inlets and the top, the
+/// rough-wall function with the same z0 on the ground; buildings keep the
+/// smooth wall functions.
+fn abl_zero_fields(
+    c: &Condition,
+    z0_m: f64,
+    zref_m: f64,
+    lateral: &dyn Fn(&str, &str, &str) -> String,
+    field: &dyn Fn(&str, &str, &str, &str, String, &str, &str) -> String,
+) -> Vec<(&'static str, String)> {
+    let u = c.velocity();
+    let p = super::abl::AblProfile::new(c.speed_ms as f64, zref_m, z0_m);
+    let (k0, e0) = (p.k(), p.epsilon(zref_m));
+    let abl = abl_keywords(c.unit(), c.speed_ms as f64, zref_m, z0_m);
+    let [ue, ke, ee] = abl_entries(&abl, u, k0, e0);
+    let uv = vec3(u);
+    let note = format!(
+        "// Inflow: {}\n// towards {} deg from +x: {} m/s at z = {} m, u* = {} m/s, k = u*^2/sqrt(Cmu) = {}.\n",
+        Inflow::Abl { z0_m, zref_m }.describe(),
+        c.direction_deg,
+        c.speed_ms,
+        fmt_num(zref_m),
+        fmt_num(p.u_star()),
+        fmt_num(k0)
+    );
+    let with_note = |s: String| {
+        let i = s.find("dimensions").unwrap_or(0);
+        format!("{}{}{}", &s[..i], note, &s[i..])
+    };
+    let wall = |smooth: &str, rough: &str| (smooth.to_string(), rough.to_string());
+    let fields = [
+        (
+            "0/U",
+            "volVectorField",
+            "U",
+            "[0 1 -1 0 0 0 0]",
+            format!("uniform {uv}"),
+            ue.clone(),
+            "type zeroGradient;",
+            "type slip;",
+            ue,
+            wall("type noSlip;", "type noSlip;"),
+        ),
+        (
+            "0/p",
+            "volScalarField",
+            "p",
+            "[0 2 -2 0 0 0 0]",
+            "uniform 0".into(),
+            "type zeroGradient;".into(),
+            "type fixedValue; value uniform 0;",
+            "type slip;",
+            "type zeroGradient;".into(),
+            wall("type zeroGradient;", "type zeroGradient;"),
+        ),
+        (
+            "0/k",
+            "volScalarField",
+            "k",
+            "[0 2 -2 0 0 0 0]",
+            format!("uniform {}", fmt_num(k0)),
+            ke.clone(),
+            "type zeroGradient;",
+            "type slip;",
+            ke,
+            wall(
+                &format!("type kqRWallFunction; value uniform {};", fmt_num(k0)),
+                &format!("type kqRWallFunction; value uniform {};", fmt_num(k0)),
+            ),
+        ),
+        (
+            "0/epsilon",
+            "volScalarField",
+            "epsilon",
+            "[0 2 -3 0 0 0 0]",
+            format!("uniform {}", fmt_num(e0)),
+            ee.clone(),
+            "type zeroGradient;",
+            "type slip;",
+            ee,
+            wall(
+                &format!(
+                    "type epsilonWallFunction; kappa {KAPPA}; Cmu {C_MU}; value uniform {};",
+                    fmt_num(e0)
+                ),
+                &format!(
+                    "type epsilonWallFunction; kappa {KAPPA}; Cmu {C_MU}; value uniform {};",
+                    fmt_num(e0)
+                ),
+            ),
+        ),
+        (
+            "0/nut",
+            "volScalarField",
+            "nut",
+            "[0 2 -1 0 0 0 0]",
+            "uniform 0".into(),
+            "type calculated; value uniform 0;".into(),
+            "type calculated; value uniform 0;",
+            "type calculated; value uniform 0;",
+            "type calculated; value uniform 0;".into(),
+            wall("type nutkWallFunction; value uniform 0;", &rough_ground_nut(z0_m)),
+        ),
+    ];
+    fields
+        .into_iter()
+        .map(|(path, class, object, dims, internal, inlet, outlet, side, top, (buildings, ground))| {
+            let text = field(class, object, dims, &internal, lateral(&inlet, outlet, side), &top, &buildings);
+            // The ground differs from the buildings only in the rough nut.
+            let text = text.replacen(
+                &format!("ground      {{ {buildings} }}"),
+                &format!("ground      {{ {ground} }}"),
+                1,
+            );
+            (path, if object == "p" || object == "nut" { text } else { with_note(text) })
+        })
+        .collect()
+}
+
 pub fn allrun(cs: &CaseSet, c: &Condition) -> String {
     let n = cs.n_procs;
     format!(
@@ -347,9 +532,22 @@ Patch roles:\n",
         k = fmt_num(k0),
         e = fmt_num(e0),
     );
+    s = s.replace("Patch roles:\n", &format!("Inflow: {}\nPatch roles:\n", cs.inflow.describe()));
     for (p, r) in roles(c) {
         s += &format!("  {p}: {r:?}\n");
     }
     s += "  top: Slip; ground, buildings: no-slip walls with k-epsilon wall functions\n";
+    let b = cs.blockage(c);
+    let m = cs.margins();
+    s += &format!(
+        "Blockage ratio: {:.2} % (city frontal area {:.0} m2 seen along the wind / domain cross-section \
+         {:.0} m2; guidelines: <= 3 %).\n\
+         Margins from the city's bounding box, in H_max: {} (guidelines: ~5 upstream and lateral, \
+         15 downstream, 5-6 top).\n",
+        100.0 * b.ratio,
+        b.frontal_m2,
+        b.cross_section_m2,
+        m.describe()
+    );
     s
 }

@@ -19,6 +19,9 @@ pub enum FoamError {
     Case { path: PathBuf, msg: String },
     #[error("{0}")]
     Wind(#[from] crate::wind::WindError),
+    /// SIGINT/SIGTERM (signal number) asked the run to stop; the child solvers were ended.
+    #[error("interrupted by signal {signal} during {during}")]
+    Interrupted { signal: i32, during: String },
 }
 
 impl FoamError {

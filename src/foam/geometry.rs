@@ -142,6 +142,52 @@ impl Surface {
         let _ = writeln!(s, "endsolid {solid_name}");
         crate::util::write_atomic(path, s.as_bytes()).map_err(FoamError::io(path))
     }
+
+    /// Area (m²) of the city's silhouette seen along the horizontal unit
+    /// vector `dir` (the wind's frontal area), rasterised at `pixel` metres:
+    /// the union of the projected triangles above the ground, so buildings
+    /// hidden behind others are not counted twice.
+    pub fn frontal_area(&self, dir: [f64; 2], pixel: f64) -> f64 {
+        // s: horizontal coordinate across the wind.
+        let s_of = |p: &[f64; 3]| -dir[1] * p[0] + dir[0] * p[1];
+        let corners = [
+            [self.min[0], self.min[1], 0.0],
+            [self.max[0], self.min[1], 0.0],
+            [self.min[0], self.max[1], 0.0],
+            [self.max[0], self.max[1], 0.0],
+        ];
+        let s0 = corners.iter().map(s_of).fold(f64::INFINITY, f64::min);
+        let s1 = corners.iter().map(s_of).fold(f64::NEG_INFINITY, f64::max);
+        let ns = ((s1 - s0) / pixel).ceil() as usize + 1;
+        let nz = (self.max[2].max(0.0) / pixel).ceil() as usize + 1;
+        let mut hit = vec![false; ns * nz];
+        for t in &self.triangles {
+            let q: Vec<[f64; 2]> = t.iter().map(|p| [s_of(p), p[2]]).collect();
+            let area2 = (q[1][0] - q[0][0]) * (q[2][1] - q[0][1]) - (q[2][0] - q[0][0]) * (q[1][1] - q[0][1]);
+            if area2.abs() < 1e-12 {
+                continue; // seen edge-on: roofs, floors and walls along the wind
+            }
+            let lo = |a: usize| q.iter().map(|v| v[a]).fold(f64::INFINITY, f64::min);
+            let hi = |a: usize| q.iter().map(|v| v[a]).fold(f64::NEG_INFINITY, f64::max);
+            let i0 = (((lo(0) - s0) / pixel).floor().max(0.0)) as usize;
+            let i1 = ((((hi(0) - s0) / pixel).ceil()) as usize).min(ns - 1);
+            let k0 = ((lo(1).max(0.0) / pixel).floor()) as usize;
+            let k1 = (((hi(1).max(0.0) / pixel).ceil()) as usize).min(nz - 1);
+            for k in k0..=k1 {
+                let z = (k as f64 + 0.5) * pixel;
+                for i in i0..=i1 {
+                    let x = s0 + (i as f64 + 0.5) * pixel;
+                    let e =
+                        |a: [f64; 2], b: [f64; 2]| (b[0] - a[0]) * (z - a[1]) - (x - a[0]) * (b[1] - a[1]);
+                    let (d0, d1, d2) = (e(q[0], q[1]), e(q[1], q[2]), e(q[2], q[0]));
+                    if (d0 >= 0.0 && d1 >= 0.0 && d2 >= 0.0) || (d0 <= 0.0 && d1 <= 0.0 && d2 <= 0.0) {
+                        hit[k * ns + i] = true;
+                    }
+                }
+            }
+        }
+        hit.iter().filter(|&&h| h).count() as f64 * pixel * pixel
+    }
 }
 
 fn normal(t: &[[f64; 3]; 3]) -> [f64; 3] {
@@ -199,6 +245,23 @@ pub fn write_boxes_obj(path: &Path, boxes: &[([f64; 3], [f64; 3])]) -> Result<()
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn frontal_area_of_boxes_counts_hidden_buildings_once() {
+        let dir = tempfile::tempdir().unwrap();
+        let obj = dir.path().join("b.obj");
+        // A 40 (x) by 30 (y) by 30 m box, and a 20 m one straight behind it along +x.
+        write_boxes_obj(
+            &obj,
+            &[([0.0, 0.0, 0.0], [40.0, 30.0, 30.0]), ([60.0, 5.0, 0.0], [80.0, 25.0, 20.0])],
+        )
+        .unwrap();
+        let s = Surface::load_obj(&obj).unwrap();
+        let along_x = s.frontal_area([1.0, 0.0], 0.5);
+        assert!((along_x - 30.0 * 30.0).abs() < 0.03 * 900.0, "{along_x}");
+        let along_y = s.frontal_area([0.0, 1.0], 0.5);
+        assert!((along_y - (40.0 * 30.0 + 20.0 * 20.0)).abs() < 0.03 * 1600.0, "{along_y}");
+    }
 
     #[test]
     fn boxes_round_trip_through_obj_and_inside_test_works() {

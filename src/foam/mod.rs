@@ -6,6 +6,7 @@
 //! [`read`] parses polyMesh and fields (ASCII/binary, gzip, decomposed) and
 //! [`resample`] puts them on the voxel grid. Reading is separate from running.
 
+pub mod abl;
 mod case;
 mod condition;
 mod dicts;
@@ -17,9 +18,13 @@ pub mod read;
 pub mod resample;
 pub mod run;
 mod spec;
+pub mod stop;
 pub mod winds;
 
 pub use condition::{Condition, DIRECTIONS_DEG, SPEEDS_MS};
 pub use error::FoamError;
 pub use geometry::{write_boxes_obj, Surface};
-pub use spec::{inflow_turbulence, roles, CaseSet, Domain, Preset, PresetParams, Role, MESH_CASE};
+pub use spec::{
+    inflow_turbulence, roles, Blockage, CaseSet, Domain, Inflow, Margins, Preset, PresetParams, Role, KAPPA,
+    MESH_CASE, REFINE_RATIO,
+};

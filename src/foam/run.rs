@@ -9,6 +9,7 @@ use std::time::Instant;
 
 use super::error::FoamError;
 use super::gate::{self, GateConfig, Iteration, Verdict};
+use super::stop;
 
 /// The environment every OpenFOAM command needs on Debian's v1912.
 pub fn foam_command(program: &str, dir: &Path) -> Command {
@@ -28,12 +29,13 @@ pub fn run_logged(program: &str, args: &[&str], dir: &Path, log_name: &str) -> R
     let log = dir.join(format!("log.{log_name}"));
     let f = std::fs::File::create(&log).map_err(FoamError::io(&log))?;
     let f2 = f.try_clone().map_err(FoamError::io(&log))?;
-    let status = foam_command(program, dir)
-        .args(args)
-        .stdout(Stdio::from(f))
-        .stderr(Stdio::from(f2))
-        .status()
-        .map_err(FoamError::io(PathBuf::from(program)))?;
+    let mut cmd = foam_command(program, dir);
+    cmd.args(args).stdin(Stdio::null()).stdout(Stdio::from(f)).stderr(Stdio::from(f2));
+    let (mut child, _reg) = stop::spawn(&mut cmd).map_err(FoamError::io(PathBuf::from(program)))?;
+    let status = child.wait().map_err(FoamError::io(PathBuf::from(program)))?;
+    if let Some(signal) = stop::requested() {
+        return Err(FoamError::Interrupted { signal, during: format!("{program} in {}", dir.display()) });
+    }
     if !status.success() {
         return Err(FoamError::Command {
             cmd: format!("{program} {}", args.join(" ")),
@@ -207,19 +209,34 @@ pub fn solve(
     // the gate within 10 s of the case being written, so the stop request
     // went unseen and the tiny runs went on to the cap: date the dictionary
     // back so any later rewrite counts as a modification.
-    backdate(&case.join("system/controlDict"))?;
-    let mut child = if n_procs > 1 {
+    let control = case.join("system/controlDict");
+    let control_text = std::fs::read_to_string(&control).map_err(FoamError::io(&control))?;
+    backdate(&control)?;
+    let result = solve_inner(case, n_procs, cfg, &mut progress, t0);
+    // The gate's stop request edits the case's controlDict; put it back so a
+    // run leaves the (tracked) case dictionaries as written.
+    crate::util::write_atomic(&control, control_text.as_bytes()).map_err(FoamError::io(&control))?;
+    result
+}
+
+fn solve_inner(
+    case: &Path,
+    n_procs: usize,
+    cfg: &GateConfig,
+    progress: &mut impl FnMut(Progress<'_>),
+    t0: Instant,
+) -> Result<SolveOutcome, FoamError> {
+    let mut cmd = if n_procs > 1 {
         run_logged("decomposePar", &["-force"], case, "decomposePar")?;
         let np = n_procs.to_string();
-        foam_command("mpirun", case)
-            .args(["--allow-run-as-root", "-np", &np, "simpleFoam", "-parallel"])
-            .stdout(Stdio::piped())
-            .stderr(Stdio::piped())
-            .spawn()
+        let mut c = foam_command("mpirun", case);
+        c.args(["--allow-run-as-root", "-np", &np, "simpleFoam", "-parallel"]);
+        c
     } else {
-        foam_command("simpleFoam", case).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn()
-    }
-    .map_err(FoamError::io(PathBuf::from("simpleFoam")))?;
+        foam_command("simpleFoam", case)
+    };
+    cmd.stdin(Stdio::null()).stdout(Stdio::piped()).stderr(Stdio::piped());
+    let (mut child, _reg) = stop::spawn(&mut cmd).map_err(FoamError::io(PathBuf::from("simpleFoam")))?;
 
     let log_path = case.join("log.simpleFoam");
     let mut log =
@@ -310,6 +327,9 @@ pub fn solve(
     }
     let _ = log.flush();
     let status = child.wait().map_err(FoamError::io(case))?;
+    if let Some(signal) = stop::requested() {
+        return Err(FoamError::Interrupted { signal, during: format!("simpleFoam in {}", case.display()) });
+    }
     let iterations = history.last().map(|i| i.time).unwrap_or(0);
     let final_residuals = history.last().map(|i| i.residuals.clone()).unwrap_or_default();
     if verdict == Verdict::Running {

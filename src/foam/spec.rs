@@ -28,8 +28,18 @@ use crate::Grid;
 pub enum Preset {
     /// A few tens of thousands of cells: CI and tests.
     Tiny,
+    /// The coarse preset's background coarsened by 1.31 per direction: only
+    /// the third grid of the grid-convergence index.
+    Xcoarse,
     /// The shipped assets: all 20 conditions in well under an hour on 2 cores.
     Coarse,
+    /// The coarse preset's background refined by 1.31 per direction (2.25x the
+    /// background cells), everything else unchanged: the mesh-sensitivity step.
+    Medium,
+    /// The coarse preset's cell sizes in a best-practice domain (COST 732 /
+    /// AIJ): at least 15 H_max from the city on every side (so >= 15 H
+    /// downstream and >= 5 H upstream and lateral for every direction), top 6 H_max.
+    Guideline,
     /// Paper-like resolution for a cluster.
     Fine,
 }
@@ -38,7 +48,10 @@ impl Preset {
     pub fn name(self) -> &'static str {
         match self {
             Preset::Tiny => "tiny",
+            Preset::Xcoarse => "xcoarse",
             Preset::Coarse => "coarse",
+            Preset::Medium => "medium",
+            Preset::Guideline => "guideline",
             Preset::Fine => "fine",
         }
     }
@@ -54,9 +67,24 @@ impl Preset {
                 max_iterations: 1000,
                 window: 30,
                 write_binary: false,
+                cell_size_of: None,
+            },
+            Preset::Xcoarse => PresetParams {
+                background_cells: (COARSE_BACKGROUND as f64 / REFINE_RATIO.powi(3)).round() as usize,
+                ..Preset::Coarse.params()
+            },
+            Preset::Medium => PresetParams {
+                background_cells: (COARSE_BACKGROUND as f64 * REFINE_RATIO.powi(3)).round() as usize,
+                ..Preset::Coarse.params()
+            },
+            Preset::Guideline => PresetParams {
+                margin_h: 15.0,
+                top_h: 6.0,
+                cell_size_of: Some(Preset::Coarse),
+                ..Preset::Coarse.params()
             },
             Preset::Coarse => PresetParams {
-                background_cells: 30_000,
+                background_cells: COARSE_BACKGROUND,
                 surface_level: 2,
                 region_level: 1,
                 margin_h: 3.0,
@@ -64,6 +92,7 @@ impl Preset {
                 max_iterations: 800,
                 window: 50,
                 write_binary: true,
+                cell_size_of: None,
             },
             Preset::Fine => PresetParams {
                 background_cells: 400_000,
@@ -74,10 +103,17 @@ impl Preset {
                 max_iterations: 4000,
                 window: 200,
                 write_binary: true,
+                cell_size_of: None,
             },
         }
     }
 }
+
+/// Background cells of the shipped coarse preset.
+const COARSE_BACKGROUND: usize = 30_000;
+/// Refinement ratio between the xcoarse, coarse and medium backgrounds
+/// (Celik et al. 2008 ask for > 1.3 per direction).
+pub const REFINE_RATIO: f64 = 1.31;
 
 /// The knobs behind a preset.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
@@ -98,6 +134,9 @@ pub struct PresetParams {
     pub window: usize,
     /// `writeFormat binary` (faster, smaller) or ascii.
     pub write_binary: bool,
+    /// Background cell size taken from this preset's domain for the same city
+    /// (instead of `background_cells`): a larger domain at the same resolution.
+    pub cell_size_of: Option<Preset>,
 }
 
 /// Inflow turbulence (paper: 5 % intensity).
@@ -151,7 +190,14 @@ impl Domain {
         let min0 = [lo[0] - margin, lo[1] - margin, 0.0];
         let mut max0 = [hi[0] + margin, hi[1] + margin, (p.top_h * h_max).max(grid_top)];
         let vol = (max0[0] - min0[0]) * (max0[1] - min0[1]) * max0[2];
-        let h = (vol / p.background_cells as f64).cbrt();
+        let h = match p.cell_size_of {
+            Some(other) => {
+                let d = Domain::new(surface, grid, &other.params())?;
+                let c = d.background_cell_m();
+                (c[0] * c[1] * c[2]).cbrt()
+            }
+            None => (vol / p.background_cells as f64).cbrt(),
+        };
         if grid_top > 0.0 && max0[2] < grid_top + h {
             max0[2] = grid_top + h;
         }
@@ -256,6 +302,70 @@ pub struct CaseSet {
     pub geometry_sha256: String,
     /// MPI ranks per case (1 = serial); decomposeParDict is written either way.
     pub n_procs: usize,
+    /// The city surface the domain was sized for (blockage, margins).
+    pub surface: Surface,
+    pub inflow: Inflow,
+}
+
+/// The inlet profile.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub enum Inflow {
+    /// The paper's: uniform U with k and ε from 5 % intensity (the default).
+    Uniform,
+    /// Neutral atmospheric boundary layer (Richards & Hoxey 1993): log-law U
+    /// reaching the condition's speed at `zref_m`, k = u*²/√Cμ,
+    /// ε = u*³/(κ(z + z0)); the ground uses the rough-wall function with the
+    /// same z0, the top holds the profile's values (Hargreaves & Wright 2007).
+    Abl { z0_m: f64, zref_m: f64 },
+}
+
+impl Inflow {
+    /// Recorded in the asset (`inflow` attribute) and README.case.
+    pub fn describe(&self) -> String {
+        match self {
+            Inflow::Uniform => "uniform (I = 5 %, l = 0.07 x domain height)".into(),
+            Inflow::Abl { z0_m, zref_m } => format!(
+                "neutral ABL log law (Richards & Hoxey 1993), z0 = {} m, speed at z = {} m, kappa = {KAPPA}, Cmu = {C_MU}",
+                fmt_num(*z0_m),
+                fmt_num(*zref_m)
+            ),
+        }
+    }
+}
+
+/// von Kármán constant of the ABL profile and the rough-wall functions.
+pub const KAPPA: f64 = 0.41;
+
+/// How much of the domain's cross-section the city blocks for one direction.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Blockage {
+    /// The city's silhouette seen along the wind (m²).
+    pub frontal_m2: f64,
+    /// The domain's cross-section normal to the wind (m²).
+    pub cross_section_m2: f64,
+    /// frontal / cross-section; the guidelines ask for <= 3 %.
+    pub ratio: f64,
+}
+
+/// Distances from the city's bounding box to the domain boundary, in H_max.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Margins {
+    pub xmin: f64,
+    pub xmax: f64,
+    pub ymin: f64,
+    pub ymax: f64,
+    /// Domain top over H_max (the guidelines ask for >= 5–6).
+    pub top: f64,
+}
+
+impl Margins {
+    /// `xmin 3.0 xmax 3.0 ymin 3.0 ymax 3.0 top 4.0` (the asset attribute).
+    pub fn describe(&self) -> String {
+        format!(
+            "xmin {:.1} xmax {:.1} ymin {:.1} ymax {:.1} top {:.1}",
+            self.xmin, self.xmax, self.ymin, self.ymax, self.top
+        )
+    }
 }
 
 /// The sub-directory holding the shared mesh.
@@ -271,7 +381,55 @@ impl CaseSet {
     ) -> Result<CaseSet, FoamError> {
         let params = preset.params();
         let domain = Domain::new(surface, grid, &params)?;
-        Ok(CaseSet { preset, params, domain, geometry_sha256, n_procs: n_procs.max(1) })
+        Ok(CaseSet {
+            preset,
+            params,
+            domain,
+            geometry_sha256,
+            n_procs: n_procs.max(1),
+            surface: surface.clone(),
+            inflow: Inflow::Uniform,
+        })
+    }
+
+    /// The same cases with another inlet profile.
+    pub fn with_inflow(mut self, inflow: Inflow) -> CaseSet {
+        self.inflow = inflow;
+        self
+    }
+
+    /// Attributes every asset of this case set records: the inflow, the
+    /// blockage ratio for its direction and the domain margins in H_max.
+    pub fn asset_attrs(&self, c: &Condition) -> Vec<(String, String)> {
+        let b = self.blockage(c);
+        vec![
+            ("inflow".into(), self.inflow.describe()),
+            ("blockage_ratio".into(), format!("{:.4}", b.ratio)),
+            ("domain_margins_hmax".into(), self.margins().describe()),
+        ]
+    }
+
+    /// Blockage ratio for a condition's direction (frontal area rasterised at 1 m).
+    pub fn blockage(&self, c: &Condition) -> Blockage {
+        let u = c.unit();
+        let d = &self.domain;
+        let (lx, ly, lz) = (d.max[0] - d.min[0], d.max[1] - d.min[1], d.max[2] - d.min[2]);
+        let cross = (lx * u[1].abs() + ly * u[0].abs()) * lz;
+        let frontal = self.surface.frontal_area(u, 1.0);
+        Blockage { frontal_m2: frontal, cross_section_m2: cross, ratio: frontal / cross }
+    }
+
+    /// The domain's margins around the city, in multiples of H_max.
+    pub fn margins(&self) -> Margins {
+        let (d, s) = (&self.domain, &self.surface);
+        let h = d.h_max;
+        Margins {
+            xmin: (s.min[0] - d.min[0]) / h,
+            xmax: (d.max[0] - s.max[0]) / h,
+            ymin: (s.min[1] - d.min[1]) / h,
+            ymax: (d.max[1] - s.max[1]) / h,
+            top: d.max[2] / h,
+        }
     }
 }
 

@@ -7,16 +7,15 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
-use indicatif::{MultiProgress, ProgressBar, ProgressStyle};
-
 use super::condition::Condition;
 use super::error::FoamError;
-use super::gate::{GateConfig, Verdict};
+use super::gate::{GateConfig, Iteration, Verdict};
 use super::geometry::Surface;
 use super::read;
 use super::resample;
 use super::run::{self, SolveOutcome};
 use super::spec::{CaseSet, MESH_CASE};
+use super::stop;
 use crate::wind::{self, WindMeta, WriteOptions};
 use crate::Grid;
 
@@ -52,13 +51,65 @@ pub struct RunRecord {
 /// How a condition ended.
 #[derive(Clone, Debug)]
 pub enum ConditionResult {
-    Skipped { asset: PathBuf },
-    Written { asset: PathBuf, iterations: u64, criterion: String, wall_s: f64, warm_from: Option<String> },
-    Failed { reason: String },
+    Skipped {
+        asset: PathBuf,
+    },
+    Written {
+        asset: PathBuf,
+        iterations: u64,
+        criterion: String,
+        wall_s: f64,
+        warm_from: Option<String>,
+    },
+    Failed {
+        reason: String,
+    },
+    /// A stop request ended its solve; nothing of it was kept.
+    Interrupted,
+}
+
+/// What the wind stage reports while it runs; the caller draws it (the
+/// library does no terminal IO).
+#[derive(Clone, Copy, Debug)]
+pub enum WindsEvent<'a> {
+    /// The shared mesh is being built (minutes).
+    Meshing,
+    Meshed {
+        cells: u64,
+    },
+    /// A condition's solve starts; `max_iterations` is the cap.
+    Solving {
+        condition: Condition,
+        warm_from: Option<&'a str>,
+        max_iterations: usize,
+    },
+    Iteration {
+        condition: Condition,
+        iteration: &'a Iteration,
+        note: &'a str,
+    },
+    /// Something worth a line that changes nothing (a failed warm start).
+    Note {
+        condition: Condition,
+        message: &'a str,
+    },
+    Finished {
+        condition: Condition,
+        result: &'a ConditionResult,
+    },
 }
 
 /// Meshes the shared mesh case unless its mesh matches the current inputs.
 pub fn ensure_mesh(cases: &CaseSet, surface: &Surface, root: &Path) -> Result<u64, FoamError> {
+    ensure_mesh_with(cases, surface, root, &|_| {})
+}
+
+fn ensure_mesh_with(
+    cases: &CaseSet,
+    surface: &Surface,
+    root: &Path,
+    on_event: &(dyn Fn(WindsEvent<'_>) + Sync),
+) -> Result<u64, FoamError> {
     let mesh_dir = root.join(MESH_CASE);
     cases.write_all(root, surface, &[])?;
     let want = mesh_hash(cases);
@@ -71,8 +122,12 @@ pub fn ensure_mesh(cases: &CaseSet, surface: &Surface, root: &Path) -> Result<u6
             }
         }
     }
+    // A mesh interrupted half-way must not pass for the stamped one.
+    let _ = std::fs::remove_file(&stamp);
+    on_event(WindsEvent::Meshing);
     let t0 = std::time::Instant::now();
     let n = run::mesh(&mesh_dir)?;
+    on_event(WindsEvent::Meshed { cells: n });
     let rec = serde_json::json!({ "mesh_sha256": want, "n_cells": n, "wall_s": t0.elapsed().as_secs_f64() });
     crate::util::write_atomic(&stamp, rec.to_string().as_bytes()).map_err(FoamError::io(&stamp))?;
     Ok(n)
@@ -101,57 +156,43 @@ pub fn asset_is_current(asset: &Path, inputs_sha256: &str) -> bool {
         == Some(inputs_sha256)
 }
 
-fn style(template: &str) -> ProgressStyle {
-    ProgressStyle::with_template(template).unwrap_or_else(|_| ProgressStyle::default_bar())
-}
-
-/// Runs every condition; failures are reported in the result, never written.
+/// Runs every condition; failures are reported in the result, never
+/// written. After a stop request ([`stop::request`]) no new condition
+/// starts, the solves in flight end as [`ConditionResult::Interrupted`]
+/// with their partial results removed, and the conditions never started are
+/// absent from the result.
 pub fn run_winds(
     job: &WindsJob<'_>,
-    mp: &MultiProgress,
+    on_event: &(dyn Fn(WindsEvent<'_>) + Sync),
 ) -> Result<Vec<(Condition, ConditionResult)>, FoamError> {
     // Mesh only when some condition must be solved: a pass that merely
     // re-imports finished cases must not touch the mesh their results live on.
     let must_solve = job.conditions.iter().any(|c| plan(job, c).is_none_or(|p| p.is_none()));
-    let n_cells = if must_solve { ensure_mesh(job.cases, job.surface, &job.root)? } else { 0 };
-    let total = mp.add(ProgressBar::new(job.conditions.len() as u64));
-    total.set_style(style("{prefix:>10} [{bar:30}] {pos}/{len} conditions {elapsed_precise} {msg}"));
-    total.set_prefix("winds");
+    let n_cells = if must_solve { ensure_mesh_with(job.cases, job.surface, &job.root, on_event)? } else { 0 };
     let queue = Mutex::new(job.conditions.clone());
     let done: Mutex<BTreeMap<Condition, ConditionResult>> = Mutex::new(BTreeMap::new());
-    let first_err: Mutex<Option<FoamError>> = Mutex::new(None);
     std::thread::scope(|s| {
         for _ in 0..job.jobs.max(1) {
             s.spawn(|| {
                 while let Some(c) = next_condition(&queue) {
                     let warm = if job.warm_start { warm_source(job, &c, &done) } else { None };
-                    let r = run_condition(job, &c, n_cells, warm, mp);
-                    match r {
-                        Ok(res) => {
-                            // Plain lines as well as bars, so a nohup log shows progress.
-                            mp.suspend(|| eprintln!("{} {c}: {}", now(), describe(&res)));
-                            done.lock().unwrap_or_else(|e| e.into_inner()).insert(c, res);
+                    let res = match run_condition(job, &c, n_cells, warm, on_event) {
+                        Ok(res) => res,
+                        Err(FoamError::Interrupted { .. }) => {
+                            // Nothing half-solved is left for a rerun to mistake.
+                            let _ = run::clean_results(&job.root.join(c.name()));
+                            ConditionResult::Interrupted
                         }
-                        Err(e) => {
-                            mp.suspend(|| eprintln!("{} {c}: ERROR: {e}", now()));
-                            done.lock()
-                                .unwrap_or_else(|e| e.into_inner())
-                                .insert(c, ConditionResult::Failed { reason: e.to_string() });
-                            first_err.lock().unwrap_or_else(|e| e.into_inner()).get_or_insert(e);
-                        }
-                    }
-                    total.inc(1);
+                        Err(e) => ConditionResult::Failed { reason: e.to_string() },
+                    };
+                    on_event(WindsEvent::Finished { condition: c, result: &res });
+                    done.lock().unwrap_or_else(|e| e.into_inner()).insert(c, res);
                 }
             });
         }
     });
-    total.finish();
     let done = done.into_inner().unwrap_or_else(|e| e.into_inner());
     Ok(job.conditions.iter().filter_map(|c| done.get(c).map(|r| (*c, r.clone()))).collect())
-}
-
-fn now() -> String {
-    chrono::Utc::now().format("%H:%M:%S").to_string()
 }
 
 /// One-line summary of a condition's result.
@@ -164,10 +205,14 @@ pub fn describe(r: &ConditionResult) -> String {
             asset.display()
         ),
         ConditionResult::Failed { reason } => format!("FAILED ({reason}); no asset written"),
+        ConditionResult::Interrupted => "interrupted; no asset written, partial results removed".into(),
     }
 }
 
 fn next_condition(queue: &Mutex<Vec<Condition>>) -> Option<Condition> {
+    if stop::requested().is_some() {
+        return None;
+    }
     let mut q = queue.lock().unwrap_or_else(|e| e.into_inner());
     (!q.is_empty()).then(|| q.remove(0))
 }
@@ -223,7 +268,7 @@ fn run_condition(
     c: &Condition,
     n_cells: u64,
     warm: Option<Condition>,
-    mp: &MultiProgress,
+    on_event: &(dyn Fn(WindsEvent<'_>) + Sync),
 ) -> Result<ConditionResult, FoamError> {
     let name = c.name();
     let asset = job.assets.join(format!("{name}.h5"));
@@ -244,39 +289,26 @@ fn run_condition(
                 Some(w) => match warm_start(&job.root.join(w.name()), &case, job.cases, c, w) {
                     Ok(()) => Some(w.name()),
                     Err(e) => {
-                        mp.println(format!("{name}: warm start from {w} failed ({e}); starting cold")).ok();
+                        let message = format!("warm start from {w} failed ({e}); starting cold");
+                        on_event(WindsEvent::Note { condition: *c, message: &message });
                         None
                     }
                 },
                 None => None,
             };
-            mp.suspend(|| {
-                eprintln!(
-                    "{} {name}: solving{}",
-                    now(),
-                    warm_from.as_ref().map(|w| format!(" (warm start from {w})")).unwrap_or_default()
-                )
-            });
             let p = &job.cases.params;
+            on_event(WindsEvent::Solving {
+                condition: *c,
+                warm_from: warm_from.as_deref(),
+                max_iterations: p.max_iterations,
+            });
             let cfg = GateConfig::new(p.window, p.max_iterations, c.speed_ms as f64);
-            let bar = mp.add(ProgressBar::new(p.max_iterations as u64));
-            bar.set_style(style("{prefix:>10} [{bar:30}] {pos:>5}/{len} it {elapsed_precise} {msg}"));
-            bar.set_prefix(name.clone());
-            let outcome = run::solve(&case, job.cases.n_procs, &cfg, |pr| {
-                bar.set_position(pr.iteration.time);
-                let r = |f: &str| pr.iteration.residuals.get(f).copied().unwrap_or(f64::NAN);
-                bar.set_message(format!(
-                    "Ux {:.1e} Uy {:.1e} p {:.1e} k {:.1e} eps {:.1e} {}",
-                    r("Ux"),
-                    r("Uy"),
-                    r("p"),
-                    r("k"),
-                    r("epsilon"),
-                    pr.note
-                ));
-            })?;
-            bar.finish_and_clear();
-            mp.remove(&bar);
+            let solved = run::solve(&case, job.cases.n_procs, &cfg, |pr| {
+                on_event(WindsEvent::Iteration { condition: *c, iteration: pr.iteration, note: pr.note });
+            });
+            // The warm start rewrote 0/ (tracked for the shipped cases): back to the written text.
+            job.cases.write_case(&job.root, c)?;
+            let outcome = solved?;
             let rec = RunRecord {
                 condition: name.clone(),
                 inputs_sha256: hash.clone(),
@@ -317,6 +349,9 @@ fn run_condition(
     write.extra_attrs.insert("solid_mask".into(), job.solid_source.clone());
     if let Some(w) = &record.warm_start_from {
         write.extra_attrs.insert("warm_start_from".into(), w.clone());
+    }
+    for (k, v) in job.cases.asset_attrs(c) {
+        write.extra_attrs.insert(k, v);
     }
     import_case(&case, &job.grid, Some(&job.solid), meta, &asset, &write)?;
     Ok(ConditionResult::Written {
