@@ -83,7 +83,7 @@ ProctrackType=proctrack/linuxproc\nTaskPlugin=task/none\nMpiDefault=none\n\
 SchedulerType=sched/backfill\nSelectType=select/cons_tres\nSelectTypeParameters=CR_Core\n\
 AccountingStorageType=accounting_storage/none\nJobCompType=jobcomp/none\nJobAcctGatherType=jobacct_gather/none\n\
 ReturnToService=2\nSlurmdTimeout=30\n\
-NodeName={host} CPUs=2 State=UNKNOWN\nPartitionName=test Nodes={host} Default=YES MaxTime=INFINITE State=UP\n",
+NodeName={host} CPUs=1 State=UNKNOWN\nPartitionName=test Nodes={host} Default=YES MaxTime=INFINITE State=UP\n",
             sock = sock.display(),
             p2 = port + 1,
         ),
@@ -176,7 +176,7 @@ NodeName={host} CPUs=2 State=UNKNOWN\nPartitionName=test Nodes={host} Default=YE
         String::from_utf8_lossy(&o.stdout)
     );
 
-    let local = winds(&dir, "local", &[]);
+    let local = winds(&dir, "local", &["--jobs", "1"]);
     assert!(local.status.success(), "{}", String::from_utf8_lossy(&local.stderr));
     for name in ["D000-S04", "D090-S04"] {
         let a = read_asset(&dir.join("slurm/assets").join(format!("{name}.h5")))
