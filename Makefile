@@ -12,7 +12,7 @@ PY := $(VENV)/bin/python
 PYTEST := $(VENV)/bin/pytest
 TEEVTOL := target/release/teevtol
 CARGO := cargo
-APT_PACKAGES := openfoam libhdf5-dev hdf5-tools pkg-config fonts-dejavu-core
+APT_PACKAGES := openfoam libhdf5-dev hdf5-tools pkg-config fonts-dejavu-core slurm-wlm munge
 
 # Stage fragments append to these.
 BENCH_TARGETS :=
