@@ -64,11 +64,38 @@ impl Grid {
     pub fn upper(&self) -> [f64; 3] {
         [0, 1, 2].map(|a| self.origin[a] + self.shape[a] as f64 * self.spacing[a])
     }
+
+    /// What differs between two grids, `self` first (e.g. "shape [103, 168,
+    /// 11] vs [106, 170, 10]"), or `None` when they are equal.
+    pub fn difference(&self, other: &Grid) -> Option<String> {
+        let mut parts = Vec::new();
+        if self.shape != other.shape {
+            parts.push(format!("shape {:?} vs {:?}", self.shape, other.shape));
+        }
+        if self.origin != other.origin {
+            parts.push(format!("origin {:?} vs {:?} m", self.origin, other.origin));
+        }
+        if self.spacing != other.spacing {
+            parts.push(format!("spacing {:?} vs {:?} m", self.spacing, other.spacing));
+        }
+        (!parts.is_empty()).then(|| parts.join(", "))
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn difference_names_what_differs() {
+        let a = Grid { origin: [0.0; 3], spacing: [10.0; 3], shape: [4, 3, 2] };
+        assert_eq!(a.difference(&a), None);
+        let b = Grid { shape: [4, 3, 3], origin: [0.0, -5.0, 0.0], ..a };
+        assert_eq!(
+            a.difference(&b).unwrap(),
+            "shape [4, 3, 2] vs [4, 3, 3], origin [0.0, 0.0, 0.0] vs [0.0, -5.0, 0.0] m"
+        );
+    }
 
     #[test]
     fn index_round_trips_and_x_is_fastest() {

@@ -72,7 +72,7 @@ fn rollout_is_deterministic() {
             OnnxPolicy::load(&fixture("good.onnx")).unwrap(),
             OnnxPolicy::load(&fixture("good.onnx")).unwrap(),
         ];
-        let opts = RolloutConfig { mode: ActionMode::Sample, seed: 5 };
+        let opts = RolloutConfig { mode: ActionMode::Sample, seed: 5, mask: false };
         rollout(world.clone(), &config, &mut p, &cases, opts, |_, _| {}).unwrap()
     };
     assert_eq!(run(), run());

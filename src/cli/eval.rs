@@ -1,20 +1,34 @@
-//! `teevtol eval --policy P.onnx … --wind W.h5 … [--od FILE] [--greedy|--sample]`:
-//! every (policy × field × evaluation OD) case flown as ONE batch of the
-//! evaluation env through ort, next to Dijkstra-energy / Dijkstra-time and
-//! the exact Pareto front. Writes eval.csv, eval.md (with the policy × field
-//! generalisation matrix) and eval.json (paths) into `--out`.
+//! `teevtol eval --policy P.onnx … --wind W.h5 … [--pairs eval|pools|population]
+//! [--sample-pairs N] [--mask on|off|both]`: every (policy × field × pair)
+//! case flown as ONE batch of the evaluation env through ort (per mask
+//! setting), next to the energy optimum, the lexicographic time optimum and
+//! the exact Pareto front. Writes eval.csv, eval.md (per policy × field
+//! class, and the policy × field matrix) and eval.json into `--out`, as one
+//! folder renamed into place at the end.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, HashSet};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::{bail, Context};
 use indicatif::{ProgressBar, ProgressStyle};
-use teevtol::flight::{EvalEpisode, FlightConfig, OdPair, OdPools};
-use teevtol::policy::{rollout, ActionMode, Case, OnnxPolicy, RolloutConfig};
-use teevtol::report::{EvalRow, EvalRun, Reference, EVAL_SCHEMA};
+use teevtol::city::EvalPair;
+use teevtol::flight::{action_offset, load_world_with, obs, EvalEpisode, FlightConfig, LoadOptions, OdPair};
+use teevtol::policy::{rollout, ActionMode, Case, OnnxPolicy, Outcome, RolloutConfig};
+use teevtol::report::{Crash, EvalRow, EvalRun, Reference, EVAL_SCHEMA};
 
-use super::world_io::{self, EvalPairSpec};
+use super::world_io::{self, PairSet};
+
+/// Which rollouts to fly.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MaskArg {
+    /// Moves into solid or out-of-grid cells masked (logit −∞) for every policy with logits.
+    On,
+    /// The policy's own choice, unmasked.
+    Off,
+    /// Both, reported side by side.
+    Both,
+}
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -24,19 +38,28 @@ pub struct Args {
     /// Wind assets: paths, or condition names looked up in --winds-dir (D090-S08 or the paper's D90-8).
     #[arg(long = "wind", required = true, num_args = 1..)]
     winds: Vec<String>,
-    /// OD set whose evaluation pairs are flown.
+    /// OD set whose pairs are flown.
     #[arg(long, default_value = "assets/od/helsinki.json")]
     od: PathBuf,
-    /// Only these evaluation pairs (names such as OD1); default: all.
+    /// Which pairs: the paper's OD1-3 (Table I), the training pools, or the evaluation population.
+    #[arg(long = "pairs", value_enum, default_value_t = PairSet::Eval)]
+    pair_set: PairSet,
+    /// Only these pairs (names such as OD1, pool-near-007, pop-far-042); default: all of the set.
     #[arg(long = "pair", num_args = 1..)]
     pairs: Vec<String>,
+    /// Fly N pairs of the set drawn without replacement with --seed.
+    #[arg(long, value_name = "N")]
+    sample_pairs: Option<usize>,
+    /// Invalid-action masking in the rollout.
+    #[arg(long, value_enum, default_value_t = MaskArg::Both)]
+    mask: MaskArg,
     /// Greedy actions (argmax of the logits; the default).
     #[arg(long, conflicts_with = "sample")]
     greedy: bool,
     /// Actions sampled from softmax(logits) with --seed.
     #[arg(long)]
     sample: bool,
-    /// Seed of the sampler (and of gusts, if the config turns them on).
+    /// Seed of the sampler, of --sample-pairs (and of gusts, if the config turns them on).
     #[arg(long, default_value_t = 0)]
     seed: u64,
     /// Flight config (TOML/JSON); unset fields keep the defaults.
@@ -48,12 +71,19 @@ pub struct Args {
     /// Output folder.
     #[arg(long, default_value = "results/eval")]
     out: PathBuf,
-    /// Skip the Dijkstra / Pareto references (policy costs only).
+    /// Skip the planner references (policy costs only).
     #[arg(long)]
     no_baselines: bool,
-    /// Skip the exact Pareto front (Dijkstra only); the front is the slow part.
+    /// Skip the exact Pareto front (the slow part).
     #[arg(long)]
     no_pareto: bool,
+    /// Compute the Pareto front for only N pairs of the set (drawn with --seed, stratified by
+    /// nothing: a plain sample), the rest get energy/time optima only.
+    #[arg(long, value_name = "N", conflicts_with = "no_pareto")]
+    pareto_pairs: Option<usize>,
+    /// Fly wind assets whose `converged` attribute is false (refused otherwise).
+    #[arg(long)]
+    allow_unconverged: bool,
 }
 
 fn policy_name(path: &Path) -> String {
@@ -67,6 +97,38 @@ fn path_length_m(cells: &[[usize; 3]], spacing: [f64; 3]) -> f64 {
         .sum()
 }
 
+/// The failing step of a failed flight, from the observation before it.
+fn crash_of(o: &Outcome, spacing: [f64; 3], pool_dests: &HashSet<[usize; 3]>, dest: [usize; 3]) -> Crash {
+    let obs_row = &o.last_obs;
+    let offset = action_offset(o.last_action).unwrap_or([0, 0, 0]);
+    let nonzero = offset.iter().filter(|&&d| d != 0).count();
+    let cell = [0, 1, 2].map(|a| obs_row[obs::CELL.start + a].max(0.0) as usize);
+    let half = |a: usize| 0.5 * spacing[a] as f32 * (1.0 + 1e-5);
+    let axis_distances_m: Vec<f32> =
+        (0..3).filter(|&a| offset[a] != 0).map(|a| obs_row[obs::obstacle_index(a, offset[a])]).collect();
+    let blocked: Vec<bool> = (0..3).filter(|&a| offset[a] != 0).map(|a| obs_row[obs::obstacle_index(a, offset[a])] <= half(a)).collect();
+    let dest_distance_m =
+        (0..3).map(|a| ((cell[a] as f64 - dest[a] as f64) * spacing[a]).powi(2)).sum::<f64>().sqrt();
+    Crash {
+        action: o.last_action,
+        offset,
+        move_kind: match nonzero {
+            0 => "stay",
+            1 => "axis",
+            2 => "diagonal-2",
+            _ => "diagonal-3",
+        }
+        .into(),
+        cell,
+        altitude_m: f64::from(obs_row[obs::POSITION.start + 2]),
+        dest_distance_m,
+        shown_in_obs: nonzero == 1 && blocked[0],
+        component_blocked: blocked.iter().any(|&b| b),
+        axis_distances_m,
+        dest_in_pools: pool_dests.contains(&dest),
+    }
+}
+
 pub fn run(args: Args) -> anyhow::Result<()> {
     let started = Instant::now();
     let mode = if args.sample { ActionMode::Sample } else { ActionMode::Greedy };
@@ -78,12 +140,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let mut policies = Vec::new();
     for p in &args.policies {
         let policy = OnnxPolicy::load(p).with_context(|| format!("loading policy {}", p.display()))?;
+        let trained = policy.meta().training_fields();
         eprintln!(
             "policy {}: {} (strategy {}, trained on {})",
             p.display(),
             policy.form(),
             policy.meta().strategy.as_deref().unwrap_or("?"),
-            policy.meta().wind_fields.as_deref().unwrap_or("?")
+            if trained.is_empty() { "?".to_string() } else { trained.join(",") }
         );
         policies.push(policy);
     }
@@ -91,31 +154,36 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if names.iter().collect::<std::collections::BTreeSet<_>>().len() != names.len() {
         bail!("two --policy files share a file name ({names:?}); rows are keyed by it");
     }
-
-    let wind_paths = world_io::resolve_winds(&args.winds, &args.winds_dir)?;
-    let pairs = world_io::read_eval_pairs(&args.od)?;
-    let pairs: Vec<EvalPairSpec> = if args.pairs.is_empty() {
-        pairs
-    } else {
-        let mut chosen = Vec::new();
-        for name in &args.pairs {
-            match pairs.iter().find(|p| &p.name == name) {
-                Some(p) => chosen.push(p.clone()),
-                None => bail!(
-                    "--pair {name}: not in {} (it has {})",
-                    args.od.display(),
-                    pairs.iter().map(|p| p.name.as_str()).collect::<Vec<_>>().join(", ")
-                ),
+    let mut notes = Vec::new();
+    if args.mask != MaskArg::Off {
+        for (n, p) in names.iter().zip(&policies) {
+            if !p.maskable() {
+                let note = format!(
+                    "{n}: an SB3 action output ({}) cannot be masked; its `mask on` rows are flown \
+                     unmasked and marked `unmaskable`",
+                    p.form()
+                );
+                eprintln!("note: {note}");
+                notes.push(note);
             }
         }
-        chosen
-    };
-    if pairs.is_empty() {
-        bail!("{}: no evaluation pairs", args.od.display());
     }
 
-    let (world, field_names) = world_io::load_world(&wind_paths, &config.energy, OdPools::default())?;
+    let wind_paths = world_io::resolve_winds(&args.winds, &args.winds_dir)?;
+    let aw = load_world_with(
+        &wind_paths,
+        &args.od,
+        &config.energy,
+        &LoadOptions { allow_unconverged: args.allow_unconverged },
+    )
+    .context("loading the wind assets and the OD set")?;
+    let pairs: Vec<EvalPair> =
+        world_io::select_pairs(&aw.od, &args.od, args.pair_set, &args.pairs, args.sample_pairs, args.seed)?;
+    let world = aw.world.clone();
+    let field_names: Vec<String> = world.scenes.iter().map(|s| s.name.clone()).collect();
     let grid = *world.grid();
+    let pool_dests: HashSet<[usize; 3]> = aw.od.pools.iter().map(|(_, p)| p.dest).collect();
+    let trained: Vec<Vec<String>> = policies.iter().map(|p| p.meta().training_fields()).collect();
 
     let mut cases = Vec::new();
     let mut case_pair = Vec::new();
@@ -130,97 +198,109 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             }
         }
     }
+    let masks: Vec<bool> = match args.mask {
+        MaskArg::On => vec![true],
+        MaskArg::Off => vec![false],
+        MaskArg::Both => vec![false, true],
+    };
     let calls_per_step: usize = policies.iter().map(|p| p.calls_for(1)).sum();
     eprintln!(
-        "{} cases ({} policies x {} fields x {} ODs) in one batch, {} ort call(s) per step",
+        "{} cases ({} policies x {} fields x {} {} pairs) per mask setting ({}), {} ort call(s) per step",
         cases.len(),
         policies.len(),
         field_names.len(),
         pairs.len(),
+        args.pair_set.name(),
+        masks.iter().map(|&m| if m { "on" } else { "off" }).collect::<Vec<_>>().join(", "),
         calls_per_step
     );
 
-    let bar = ProgressBar::new(u64::from(config.env.max_steps));
-    bar.set_style(
-        ProgressStyle::with_template("rollout {bar:40} {pos}/{len} steps, {msg}").expect("static template"),
-    );
     let mut ort_calls = 0u64;
     let mut steps = 0u32;
     let t_roll = Instant::now();
-    let outcomes = rollout(
-        world.clone(),
-        &config.env,
-        &mut policies,
-        &cases,
-        RolloutConfig { mode, seed: args.seed },
-        |step, active| {
-            steps = step;
-            ort_calls += calls_per_step as u64;
-            bar.set_position(u64::from(step));
-            bar.set_message(format!("{active} active"));
-        },
-    )?;
-    bar.finish_and_clear();
+    let mut flown: Vec<(bool, Vec<Outcome>)> = Vec::new();
+    for &mask in &masks {
+        let bar = ProgressBar::new(u64::from(config.env.max_steps));
+        bar.set_style(
+            ProgressStyle::with_template("rollout {bar:40} {pos}/{len} steps, {msg}").expect("static template"),
+        );
+        let outcomes = rollout(
+            world.clone(),
+            &config.env,
+            &mut policies,
+            &cases,
+            RolloutConfig { mode, seed: args.seed, mask },
+            |step, active| {
+                steps = steps.max(step);
+                ort_calls += calls_per_step as u64;
+                bar.set_position(u64::from(step));
+                bar.set_message(format!("{active} active, mask {}", if mask { "on" } else { "off" }));
+            },
+        )?;
+        bar.finish_and_clear();
+        flown.push((mask, outcomes));
+    }
     let rollout_s = t_roll.elapsed().as_secs_f64();
 
     let t_ref = Instant::now();
-    let mut references: BTreeMap<(usize, usize), Reference> = BTreeMap::new();
-    if !args.no_baselines {
-        use rayon::prelude::*;
-        let bar = ProgressBar::new((field_names.len() * pairs.len()) as u64);
-        bar.set_style(
-            ProgressStyle::with_template("baselines {bar:40} {pos}/{len}").expect("static template"),
+    let references: Vec<Vec<Reference>> = if args.no_baselines {
+        vec![vec![Reference::default(); pairs.len()]; field_names.len()]
+    } else {
+        let front_for: HashSet<usize> = match (args.no_pareto, args.pareto_pairs) {
+            (true, _) => HashSet::new(),
+            (false, None) => (0..pairs.len()).collect(),
+            (false, Some(n)) => {
+                use rand::SeedableRng;
+                let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(args.seed ^ 0x9e37_79b9_7f4a_7c15);
+                rand::seq::index::sample(&mut rng, pairs.len(), n.min(pairs.len())).into_iter().collect()
+            }
+        };
+        eprintln!(
+            "references: {} fields x {} pairs (energy A*, lexicographic time), Pareto fronts for {} pairs",
+            field_names.len(),
+            pairs.len(),
+            front_for.len()
         );
-        let keys: Vec<(usize, usize)> =
-            (0..field_names.len()).flat_map(|f| (0..pairs.len()).map(move |k| (f, k))).collect();
-        // Planner runs are independent and pure: one per (field, pair), in parallel.
-        let found: Vec<((usize, usize), Reference)> = keys
-            .into_par_iter()
-            .map(|(f, k)| {
-                let r = world_io::reference(&world, f, &pairs[k], !args.no_pareto);
-                bar.inc(1);
-                ((f, k), r)
-            })
-            .collect();
-        references.extend(found);
-        bar.finish_and_clear();
-    }
+        world_io::references(&world, &pairs, &|k| front_for.contains(&k))
+    };
     let baselines_s = t_ref.elapsed().as_secs_f64();
 
-    let rows: Vec<EvalRow> = outcomes
-        .iter()
-        .enumerate()
-        .map(|(i, o)| {
+    let mut rows: Vec<EvalRow> = Vec::new();
+    for (mask, outcomes) in &flown {
+        for (i, o) in outcomes.iter().enumerate() {
             let f = o.case.episode.field;
             let k = case_pair[i];
-            let policy = &policies[o.case.policy];
-            EvalRow {
-                policy: names[o.case.policy].clone(),
+            let p = o.case.policy;
+            let policy = &policies[p];
+            rows.push(EvalRow {
+                policy: names[p].clone(),
                 strategy: policy.meta().strategy.clone().unwrap_or_else(|| "?".into()),
                 field: field_names[f].clone(),
                 od: pairs[k].name.clone(),
-                od_class: pairs[k].class.clone(),
+                od_class: serde_json::to_value(pairs[k].class)?.as_str().unwrap_or_default().to_owned(),
                 success: o.success(),
                 cause: o.cause.name().to_string(),
                 energy_kj: o.energy_j / 1e3,
                 time_s: o.time_s,
                 steps: o.steps,
                 path_m: path_length_m(&o.path.cells, grid.spacing),
-                reference: references.get(&(f, k)).cloned().unwrap_or_default(),
+                reference: references[f][k].clone(),
                 cells: o.path.cells.clone(),
                 move_energy_kj: o.path.energy_j.iter().map(|e| e / 1e3).collect(),
-            }
-        })
-        .collect();
+                pair_set: args.pair_set.name().into(),
+                field_class: world_io::field_class(&field_names[f], &aw.fields[f], &trained[p]).into(),
+                mask: match (mask, o.masked) {
+                    (false, _) => "off",
+                    (true, true) => "on",
+                    (true, false) => "unmaskable",
+                }
+                .into(),
+                crash: (!o.success()).then(|| crash_of(o, grid.spacing, &pool_dests, pairs[k].dest)),
+            });
+        }
+    }
 
-    let training_fields = names
-        .iter()
-        .zip(&policies)
-        .map(|(n, p)| {
-            let fields = p.meta().wind_fields.as_deref().unwrap_or("");
-            (n.clone(), fields.split(',').filter(|s| !s.is_empty()).map(str::to_string).collect())
-        })
-        .collect();
+    let training_fields: BTreeMap<String, Vec<String>> = names.iter().cloned().zip(trained).collect();
     let forms = names.iter().zip(&policies).map(|(n, p)| (n.clone(), p.form().to_string())).collect();
     let run = EvalRun {
         schema: EVAL_SCHEMA.into(),
@@ -232,6 +312,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         spacing: grid.spacing,
         rows,
         wall_s: started.elapsed().as_secs_f64(),
+        notes,
         ort_calls,
         steps,
     };
@@ -248,12 +329,22 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         baselines_s,
         run.wall_s
     );
-    for (name, fields) in teevtol::report::eval_table::matrix(&run.rows) {
-        let (n, s): (usize, usize) =
-            fields.values().fold((0, 0), |(n, s), c| (n + c.episodes, s + c.successes));
-        let gaps: Vec<f64> = fields.values().flat_map(|c| c.gaps.iter().copied()).collect();
-        let mean = if gaps.is_empty() { f64::NAN } else { gaps.iter().sum::<f64>() / gaps.len() as f64 };
-        println!("  {name}: success {s}/{n}, mean gap in own objective {mean:.2} %");
+    for c in teevtol::report::population::summarise(&run.rows) {
+        let (lo, hi) = c.wilson();
+        println!(
+            "  {} {} mask {}: success {}/{} [{:.1}, {:.1}] %, own gap mean {}",
+            c.policy,
+            c.field_class,
+            c.mask,
+            c.successes,
+            c.episodes,
+            100.0 * lo,
+            100.0 * hi,
+            c.own_gap.map_or("–".into(), |g| format!("{:.2} %", g.mean))
+        );
+    }
+    for n in &run.notes {
+        println!("  note: {n}");
     }
     println!("wrote {}/eval.{{csv,md,json}}", args.out.display());
     Ok(())

@@ -1,36 +1,162 @@
-//! Loading what `teevtol eval` flies through: wind assets (by path or by
-//! condition name), the evaluation pairs of an OD set, and the World.
+//! What `teevtol eval` flies: wind assets by path or condition name, the
+//! pairs of an OD set (the paper's OD1-3, the training pools or the
+//! evaluation population, optionally a seeded sample), the class of each
+//! field for a policy, and the planner references of many pairs.
 
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
 
-use anyhow::{bail, Context};
-use teevtol::city::{ObstacleDistances, OdSet};
-use teevtol::flight::{EnergyConfig, OdPools, Scene, World};
+use anyhow::bail;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+use teevtol::city::{EvalPair, OdClass, OdPair, OdSet};
+use teevtol::flight::World;
 use teevtol::foam::Condition;
-use teevtol::plan::{pareto_front, shortest_path, CellGraph, Objective, PlannedPath};
+use teevtol::plan::{
+    astar, lexicographic_time_path_with, pareto_front, CellGraph, LowerBound, Objective, TimeToGo,
+    Workspace,
+};
 use teevtol::report::Reference;
+use teevtol::wind::WindMeta;
 
-/// An evaluation pair of the OD set, as `teevtol eval` reports it.
-#[derive(Debug, Clone)]
-pub struct EvalPairSpec {
-    pub name: String,
-    pub class: String,
-    pub origin: [usize; 3],
-    pub dest: [usize; 3],
+/// Which pairs of the OD set are flown.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PairSet {
+    /// The paper's evaluation pairs OD1-OD3 (Table I).
+    Eval,
+    /// The training pools (what the policies were trained on).
+    Pools,
+    /// The evaluation population: fresh pairs, disjoint from pools and OD1-3.
+    Population,
 }
 
-/// The `eval` pairs of an OD set, read (and schema-checked) by the city
-/// stage's own loader so there is one reader of the format.
-pub fn read_eval_pairs(path: &Path) -> anyhow::Result<Vec<EvalPairSpec>> {
-    let set = OdSet::load(path).context("reading the OD set (make city writes it)")?;
-    set.eval
-        .into_iter()
-        .map(|p| {
-            let class = serde_json::to_value(p.class)?.as_str().unwrap_or_default().to_owned();
-            Ok(EvalPairSpec { name: p.name, class, origin: p.origin, dest: p.dest })
-        })
-        .collect()
+impl PairSet {
+    pub fn name(self) -> &'static str {
+        match self {
+            PairSet::Eval => "eval",
+            PairSet::Pools => "pools",
+            PairSet::Population => "population",
+        }
+    }
+}
+
+fn class_name(c: OdClass) -> &'static str {
+    match c {
+        OdClass::Near => "near",
+        OdClass::Mid => "mid",
+        OdClass::Far => "far",
+    }
+}
+
+fn named(prefix: &str, class: OdClass, i: usize, p: &OdPair) -> EvalPair {
+    EvalPair {
+        name: format!("{prefix}-{}-{i:03}", class_name(class)),
+        class,
+        origin: p.origin,
+        dest: p.dest,
+        distance_m: p.distance_m,
+        origin_area: p.origin_area,
+        dest_area: p.dest_area,
+    }
+}
+
+/// The pairs of `set`, named (`OD1`, `pool-near-007`, `pop-far-042`),
+/// restricted to `names` when given, then (`sample = Some(n)`) n of them
+/// drawn without replacement with `seed`, in their original order.
+///
+/// # Errors
+/// No population in the file, an unknown name, or a sample larger than the set.
+pub fn select_pairs(
+    od: &OdSet,
+    od_path: &Path,
+    set: PairSet,
+    names: &[String],
+    sample: Option<usize>,
+    seed: u64,
+) -> anyhow::Result<Vec<EvalPair>> {
+    let all: Vec<EvalPair> = match set {
+        PairSet::Eval => od.eval.clone(),
+        PairSet::Pools => od
+            .pools
+            .iter()
+            .enumerate()
+            .map(|(i, (c, p))| named("pool", c, i - first_of(&od.pools, c), p))
+            .collect(),
+        PairSet::Population => {
+            let Some(pop) = &od.population else {
+                bail!(
+                    "{} has no evaluation population (written by `teevtol city` since the population \
+                     was added; rerun `make city`)",
+                    od_path.display()
+                );
+            };
+            pop.pairs.iter().enumerate().map(|(i, (c, p))| named("pop", c, i - first_of(&pop.pairs, c), p)).collect()
+        }
+    };
+    let mut chosen = if names.is_empty() {
+        all
+    } else {
+        let mut v = Vec::new();
+        for n in names {
+            match all.iter().find(|p| &p.name == n) {
+                Some(p) => v.push(p.clone()),
+                None => bail!(
+                    "--pair {n}: not among the {} pairs of {} (e.g. {})",
+                    set.name(),
+                    od_path.display(),
+                    all.iter().take(3).map(|p| p.name.as_str()).collect::<Vec<_>>().join(", ")
+                ),
+            }
+        }
+        v
+    };
+    if let Some(n) = sample {
+        if n == 0 || n > chosen.len() {
+            bail!("--sample-pairs {n}: the {} set has {} pairs", set.name(), chosen.len());
+        }
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let mut idx = rand::seq::index::sample(&mut rng, chosen.len(), n).into_vec();
+        idx.sort_unstable();
+        chosen = idx.into_iter().map(|i| chosen[i].clone()).collect();
+    }
+    if chosen.is_empty() {
+        bail!("{}: no {} pairs", od_path.display(), set.name());
+    }
+    Ok(chosen)
+}
+
+/// Flat index of the first pair of `class` in [`teevtol::city::Pools::iter`] order.
+fn first_of(p: &teevtol::city::Pools, class: OdClass) -> usize {
+    OdClass::ALL.iter().take_while(|&&c| c != class).map(|&c| p.of(c).len()).sum()
+}
+
+/// Whether a field's condition is one of the paper's 20 (4-20 m/s by 4,
+/// towards 0/90/180/270°).
+pub fn is_paper_condition(meta: &WindMeta, name: &str) -> bool {
+    let (speed, dir) = if meta.speed_ms > 0.0 {
+        (meta.speed_ms, meta.direction_deg)
+    } else {
+        match Condition::parse(name) {
+            Ok(c) => (f64::from(c.speed_ms), f64::from(c.direction_deg)),
+            Err(_) => return false,
+        }
+    };
+    let dir = dir.rem_euclid(360.0);
+    let on = |x: f64, set: &[f64]| set.iter().any(|v| (x - v).abs() < 1e-6);
+    on(speed, &[4.0, 8.0, 12.0, 16.0, 20.0]) && on(dir, &[0.0, 90.0, 180.0, 270.0])
+}
+
+/// `trained` if the field is among the policy's training fields, `unseen`
+/// if its condition is not one of the paper's 20, else `held-out`.
+pub fn field_class(name: &str, meta: &WindMeta, trained: &[String]) -> &'static str {
+    if trained.iter().any(|t| t == name) {
+        "trained"
+    } else if is_paper_condition(meta, name) {
+        "held-out"
+    } else {
+        "unseen"
+    }
 }
 
 /// Paths for `--wind` arguments: an existing file, or a condition name
@@ -57,46 +183,64 @@ pub fn resolve_winds(args: &[String], dir: &Path) -> anyhow::Result<Vec<PathBuf>
         .collect()
 }
 
-/// One scene per asset on a shared grid; returns the world and the field names.
-pub fn load_world(
-    paths: &[PathBuf],
-    energy: &EnergyConfig,
-    pools: OdPools,
-) -> anyhow::Result<(Arc<World>, Vec<String>)> {
-    let mut scenes = Vec::new();
-    let mut names = Vec::new();
-    for p in paths {
-        let field =
-            teevtol::wind::read_asset(p).with_context(|| format!("reading wind asset {}", p.display()))?;
-        let d = ObstacleDistances::compute(&field.grid, &field.solid);
-        let scene = Scene::from_parts(&field, [&d.front, &d.back, &d.left, &d.right, &d.up, &d.down])
-            .with_context(|| format!("building the scene of {}", p.display()))?;
-        let name = if field.meta.name.is_empty() {
-            p.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default()
-        } else {
-            field.meta.name.clone()
-        };
-        names.push(name);
-        scenes.push(scene);
+/// Planner references of every (field, pair): the energy optimum (A*), the
+/// lexicographic time optimum (least energy among the time-optimal paths;
+/// one time-to-go per destination and solid mask serves every field, as a
+/// move's time depends on the move alone, not on the wind) and, where
+/// `pareto(k)`, the exact Pareto front. Indexed `[field][pair]`.
+pub fn references(world: &World, pairs: &[EvalPair], pareto: &(dyn Fn(usize) -> bool + Sync)) -> Vec<Vec<Reference>> {
+    let grid = *world.grid();
+    let graphs: Vec<CellGraph<'_>> = world.scenes.iter().map(|s| CellGraph::new(s, &world.model)).collect();
+    let bounds: Vec<LowerBound> = graphs.iter().map(|g| LowerBound::new(g, Objective::Energy)).collect();
+    // Fields with the same solid mask share the time-to-go.
+    let mut group_of = vec![0usize; graphs.len()];
+    let mut reps: Vec<usize> = Vec::new();
+    for f in 0..graphs.len() {
+        match reps.iter().position(|&r| world.scenes[r].solid() == world.scenes[f].solid()) {
+            Some(g) => group_of[f] = g,
+            None => {
+                group_of[f] = reps.len();
+                reps.push(f);
+            }
+        }
     }
-    let world = World::new(scenes, energy, pools).context("building the world from the wind assets")?;
-    Ok((world, names))
+    let mut by_dest: BTreeMap<usize, Vec<usize>> = BTreeMap::new();
+    for (k, p) in pairs.iter().enumerate() {
+        by_dest.entry(grid.index(p.dest)).or_default().push(k);
+    }
+    let jobs: Vec<(usize, usize, &Vec<usize>)> =
+        (0..reps.len()).flat_map(|g| by_dest.iter().map(move |(&d, ks)| (g, d, ks))).collect();
+    let found: Vec<Vec<(usize, usize, Reference)>> = jobs
+        .par_iter()
+        .map_init(
+            || Workspace::new(grid.n_cells()),
+            |ws, &(g, dest, ks)| {
+                let ttg = TimeToGo::new(&graphs[reps[g]], dest, None);
+                let mut out = Vec::new();
+                for f in (0..graphs.len()).filter(|&f| group_of[f] == g) {
+                    let graph = &graphs[f];
+                    for &k in ks {
+                        let o = grid.index(pairs[k].origin);
+                        let energy = astar(graph, Objective::Energy, &bounds[f], o, dest, ws)
+                            .map(|p| (p.energy_j() / 1e3, p.time_s()));
+                        let time = lexicographic_time_path_with(graph, &ttg, o)
+                            .map(|p| (p.energy_j() / 1e3, p.time_s()));
+                        let front = if pareto(k) {
+                            pareto_front(graph, o, dest).points.iter().map(|p| (p.energy_j / 1e3, p.time_s)).collect()
+                        } else {
+                            Vec::new()
+                        };
+                        out.push((f, k, Reference { dijkstra_energy: energy, dijkstra_time: time, pareto: front }));
+                    }
+                }
+                out
+            },
+        )
+        .collect();
+    let mut refs = vec![vec![Reference::default(); pairs.len()]; graphs.len()];
+    for (f, k, r) in found.into_iter().flatten() {
+        refs[f][k] = r;
+    }
+    refs
 }
 
-/// Dijkstra-energy, Dijkstra-time and (optionally) the exact Pareto front of
-/// one (field, pair), in kJ and s.
-pub fn reference(world: &World, field: usize, pair: &EvalPairSpec, with_pareto: bool) -> Reference {
-    let graph = CellGraph::new(&world.scenes[field], &world.model);
-    let grid = world.grid();
-    let (o, d) = (grid.index(pair.origin), grid.index(pair.dest));
-    let costs = |p: PlannedPath| (p.energy_j() / 1e3, p.time_s());
-    Reference {
-        dijkstra_energy: shortest_path(&graph, Objective::Energy, o, d).map(costs),
-        dijkstra_time: shortest_path(&graph, Objective::Time, o, d).map(costs),
-        pareto: if with_pareto {
-            pareto_front(&graph, o, d).points.iter().map(|p| (p.energy_j / 1e3, p.time_s)).collect()
-        } else {
-            Vec::new()
-        },
-    }
-}

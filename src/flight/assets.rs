@@ -7,19 +7,29 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use crate::city::{ObstacleDistances, OdSet};
-use crate::wind::{read_asset, WindField};
+use crate::wind::{read_asset, WindField, WindMeta};
 
 use super::curriculum::{OdPair, OdPools};
 use super::energy::EnergyConfig;
 use super::error::FlightError;
 use super::scene::{Scene, World};
 
-/// A world with the OD set it was built from (for the evaluation pairs).
+/// A world with the OD set it was built from (for the evaluation pairs)
+/// and the metadata of each field, in scene order.
 #[derive(Clone, Debug)]
 pub struct AssetWorld {
     pub world: Arc<World>,
     pub od: OdSet,
     pub wind_paths: Vec<PathBuf>,
+    pub fields: Vec<WindMeta>,
+}
+
+/// Choices of [`load_world_with`].
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct LoadOptions {
+    /// Accept assets whose `converged` attribute is false (the CLI's
+    /// `--allow-unconverged`); refused otherwise.
+    pub allow_unconverged: bool,
 }
 
 impl Scene {
@@ -39,39 +49,70 @@ pub fn pools_of(od: &OdSet) -> OdPools {
     OdPools { stages: [conv(&od.pools.near), conv(&od.pools.mid), conv(&od.pools.far)] }
 }
 
-/// Reads the wind assets and the OD set and checks they share one grid.
+/// [`load_world_with`] with the default options (converged assets only).
 ///
 /// # Errors
-/// Unreadable or malformed assets (the readers' errors, naming the file),
-/// fields on different grids, an OD set on another grid, or an OD cell that
-/// is solid in some field.
+/// As [`load_world_with`].
 pub fn load_world(
     wind_paths: &[PathBuf],
     od_path: &Path,
     energy: &EnergyConfig,
+) -> Result<AssetWorld, FlightError> {
+    load_world_with(wind_paths, od_path, energy, &LoadOptions::default())
+}
+
+/// THE world loader (CLI, bindings, tests): reads the wind assets and the
+/// OD set, refuses unconverged assets unless allowed, checks that every
+/// asset and the OD set share one grid (naming the files and what differs),
+/// and that every OD pair (pools, OD1-3, population) lies on free cells of
+/// every field.
+///
+/// # Errors
+/// Unreadable or malformed assets (the readers' errors, naming the file),
+/// an unconverged asset, fields on different grids, an OD set on another
+/// grid, or an OD cell that is solid in some field.
+pub fn load_world_with(
+    wind_paths: &[PathBuf],
+    od_path: &Path,
+    energy: &EnergyConfig,
+    options: &LoadOptions,
 ) -> Result<AssetWorld, FlightError> {
     if wind_paths.is_empty() {
         return Err(FlightError::Empty("no wind assets given".into()));
     }
     let od = OdSet::load(od_path)?;
     let mut scenes = Vec::with_capacity(wind_paths.len());
+    let mut fields = Vec::with_capacity(wind_paths.len());
     for p in wind_paths {
         let mut field = read_asset(p)?;
+        field.meta.require_converged(p, options.allow_unconverged)?;
         if field.meta.name.is_empty() {
             field.meta.name = p.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
         }
+        if let Some(difference) = field.grid.difference(&od.grid) {
+            return Err(FlightError::OdGridMismatch {
+                path: od_path.to_owned(),
+                wind: p.clone(),
+                difference,
+            });
+        }
+        if let (Some(first), Some(s0)) = (wind_paths.first(), scenes.first()) {
+            let s0: &Scene = s0;
+            if let Some(difference) = field.grid.difference(&s0.grid) {
+                return Err(FlightError::AssetGridMismatch { path: p.clone(), first: first.clone(), difference });
+            }
+        }
         scenes.push(Scene::new(&field));
-    }
-    if scenes[0].grid != od.grid {
-        return Err(FlightError::OdGridMismatch {
-            path: od_path.to_owned(),
-            found: Box::new(od.grid),
-            expected: Box::new(scenes[0].grid),
-        });
+        fields.push(field.meta);
     }
     let world = World::new(scenes, energy, pools_of(&od))?;
     for e in &od.eval {
         world.check_pair(&OdPair { origin: e.origin, dest: e.dest }, &format!("eval pair {}", e.name))?;
     }
-    Ok(AssetWorld { world, od, wind_paths: wind_paths.to_vec() })
+    if let Some(pop) = &od.population {
+        for (class, p) in pop.pairs.iter() {
+            world.check_pair(&OdPair { origin: p.origin, dest: p.dest }, &format!("population {class:?} pair"))?;
+        }
+    }
+    Ok(AssetWorld { world, od, wind_paths: wind_paths.to_vec(), fields })
 }

@@ -8,7 +8,7 @@ use super::actions::ACTION_OFFSETS;
 use super::config::EnvConfig;
 use super::curriculum::OdDraw;
 use super::energy::MoveCost;
-use super::obs::OBS_DIM;
+use super::obs::{self, OBS_DIM};
 use super::rng::EnvRng;
 use super::scene::World;
 
@@ -228,7 +228,7 @@ impl Episode {
         StepResult { reward, cause, cost: Some(cost) }
     }
 
-    /// Writes the 22-float observation into `out`.
+    /// Writes the observation (layout: [`super::obs`]) into `out`.
     #[inline]
     pub fn write_obs(&self, world: &World, battery_j: f64, out: &mut [f32]) {
         let scene = &world.scenes[self.field as usize];
@@ -236,16 +236,16 @@ impl Episode {
         let rec = &scene.cells[self.cell_idx as usize];
         let dest = self.draw.pair.dest;
         let (o, w) = (rec.obstacle_m, rec.wind);
-        let out: &mut [f32; OBS_DIM] = (&mut out[..OBS_DIM]).try_into().expect("obs slot of 22 floats");
+        let out: &mut [f32; OBS_DIM] = (&mut out[..OBS_DIM]).try_into().expect("obs slot of OBS_DIM floats");
         for a in 0..3 {
-            out[a] = self.cell[a] as f32;
-            out[3 + a] = dest[a] as f32;
-            out[12 + a] = (g.origin[a] + (self.cell[a] as f64 + 0.5) * g.spacing[a]) as f32;
-            out[15 + a] = w[a];
-            out[19 + a] = self.last_e_kj[a];
+            out[obs::CELL.start + a] = self.cell[a] as f32;
+            out[obs::DEST.start + a] = dest[a] as f32;
+            out[obs::POSITION.start + a] = (g.origin[a] + (self.cell[a] as f64 + 0.5) * g.spacing[a]) as f32;
+            out[obs::WIND.start + a] = w[a];
         }
-        out[6..12].copy_from_slice(&o);
-        out[18] = (1.0 - self.energy_j / battery_j).max(0.0) as f32;
+        out[obs::ENERGY_HISTORY].copy_from_slice(&self.last_e_kj);
+        out[obs::OBSTACLE].copy_from_slice(&o);
+        out[obs::ENERGY_REMAINING] = (1.0 - self.energy_j / battery_j).max(0.0) as f32;
     }
 
     pub fn info(&self, cause: Termination) -> EpisodeInfo {

@@ -23,8 +23,10 @@ pub enum FlightError {
     Wind(Box<crate::wind::WindError>),
     #[error(transparent)]
     City(Box<crate::city::CityError>),
-    #[error("OD set {path}: grid {found:?} differs from the wind fields' grid {expected:?}")]
-    OdGridMismatch { path: PathBuf, found: Box<crate::Grid>, expected: Box<crate::Grid> },
+    #[error("OD set {path} and wind asset {wind} are on different grids: {difference}")]
+    OdGridMismatch { path: PathBuf, wind: PathBuf, difference: String },
+    #[error("wind asset {path} and wind asset {first} are on different grids: {difference}")]
+    AssetGridMismatch { path: PathBuf, first: PathBuf, difference: String },
     #[error("action {0} is out of range, expected 0..27")]
     InvalidAction(i64),
     #[error("got {found} actions for {expected} environments")]

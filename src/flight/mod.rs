@@ -21,7 +21,7 @@ mod energy;
 mod env;
 mod episode;
 mod error;
-mod obs;
+pub mod obs;
 mod path;
 mod rng;
 mod scene;
@@ -31,7 +31,7 @@ pub use actions::{
     action_index, action_offset, legal_action_mask, move_actions, write_mask_bytes, ACTION_OFFSETS,
     ALL_ACTIONS_MASK, N_ACTIONS, STAY_ACTION,
 };
-pub use assets::{load_world, pools_of, AssetWorld};
+pub use assets::{load_world, load_world_with, pools_of, AssetWorld, LoadOptions};
 pub use batch::{BatchEnv, CauseCounts, EvalEpisode, StepBuffers};
 pub use config::{CurriculumConfig, EnvConfig, FlightConfig, RewardConfig, Strategy};
 pub use curriculum::{Curriculum, OdDraw, OdPair, OdPools, ShapingTable, STAGE_NAMES};
@@ -39,6 +39,6 @@ pub use energy::{EnergyConfig, EnergyMode, EnergyModel, MoveCost};
 pub use env::{FlightEnv, Transition};
 pub use episode::{strategy_cost, EpisodeInfo, Termination};
 pub use error::FlightError;
-pub use obs::{OBS_DIM, OBS_NAMES, OBS_VERSION};
+pub use obs::{obs_bounds, OBS_DIM, OBS_NAMES, OBS_VERSION};
 pub use path::PathRecord;
 pub use scene::{Scene, World};

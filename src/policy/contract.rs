@@ -11,12 +11,22 @@ use std::fmt;
 
 use ort::value::{Outlet, TensorElementType, ValueType};
 
-/// Width of the raw observation (DESIGN.md, observation order).
-pub const OBS_WIDTH: usize = 22;
-/// Number of discrete actions, {−1,0,1}³.
-pub const N_ACTIONS: usize = 27;
-/// Observation layout version written to and expected in the metadata.
-pub const OBS_VERSION: &str = "1";
+/// Width of the raw observation: [`crate::flight::obs`] owns the layout.
+pub const OBS_WIDTH: usize = crate::flight::OBS_DIM;
+/// Number of discrete actions, {−1,0,1}³ ([`crate::flight::N_ACTIONS`]).
+pub const N_ACTIONS: usize = crate::flight::N_ACTIONS;
+/// Observation layout version expected in the metadata (`teevtol.obs_version`).
+pub use crate::flight::OBS_VERSION;
+
+/// `obs` float32 [N, 22], for messages.
+fn obs_spec() -> String {
+    format!("`obs` float32 [N, {OBS_WIDTH}]")
+}
+
+/// float32 [N, 27], for messages.
+fn logits_spec() -> String {
+    format!("float32 [N, {N_ACTIONS}]")
+}
 
 /// Which of the accepted output layouts the model has.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -32,9 +42,9 @@ impl fmt::Display for OutputForm {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             OutputForm::Logits { value: Some(_), .. } => {
-                write!(f, "logits float32 [N, 27] + value float32 [N, 1]")
+                write!(f, "logits {} + value float32 [N, 1]", logits_spec())
             }
-            OutputForm::Logits { value: None, .. } => write!(f, "logits float32 [N, 27]"),
+            OutputForm::Logits { value: None, .. } => write!(f, "logits {}", logits_spec()),
             OutputForm::Actions { ty, column, .. } => write!(
                 f,
                 "SB3-style actions {ty:?} {} (greedy only: sampling falls back to these actions)",
@@ -64,8 +74,8 @@ pub struct Violation {
     pub found: String,
 }
 
-fn violation(what: &str, expected: &str, found: String) -> Violation {
-    Violation { what: what.to_string(), expected: expected.to_string(), found }
+fn violation(what: &str, expected: impl Into<String>, found: String) -> Violation {
+    Violation { what: what.to_string(), expected: expected.into(), found }
 }
 
 /// `float32 [N, 22]`-style description of an outlet, for messages.
@@ -129,20 +139,20 @@ pub fn check(inputs: &[Outlet], outputs: &[Outlet]) -> Result<Contract, Violatio
     if inputs.len() != 1 {
         return Err(violation(
             "inputs",
-            "exactly one input `obs` float32 [N, 22]",
+            format!("exactly one input {}", obs_spec()),
             format!("{} inputs: {}", inputs.len(), all_inputs()),
         ));
     }
     let input = &inputs[0];
     let Some((in_ty, in_shape)) = tensor(input) else {
-        return Err(violation("input", "a tensor `obs` float32 [N, 22]", describe(input)));
+        return Err(violation("input", format!("a tensor {}", obs_spec()), describe(input)));
     };
 
     if in_ty != TensorElementType::Float32 {
-        return Err(violation("input dtype", "`obs` float32 [N, 22]", describe(input)));
+        return Err(violation("input dtype", obs_spec(), describe(input)));
     }
     if in_shape.len() != 2 || in_shape[1] != OBS_WIDTH as i64 {
-        return Err(violation("input width", "`obs` float32 [N, 22]", describe(input)));
+        return Err(violation("input width", obs_spec(), describe(input)));
     }
     // Input types first (the outputs usually follow them); the output form
     // then decides which input names are acceptable.
@@ -170,13 +180,17 @@ pub fn check(inputs: &[Outlet], outputs: &[Outlet]) -> Result<Contract, Violatio
 
 fn output_form(outputs: &[Outlet]) -> Result<OutputForm, Violation> {
     let listed = || outputs.iter().map(describe).collect::<Vec<_>>().join(", ");
-    const EXPECTED: &str = "output `logits` float32 [N, 27] (+ optional `value` float32 [N, 1]), \
-                            or an SB3 action output int [N] / [N, 1] first";
+    let expected = || {
+        format!(
+            "output `logits` {} (+ optional `value` float32 [N, 1]), or an SB3 action output int [N] / [N, 1] first",
+            logits_spec()
+        )
+    };
     if let Some(li) = outputs.iter().position(|o| o.name() == "logits") {
         let o = &outputs[li];
         match tensor(o) {
             Some((TensorElementType::Float32, s)) if s.len() == 2 && s[1] == N_ACTIONS as i64 => {}
-            _ => return Err(violation("output `logits`", "float32 [N, 27]", describe(o))),
+            _ => return Err(violation("output `logits`", logits_spec(), describe(o))),
         }
         let value = match outputs.iter().position(|o| o.name() == "value") {
             None => None,
@@ -188,13 +202,13 @@ fn output_form(outputs: &[Outlet]) -> Result<OutputForm, Violation> {
         return Ok(OutputForm::Logits { logits: li, value });
     }
     let Some(first) = outputs.first() else {
-        return Err(violation("outputs", EXPECTED, "no outputs".into()));
+        return Err(violation("outputs", expected(), "no outputs".into()));
     };
     match tensor(first) {
         Some((ty, shape)) if is_integer(ty) => match action_shape(&shape) {
             Some(column) => Ok(OutputForm::Actions { actions: 0, ty, column }),
             None => Err(violation("action output", "int [N] or [N, 1]", describe(first))),
         },
-        _ => Err(violation("outputs", EXPECTED, listed())),
+        _ => Err(violation("outputs", expected(), listed())),
     }
 }

@@ -27,7 +27,19 @@ pub enum ActionMode {
 pub struct PolicyMeta {
     pub obs_version: Option<String>,
     pub strategy: Option<String>,
+    /// `teevtol.wind_fields` (older exports name the training fields here).
     pub wind_fields: Option<String>,
+    /// `teevtol.train_fields`: comma-separated names of the training fields.
+    pub train_fields: Option<String>,
+}
+
+impl PolicyMeta {
+    /// The fields the policy was trained on: `teevtol.train_fields`, else
+    /// (older exports) `teevtol.wind_fields`.
+    pub fn training_fields(&self) -> Vec<String> {
+        let list = self.train_fields.as_deref().or(self.wind_fields.as_deref()).unwrap_or("");
+        list.split(',').map(str::trim).filter(|s| !s.is_empty()).map(str::to_string).collect()
+    }
 }
 
 /// What one inference call returns for N observations.
@@ -102,15 +114,16 @@ impl OnnxPolicy {
                 obs_version: m.custom("teevtol.obs_version"),
                 strategy: m.custom("teevtol.strategy"),
                 wind_fields: m.custom("teevtol.wind_fields"),
+                train_fields: m.custom("teevtol.train_fields"),
             },
             Err(_) => PolicyMeta::default(),
         };
         if let Some(v) = &meta.obs_version {
-            if v != contract::OBS_VERSION {
+            if *v != contract::OBS_VERSION.to_string() {
                 return Err(PolicyError::Contract {
                     path: path.to_path_buf(),
                     what: "metadata teevtol.obs_version".into(),
-                    expected: contract::OBS_VERSION.into(),
+                    expected: contract::OBS_VERSION.to_string(),
                     found: v.clone(),
                 });
             }
@@ -202,7 +215,7 @@ impl OnnxPolicy {
                 let lname = &self.contract.output_names[logits];
                 let (shape, data) = outputs[logits].try_extract_tensor::<f32>().map_err(run_err)?;
                 if data.len() != n * N_ACTIONS {
-                    return Err(bad(lname, format!("[{n}, 27]"), format!("{shape:?}")));
+                    return Err(bad(lname, format!("[{n}, {N_ACTIONS}]"), format!("{shape:?}")));
                 }
                 let data = &data[..keep * N_ACTIONS];
                 for row in data.chunks_exact(N_ACTIONS) {
@@ -262,12 +275,68 @@ impl OnnxPolicy {
         mode: ActionMode,
         rng: &mut R,
     ) -> Result<Vec<usize>, PolicyError> {
+        Ok(self.act_masked(obs, None, mode, rng)?.0)
+    }
+
+    /// Whether [`OnnxPolicy::act_masked`] can apply an action mask: only a
+    /// model with logits can (an SB3 action output has already chosen).
+    pub fn maskable(&self) -> bool {
+        matches!(self.contract.form, OutputForm::Logits { .. })
+    }
+
+    /// As [`OnnxPolicy::act`], with the logits of illegal actions set to
+    /// −∞ before argmax or sampling when `mask` (row-major [N, 27], 1 =
+    /// legal) is given. Returns the actions and whether the mask was
+    /// applied (false for an SB3 action output, which cannot be masked).
+    ///
+    /// # Errors
+    /// As [`OnnxPolicy::infer`]; [`PolicyError::ObsWidth`]-style length
+    /// mismatch of the mask is a [`PolicyError::Case`].
+    pub fn act_masked<R: Rng>(
+        &mut self,
+        obs: &[f32],
+        mask: Option<&[u8]>,
+        mode: ActionMode,
+        rng: &mut R,
+    ) -> Result<(Vec<usize>, bool), PolicyError> {
         let inf = self.infer(obs)?;
-        match (mode, inf.logits) {
-            (ActionMode::Sample, Some(logits)) => {
-                Ok(logits.chunks_exact(N_ACTIONS).map(|row| sample(row, rng)).collect())
+        let Some(mut logits) = inf.logits else {
+            return Ok((inf.greedy, false));
+        };
+        let masked = if let Some(m) = mask {
+            if m.len() != logits.len() {
+                return Err(PolicyError::Case(format!(
+                    "action mask of {} entries for {} logits ([N, {N_ACTIONS}] each)",
+                    m.len(),
+                    logits.len()
+                )));
             }
-            _ => Ok(inf.greedy),
+            apply_mask(&mut logits, m);
+            true
+        } else {
+            false
+        };
+        let actions = match mode {
+            ActionMode::Sample => logits.chunks_exact(N_ACTIONS).map(|row| sample(row, rng)).collect(),
+            ActionMode::Greedy if masked => logits.chunks_exact(N_ACTIONS).map(argmax).collect(),
+            ActionMode::Greedy => inf.greedy,
+        };
+        Ok((actions, masked))
+    }
+}
+
+/// Sets the logit of every illegal action (mask byte 0) to −∞; a row whose
+/// mask allows nothing is left as it is (the stay action is always legal in
+/// the flight stage's masks, so this only guards foreign input).
+pub fn apply_mask(logits: &mut [f32], mask: &[u8]) {
+    for (row, m) in logits.chunks_exact_mut(N_ACTIONS).zip(mask.chunks_exact(N_ACTIONS)) {
+        if m.iter().all(|&b| b == 0) {
+            continue;
+        }
+        for (l, &b) in row.iter_mut().zip(m) {
+            if b == 0 {
+                *l = f32::NEG_INFINITY;
+            }
         }
     }
 }
@@ -320,6 +389,28 @@ mod tests {
         let ones = (0..20_000).filter(|_| sample(&row, &mut rng) == 1).count();
         let p = ones as f64 / 20_000.0;
         assert!((p - 0.75).abs() < 0.015, "p(1) = {p}");
+    }
+
+    #[test]
+    fn masking_removes_exactly_the_illegal_actions() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(2);
+        // Row 0: the best logit (26) is illegal; row 1: everything legal.
+        let mut logits: Vec<f32> = (0..2 * N_ACTIONS).map(|i| (i % N_ACTIONS) as f32).collect();
+        let mut mask = vec![1u8; 2 * N_ACTIONS];
+        mask[26] = 0;
+        mask[3] = 0;
+        apply_mask(&mut logits, &mask);
+        let rows: Vec<&[f32]> = logits.chunks_exact(N_ACTIONS).collect();
+        assert_eq!(argmax(rows[0]), 25);
+        assert_eq!(argmax(rows[1]), 26);
+        for (a, &l) in rows[0].iter().enumerate() {
+            assert_eq!(l == f32::NEG_INFINITY, a == 26 || a == 3, "action {a}");
+        }
+        assert!(rows[1].iter().all(|l| l.is_finite()));
+        for _ in 0..2000 {
+            let a = sample(rows[0], &mut rng);
+            assert!(a != 26 && a != 3);
+        }
     }
 
     #[test]

@@ -6,7 +6,9 @@ use std::sync::Arc;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use crate::flight::{BatchEnv, EnvConfig, EvalEpisode, PathRecord, Termination, World, OBS_DIM, STAY_ACTION};
+use crate::flight::{
+    BatchEnv, EnvConfig, EvalEpisode, PathRecord, Termination, World, N_ACTIONS, OBS_DIM, STAY_ACTION,
+};
 
 use super::error::PolicyError;
 use super::onnx_policy::{ActionMode, OnnxPolicy};
@@ -28,6 +30,14 @@ pub struct Outcome {
     pub time_s: f64,
     pub path: PathRecord,
     pub steps: u32,
+    /// The action of the step that ended the episode (for a failure: the
+    /// move that crashed or left the grid).
+    pub last_action: usize,
+    /// The observation the policy saw before that action.
+    pub last_obs: Vec<f32>,
+    /// Whether the action mask was applied (asked for and the policy has
+    /// logits; an SB3 action output cannot be masked).
+    pub masked: bool,
 }
 
 impl Outcome {
@@ -42,11 +52,14 @@ pub struct RolloutConfig {
     pub mode: ActionMode,
     /// Seeds the env (gusts, if on) and the action sampler.
     pub seed: u64,
+    /// Invalid-action masking from the scene (moves into solid or out of
+    /// the grid get logit −∞), for every policy with logits.
+    pub mask: bool,
 }
 
 impl Default for RolloutConfig {
     fn default() -> Self {
-        Self { mode: ActionMode::Greedy, seed: 0 }
+        Self { mode: ActionMode::Greedy, seed: 0, mask: false }
     }
 }
 
@@ -84,23 +97,40 @@ pub fn rollout(
     let rows_of: Vec<Vec<usize>> =
         (0..policies.len()).map(|p| (0..n).filter(|&i| cases[i].policy == p).collect()).collect();
     let mut batch: Vec<f32> = Vec::with_capacity(n * OBS_DIM);
+    let mut all_masks = vec![0u8; if options.mask { n * N_ACTIONS } else { 0 }];
+    let mut batch_masks: Vec<u8> = Vec::new();
+    let masked: Vec<bool> = policies.iter().map(|p| options.mask && p.maskable()).collect();
+    let mut last_obs = vec![0.0f32; n * OBS_DIM];
     let mut step = 0u32;
     while !env.all_finished() {
+        if options.mask {
+            env.action_masks_into(&mut all_masks)?;
+        }
         for (p, rows) in rows_of.iter().enumerate() {
             let active: Vec<usize> = rows.iter().copied().filter(|&i| !env.is_finished(i)).collect();
             if active.is_empty() {
                 continue;
             }
             batch.clear();
+            batch_masks.clear();
             for &i in &active {
                 batch.extend_from_slice(&obs[i * OBS_DIM..(i + 1) * OBS_DIM]);
+                if masked[p] {
+                    batch_masks.extend_from_slice(&all_masks[i * N_ACTIONS..(i + 1) * N_ACTIONS]);
+                }
             }
-            let chosen = policies[p].act(&batch, options.mode, &mut rng)?;
+            let mask = masked[p].then_some(batch_masks.as_slice());
+            let (chosen, _) = policies[p].act_masked(&batch, mask, options.mode, &mut rng)?;
             for (&i, a) in active.iter().zip(chosen) {
                 actions[i] = a as i64;
             }
         }
         let n_active = (0..n).filter(|&i| !env.is_finished(i)).count();
+        for i in (0..n).filter(|&i| !env.is_finished(i)) {
+            last_obs[i * OBS_DIM..(i + 1) * OBS_DIM].copy_from_slice(&obs[i * OBS_DIM..(i + 1) * OBS_DIM]);
+        }
+        // A finished env ignores its action, so `actions[i]` keeps the one
+        // that ended episode i.
         env.step_into(&actions, &mut obs, &mut reward, &mut terminated, &mut truncated)?;
         step += 1;
         on_step(step, n_active);
@@ -115,6 +145,9 @@ pub fn rollout(
                 time_s: info.time_s,
                 path: env.path(i).cloned().unwrap_or_default(),
                 steps: info.steps,
+                last_action: actions[i] as usize,
+                last_obs: last_obs[i * OBS_DIM..(i + 1) * OBS_DIM].to_vec(),
+                masked: masked[cases[i].policy],
             }
         })
         .collect())

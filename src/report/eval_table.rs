@@ -57,6 +57,50 @@ pub struct EvalRow {
     pub cells: Vec<[usize; 3]>,
     /// Energy of each move, kJ (`cells.len() - 1` values).
     pub move_energy_kj: Vec<f64>,
+    /// Which pairs of the OD set: `eval` (OD1-3), `pools` or `population`.
+    #[serde(default)]
+    pub pair_set: String,
+    /// `trained`, `held-out` or `unseen` (for this row's policy).
+    #[serde(default)]
+    pub field_class: String,
+    /// `on` (illegal actions masked), `off`, or `unmaskable` (masking was
+    /// asked for, but the policy is an SB3 action output: flown unmasked).
+    #[serde(default = "mask_off")]
+    pub mask: String,
+    /// For a failed flight: the move that ended it and what the policy saw.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub crash: Option<Crash>,
+}
+
+fn mask_off() -> String {
+    "off".into()
+}
+
+/// The failing step of a flight, for the crash analysis.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Crash {
+    /// Action index and its cell offset.
+    pub action: usize,
+    pub offset: [i8; 3],
+    /// `axis` (one non-zero component), `diagonal-2`, `diagonal-3` or `stay`.
+    pub move_kind: String,
+    /// Cell the failing move started from, and its centre height (m).
+    pub cell: [usize; 3],
+    pub altitude_m: f64,
+    /// Straight-line distance from that cell to the destination (m).
+    pub dest_distance_m: f64,
+    /// The observation's obstacle distance along each non-zero component
+    /// of the move (m), in x, y, z order.
+    pub axis_distances_m: Vec<f32>,
+    /// Whether the observation showed the cell moved into as blocked: an
+    /// axis move whose obstacle distance is half a cell (the neighbour's
+    /// face). A diagonal move's target lies on none of the six rays.
+    pub shown_in_obs: bool,
+    /// Whether some component direction of the move was itself blocked
+    /// (half-cell distance): a hint the observation did give.
+    pub component_blocked: bool,
+    /// Whether the pair's destination is a destination of a training pool pair.
+    pub dest_in_pools: bool,
 }
 
 fn pct(x: f64, reference: f64) -> Option<f64> {
@@ -106,14 +150,14 @@ pub fn to_csv(rows: &[EvalRow]) -> String {
     let mut s = String::from(
         "policy,strategy,field,od,od_class,success,cause,energy_kj,time_s,steps,path_m,\
          dijkstra_energy_kj,dijkstra_energy_time_s,dijkstra_time_energy_kj,dijkstra_time_s,\
-         energy_gap_pct,time_gap_pct,pareto_points,pareto_energy_gap_pct\n",
+         energy_gap_pct,time_gap_pct,pareto_points,pareto_energy_gap_pct,pair_set,field_class,mask\n",
     );
     for r in rows {
         let de = r.reference.dijkstra_energy;
         let dt = r.reference.dijkstra_time;
         let _ = writeln!(
             s,
-            "{},{},{},{},{},{},{},{:.4},{:.4},{},{:.2},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{:.4},{:.4},{},{:.2},{},{},{},{},{},{},{},{},{},{},{}",
             r.policy,
             r.strategy,
             r.field,
@@ -133,6 +177,9 @@ pub fn to_csv(rows: &[EvalRow]) -> String {
             opt(r.time_gap_pct(), 3),
             r.reference.pareto.len(),
             opt(r.pareto_gap_pct(), 3),
+            r.pair_set,
+            r.field_class,
+            r.mask,
         );
     }
     s
@@ -160,11 +207,23 @@ impl MatrixCell {
     }
 }
 
-/// The generalisation matrix: policy → field → cell, in sorted order.
+const MASKED_SUFFIX: &str = " (masked)";
+
+/// Row key of the matrix: the policy, marked when flown with the mask.
+fn matrix_key(r: &EvalRow) -> String {
+    if r.mask == "on" {
+        format!("{}{MASKED_SUFFIX}", r.policy)
+    } else {
+        r.policy.clone()
+    }
+}
+
+/// The generalisation matrix: policy (`name (masked)` for masked flights)
+/// → field → cell, in sorted order.
 pub fn matrix(rows: &[EvalRow]) -> BTreeMap<String, BTreeMap<String, MatrixCell>> {
     let mut m: BTreeMap<String, BTreeMap<String, MatrixCell>> = BTreeMap::new();
     for r in rows {
-        let c = m.entry(r.policy.clone()).or_default().entry(r.field.clone()).or_default();
+        let c = m.entry(matrix_key(r)).or_default().entry(r.field.clone()).or_default();
         c.episodes += 1;
         c.successes += usize::from(r.success);
         if let Some(g) = r.own_gap_pct() {
@@ -180,6 +239,20 @@ pub fn matrix(rows: &[EvalRow]) -> BTreeMap<String, BTreeMap<String, MatrixCell>
 /// the ONNX metadata), so that the matrix can mark held-out fields.
 pub fn to_markdown(rows: &[EvalRow], training_fields: &BTreeMap<String, Vec<String>>) -> String {
     let mut s = String::from("# Policy evaluation\n\n");
+    if rows.iter().any(|r| !r.field_class.is_empty()) {
+        s.push_str("## Per policy × field class\n\n");
+        s.push_str(&super::population::summary_markdown(&super::population::summarise(rows)));
+        s.push('\n');
+    }
+    if rows.len() > MAX_CASE_ROWS {
+        let _ = writeln!(
+            s,
+            "{} episodes: the per-case table is in eval.csv (Markdown lists it up to {MAX_CASE_ROWS}).\n",
+            rows.len()
+        );
+        s.push_str(&matrix_markdown(rows, training_fields));
+        return s;
+    }
     s.push_str(
         "Energy in kJ, time in s. Gaps are relative to the Dijkstra optimum of the same objective \
          (successful episodes only); the Pareto gap is the energy above the exact energy/time front \
@@ -207,7 +280,18 @@ pub fn to_markdown(rows: &[EvalRow], training_fields: &BTreeMap<String, Vec<Stri
             opt_md(r.pareto_gap_pct(), 2),
         );
     }
-    s.push_str("\n## Generalisation: policy × field\n\n");
+    s.push('\n');
+    s.push_str(&matrix_markdown(rows, training_fields));
+    s
+}
+
+/// Episodes up to which eval.md lists every case.
+const MAX_CASE_ROWS: usize = 500;
+
+/// The policy × field matrix section.
+pub fn matrix_markdown(rows: &[EvalRow], training_fields: &BTreeMap<String, Vec<String>>) -> String {
+    let mut s = String::new();
+    s.push_str("## Generalisation: policy × field\n\n");
     s.push_str(
         "Success rate over the evaluation ODs and, in brackets, the mean gap in the policy's own \
          objective (energy, time, or the mean of both for `all`). `*` marks a field the policy \
@@ -225,7 +309,7 @@ pub fn to_markdown(rows: &[EvalRow], training_fields: &BTreeMap<String, Vec<Stri
     s.push_str(&"---|".repeat(fields.len()));
     s.push('\n');
     for (p, row) in &m {
-        let trained = training_fields.get(p);
+        let trained = training_fields.get(p.trim_end_matches(MASKED_SUFFIX));
         let _ = write!(s, "| {p} |");
         for f in &fields {
             let mark = if trained.is_some_and(|t| t.iter().any(|x| x == *f)) { "*" } else { "" };
@@ -257,6 +341,9 @@ pub struct EvalRun {
     pub spacing: [f64; 3],
     pub rows: Vec<EvalRow>,
     pub wall_s: f64,
+    /// What the run says about itself (e.g. a policy that cannot be masked).
+    #[serde(default)]
+    pub notes: Vec<String>,
     pub ort_calls: u64,
     pub steps: u32,
 }
@@ -329,6 +416,10 @@ mod tests {
             },
             cells: vec![[0, 0, 0], [1, 0, 0]],
             move_energy_kj: vec![e],
+            pair_set: "eval".into(),
+            field_class: "trained".into(),
+            mask: "off".into(),
+            crash: None,
         }
     }
 
