@@ -6,7 +6,7 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use anyhow::bail;
+use anyhow::{bail, Context};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
@@ -162,25 +162,7 @@ pub fn field_class(name: &str, meta: &WindMeta, trained: &[String]) -> &'static 
 /// Paths for `--wind` arguments: an existing file, or a condition name
 /// (`D090-S08`, `D90-8`) looked up as `<dir>/<canonical name>.h5`.
 pub fn resolve_winds(args: &[String], dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
-    args.iter()
-        .map(|a| {
-            let p = PathBuf::from(a);
-            if p.is_file() {
-                return Ok(p);
-            }
-            match Condition::parse(a) {
-                Ok(c) => {
-                    let p = dir.join(format!("{}.h5", c.name()));
-                    if p.is_file() {
-                        Ok(p)
-                    } else {
-                        bail!("--wind {a}: {} does not exist (make winds writes it)", p.display())
-                    }
-                }
-                Err(_) => bail!("--wind {a}: no such file, and not a condition name like D090-S08 or D90-8"),
-            }
-        })
-        .collect()
+    args.iter().map(|a| super::args::resolve_wind(a, dir).with_context(|| format!("--wind {a}"))).collect()
 }
 
 /// Planner references of every (field, pair): the energy optimum (A*), the
