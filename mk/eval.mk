@@ -1,18 +1,34 @@
 # eval stage targets (owned by the eval stage).
 #
-# make eval       the shipped policies over every shipped wind field -> results/eval/eval.{csv,md,json}
-# make paper      eval + figures + results/report.md (Table I, Table II, t-tests, Pareto, training figure)
+# make eval       the shipped policies over every shipped wind field on OD1-3 (Table I), masked and
+#                 unmasked -> results/eval/eval.{csv,md,json}
+# make eval-population  the same policies over the OD set's evaluation population (300 fresh pairs)
+#                 on every field, masked and unmasked; exact Pareto fronts for POP_PARETO_PAIRS of the
+#                 pairs -> results/eval-population/
+# make paper      eval + eval-population + figures + results/report.md (Table I, Table II, t-tests,
+#                 Pareto, population per field class, crash analysis, training figure)
 # make bench-ort  Rust ort vs Python onnxruntime at 1/64/1024 observations, and the full evaluation wall time
 
 POLICIES := $(wildcard assets/policies/energy.onnx assets/policies/time.onnx assets/policies/all.onnx)
 EVAL_WINDS = $(sort $(wildcard assets/winds/D*-S*.h5))
 
-.PHONY: eval paper paper-figures bench-ort
+# Pairs of the population whose exact Pareto front is computed (BOA*, the slow part: about 0.2 s
+# per field and pair on one core; every pair gets its energy and lexicographic time optimum).
+POP_PARETO_PAIRS ?= 30
+
+.PHONY: eval eval-population paper paper-figures bench-ort
 
 eval: build
 	@test -n "$(POLICIES)" || { echo "no policies in assets/policies (make train)"; exit 1; }
 	@test -n "$(EVAL_WINDS)" || { echo "no wind assets in assets/winds (make winds)"; exit 1; }
-	$(TEEVTOL) eval --policy $(POLICIES) --wind $(EVAL_WINDS) --od assets/od/helsinki.json --greedy --out results/eval
+	$(TEEVTOL) eval --policy $(POLICIES) --wind $(EVAL_WINDS) --od assets/od/helsinki.json --greedy \
+		--mask both --out results/eval
+
+eval-population: build
+	@test -n "$(POLICIES)" || { echo "no policies in assets/policies (make train)"; exit 1; }
+	@test -n "$(EVAL_WINDS)" || { echo "no wind assets in assets/winds (make winds)"; exit 1; }
+	$(TEEVTOL) eval --policy $(POLICIES) --wind $(EVAL_WINDS) --od assets/od/helsinki.json --greedy \
+		--pairs population --mask both --pareto-pairs $(POP_PARETO_PAIRS) --out results/eval-population
 
 paper-figures: build/.venv-stamp
 	$(PY) pipeline/plots/report_paths.py results/eval/eval.json results/figures --winds-dir assets/winds --od OD3
@@ -21,10 +37,10 @@ paper-figures: build/.venv-stamp
 			assets/policies/ablations/energy-nostage assets/policies/ablations/energy-vanilla; \
 	else echo "no ablation logs (make train-ablations); training figure skipped"; fi
 
-paper: eval paper-figures
+paper: eval eval-population paper-figures
 	cd pipeline && ../$(PY) -m teevtol_train.policy_card --eval ../results/eval/eval.json --policies ../assets/policies
-	$(TEEVTOL) report --eval results/eval/eval.json --policies assets/policies --figures results/figures \
-		--out results/report.md
+	$(TEEVTOL) report --eval results/eval/eval.json --population results/eval-population/eval.json \
+		--policies assets/policies --figures results/figures --out results/report.md
 
 bench-ort: build build/.venv-stamp
 	$(PY) pipeline/bench/ort_bench.py $(firstword $(POLICIES)) --out results/bench/ort.json
@@ -38,4 +54,5 @@ BENCH_TARGETS += bench-ort
 DEMO_TARGETS += paper
 ifneq ($(filter demo,$(MAKECMDGOALS)),)
 eval: | baselines
+eval-population: | eval
 endif

@@ -18,7 +18,8 @@ fn write_fixture(dir: &Path) -> (Vec<PathBuf>, PathBuf) {
     let winds: Vec<PathBuf> = [("T000-S08", [8.0f32, 0.0]), ("T090-S12", [0.0, 12.0])]
         .iter()
         .map(|(name, w)| {
-            let field = synthetic_field(grid, solid.clone(), *w, name);
+            let mut field = synthetic_field(grid, solid.clone(), *w, name);
+            field.meta.converged = true;
             let p = dir.join(format!("{name}.h5"));
             write_asset(&p, &field, &WriteOptions::default()).unwrap();
             p

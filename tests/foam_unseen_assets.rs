@@ -60,7 +60,8 @@ fn rel_rms_vs_rotated(f: &WindField, g: &WindField) -> f64 {
         }
     }
     let dot = |a: &[f64; 3], b: &[f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-    let s = pairs.iter().map(|(a, b)| dot(a, b)).sum::<f64>() / pairs.iter().map(|(_, b)| dot(b, b)).sum::<f64>();
+    let s =
+        pairs.iter().map(|(a, b)| dot(a, b)).sum::<f64>() / pairs.iter().map(|(_, b)| dot(b, b)).sum::<f64>();
     let ss: f64 = pairs
         .iter()
         .map(|(a, b)| {
@@ -127,7 +128,12 @@ fn unseen_fields_blow_their_own_way_and_are_no_rotated_copy_of_a_shipped_field()
             assert_eq!(f.solid, g.solid, "{name} vs {}: another solid mask", g.meta.name);
             let r = rel_rms_vs_rotated(&f, g);
             // Measured: >= 0.20 against every shipped field (10–60 m).
-            assert!(r > 0.05, "{name} is within {:.1} % rms of {} rotated and rescaled", 100.0 * r, g.meta.name);
+            assert!(
+                r > 0.05,
+                "{name} is within {:.1} % rms of {} rotated and rescaled",
+                100.0 * r,
+                g.meta.name
+            );
         }
     }
     // The comparison finds a copy when there is one: a shipped field turned

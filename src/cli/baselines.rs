@@ -20,8 +20,10 @@ use rayon::prelude::*;
 use serde::Serialize;
 use serde_json::json;
 use teevtol::city::OdSet;
-use teevtol::flight::{pools_of, Scene, World};
-use teevtol::plan::{pareto_front, path_json, shortest_path, CellGraph, Objective, PlannedPath};
+use teevtol::flight::{pools_of, OdPair, Scene, World};
+use teevtol::plan::{
+    lexicographic_time_path, pareto_front, path_json, shortest_path, CellGraph, Objective, PlannedPath,
+};
 use teevtol::util::{sha256_file, write_atomic};
 use teevtol::wind::read_asset;
 
@@ -51,6 +53,9 @@ pub struct Args {
     /// Skip the Pareto fronts.
     #[arg(long)]
     no_pareto: bool,
+    /// Plan through wind assets whose `converged` attribute is false (refused otherwise).
+    #[arg(long)]
+    allow_unconverged: bool,
 }
 
 /// One row of the table.
@@ -85,9 +90,15 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if pairs.is_empty() {
         bail!("no evaluation pairs selected from {} (asked for {:?})", args.od.display(), args.pairs);
     }
+    // Everything is written into one temporary folder beside --out and
+    // renamed into place at the end: a failed or killed run leaves the
+    // previous results whole (and its own temporary folder, removed by the
+    // next run).
+    let staging = Staging::new(&args.out)?;
+    let out = staging.dir.clone();
     for d in ["paths", "vtk", "pareto"] {
-        std::fs::create_dir_all(args.out.join(d))
-            .with_context(|| format!("creating {}", args.out.join(d).display()))?;
+        std::fs::create_dir_all(out.join(d))
+            .with_context(|| format!("creating {}", out.join(d).display()))?;
     }
     let bar = ProgressBar::new((winds.len() * pairs.len()) as u64);
     bar.set_style(
@@ -103,23 +114,28 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .par_iter()
         .map(|path| {
             let field = read_asset(path).with_context(|| format!("reading wind asset {}", path.display()))?;
+            field.meta.require_converged(path, args.allow_unconverged)?;
             let name = if field.meta.name.is_empty() {
                 path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default()
             } else {
                 field.meta.name.clone()
             };
-            if field.grid != od.grid {
+            if let Some(d) = field.grid.difference(&od.grid) {
                 bail!(
-                    "wind asset {} has grid {:?}, the OD set {} has {:?}",
+                    "wind asset {} and the OD set {} are on different grids: {d}",
                     path.display(),
-                    field.grid,
-                    args.od.display(),
-                    od.grid
+                    args.od.display()
                 );
             }
             write_slice(&args.slices, &name, &field, slice_k)?;
             let world = World::new(vec![Scene::new(&field)], &cfg.energy, pools_of(&od))
                 .with_context(|| format!("building the world of {}", path.display()))?;
+            // A pair cell inside a building is named as solid, not as unreachable.
+            for p in &pairs {
+                world
+                    .check_pair(&OdPair { origin: p.origin, dest: p.dest }, &format!("eval pair {}", p.name))
+                    .with_context(|| format!("{} in {}", p.name, path.display()))?;
+            }
             let sha = sha256_file(path).with_context(|| format!("hashing {}", path.display()))?;
             Ok((name, world, path.display().to_string(), sha))
         })
@@ -139,7 +155,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             let (name, world) = &worlds[f];
             let graph = CellGraph::new(&world.scenes[0], &world.model);
             bar.set_message(format!("{name} {}", pairs[p].name));
-            let r = plan_case(&args, world, &graph, name, pairs[p], !args.no_pareto);
+            let r = plan_case(&out, world, &graph, name, pairs[p], !args.no_pareto);
             bar.inc(1);
             ((f, p), r)
         })
@@ -151,7 +167,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     for (_, r) in results {
         rows.push(r?);
     }
-    write_tables(&args.out, &rows, &cfg.energy, &inputs)?;
+    write_tables(&out, &rows, &cfg.energy, &inputs)?;
+    staging.commit()?;
     eprintln!(
         "baselines: {} fields × {} pairs in {:.1} s → {}",
         winds.len(),
@@ -179,7 +196,7 @@ fn wind_files(args: &Args) -> anyhow::Result<Vec<PathBuf>> {
 }
 
 fn plan_case(
-    args: &Args,
+    out: &Path,
     world: &World,
     graph: &CellGraph<'_>,
     field: &str,
@@ -192,11 +209,13 @@ fn plan_case(
     let unreachable =
         || anyhow::anyhow!("{field} {}: destination {:?} unreachable from {:?}", p.name, p.dest, p.origin);
     let pe = shortest_path(graph, Objective::Energy, o, d).ok_or_else(unreachable)?;
-    let pt = shortest_path(graph, Objective::Time, o, d).ok_or_else(unreachable)?;
+    // The lexicographic time optimum: least energy among the time-optimal
+    // paths (plain Dijkstra-time returns an arbitrary one of many ties).
+    let pt = lexicographic_time_path(graph, o, d).ok_or_else(unreachable)?;
     let stem = format!("{field}_{}", p.name);
     let mut files = Vec::new();
     for (obj, path) in [("energy", &pe), ("time", &pt)] {
-        files.extend(write_path(&args.out, &stem, obj, path, world, field, &p.name)?);
+        files.extend(write_path(out, &stem, obj, path, world, field, &p.name)?);
     }
     let (mut min_e, mut n_pareto) = (None, None);
     if pareto {
@@ -207,7 +226,7 @@ fn plan_case(
                 writeln!(csv, "{},{},{},{}", q.energy_j, q.time_s, q.energy_j * 1e-3, q.path.actions.len());
         }
         let rel = format!("pareto/{stem}.csv");
-        write_atomic(&args.out.join(&rel), csv.as_bytes()).with_context(|| format!("writing {rel}"))?;
+        write_atomic(&out.join(&rel), csv.as_bytes()).with_context(|| format!("writing {rel}"))?;
         files.push(rel);
         min_e = front.points.last().map(|q| q.energy_j * 1e-3);
         n_pareto = Some(front.points.len());
@@ -343,4 +362,63 @@ fn write_tables(
     write_atomic(&out.join("summary.json"), serde_json::to_string_pretty(&summary)?.as_bytes())
         .context("writing summary.json")?;
     Ok(())
+}
+
+/// The temporary folder a run writes into: `<out>.tmp-<pid>` beside `out`,
+/// renamed onto `out` by [`Staging::commit`] (the old `out` is moved aside
+/// first and removed after). Stale temporary folders of killed runs are
+/// removed when the next run starts.
+struct Staging {
+    dir: PathBuf,
+    out: PathBuf,
+}
+
+impl Staging {
+    fn new(out: &Path) -> anyhow::Result<Self> {
+        let name = out.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "out".into());
+        let parent = out.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+        std::fs::create_dir_all(parent).with_context(|| format!("creating {}", parent.display()))?;
+        let prefix = format!("{name}.tmp-");
+        for e in std::fs::read_dir(parent).with_context(|| format!("listing {}", parent.display()))?.flatten()
+        {
+            let stale =
+                e.file_name().to_string_lossy().strip_prefix(&prefix).and_then(|p| p.parse::<u32>().ok());
+            if let Some(pid) = stale {
+                if pid != std::process::id() && !Path::new(&format!("/proc/{pid}")).exists() {
+                    let _ = std::fs::remove_dir_all(e.path());
+                }
+            }
+        }
+        let dir = parent.join(format!("{prefix}{}", std::process::id()));
+        if dir.exists() {
+            std::fs::remove_dir_all(&dir).with_context(|| format!("removing {}", dir.display()))?;
+        }
+        std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+        Ok(Staging { dir, out: out.to_path_buf() })
+    }
+
+    fn commit(self) -> anyhow::Result<()> {
+        let old = self.out.with_file_name(format!(
+            "{}.old-{}",
+            self.out.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default(),
+            std::process::id()
+        ));
+        let had_old = self.out.exists();
+        // The folder's hand-written README is not an output of the run: keep it.
+        let readme = self.out.join("README.md");
+        if readme.is_file() && !self.dir.join("README.md").exists() {
+            std::fs::copy(&readme, self.dir.join("README.md"))
+                .with_context(|| format!("keeping {}", readme.display()))?;
+        }
+        if had_old {
+            std::fs::rename(&self.out, &old)
+                .with_context(|| format!("moving {} aside", self.out.display()))?;
+        }
+        std::fs::rename(&self.dir, &self.out)
+            .with_context(|| format!("renaming {} to {}", self.dir.display(), self.out.display()))?;
+        if had_old {
+            std::fs::remove_dir_all(&old).with_context(|| format!("removing {}", old.display()))?;
+        }
+        Ok(())
+    }
 }

@@ -81,6 +81,10 @@ pub struct Args {
     /// nothing: a plain sample), the rest get energy/time optima only.
     #[arg(long, value_name = "N", conflicts_with = "no_pareto")]
     pareto_pairs: Option<usize>,
+    /// Keep the cells of every flight in eval.json (default only for --pairs eval; with other
+    /// sets only failed flights keep theirs, which keeps a population run's JSON small).
+    #[arg(long)]
+    keep_paths: bool,
     /// Fly wind assets whose `converged` attribute is false (refused otherwise).
     #[arg(long)]
     allow_unconverged: bool,
@@ -106,7 +110,10 @@ fn crash_of(o: &Outcome, spacing: [f64; 3], pool_dests: &HashSet<[usize; 3]>, de
     let half = |a: usize| 0.5 * spacing[a] as f32 * (1.0 + 1e-5);
     let axis_distances_m: Vec<f32> =
         (0..3).filter(|&a| offset[a] != 0).map(|a| obs_row[obs::obstacle_index(a, offset[a])]).collect();
-    let blocked: Vec<bool> = (0..3).filter(|&a| offset[a] != 0).map(|a| obs_row[obs::obstacle_index(a, offset[a])] <= half(a)).collect();
+    let blocked: Vec<bool> = (0..3)
+        .filter(|&a| offset[a] != 0)
+        .map(|a| obs_row[obs::obstacle_index(a, offset[a])] <= half(a))
+        .collect();
     let dest_distance_m =
         (0..3).map(|a| ((cell[a] as f64 - dest[a] as f64) * spacing[a]).powi(2)).sum::<f64>().sqrt();
     Crash {
@@ -222,7 +229,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     for &mask in &masks {
         let bar = ProgressBar::new(u64::from(config.env.max_steps));
         bar.set_style(
-            ProgressStyle::with_template("rollout {bar:40} {pos}/{len} steps, {msg}").expect("static template"),
+            ProgressStyle::with_template("rollout {bar:40} {pos}/{len} steps, {msg}")
+                .expect("static template"),
         );
         let outcomes = rollout(
             world.clone(),
@@ -265,6 +273,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     };
     let baselines_s = t_ref.elapsed().as_secs_f64();
 
+    let keep_paths = args.keep_paths || args.pair_set == PairSet::Eval;
     let mut rows: Vec<EvalRow> = Vec::new();
     for (mask, outcomes) in &flown {
         for (i, o) in outcomes.iter().enumerate() {
@@ -285,8 +294,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 steps: o.steps,
                 path_m: path_length_m(&o.path.cells, grid.spacing),
                 reference: references[f][k].clone(),
-                cells: o.path.cells.clone(),
-                move_energy_kj: o.path.energy_j.iter().map(|e| e / 1e3).collect(),
+                cells: if keep_paths || !o.success() { o.path.cells.clone() } else { Vec::new() },
+                move_energy_kj: if keep_paths || !o.success() {
+                    o.path.energy_j.iter().map(|e| e / 1e3).collect()
+                } else {
+                    Vec::new()
+                },
                 pair_set: args.pair_set.name().into(),
                 field_class: world_io::field_class(&field_names[f], &aw.fields[f], &trained[p]).into(),
                 mask: match (mask, o.masked) {

@@ -137,7 +137,8 @@ fn wind(w: &WindError) -> Exit {
         | WindError::Missing { .. }
         | WindError::Shape { .. }
         | WindError::Invalid { .. }
-        | WindError::FieldLength { .. } => Exit::Data,
+        | WindError::FieldLength { .. }
+        | WindError::Unconverged { .. } => Exit::Data,
     }
 }
 
@@ -170,7 +171,8 @@ fn flight(f: &FlightError) -> Exit {
         | FlightError::GridMismatch { .. }
         | FlightError::BadOdCell { .. }
         | FlightError::Empty(_)
-        | FlightError::OdGridMismatch { .. } => Exit::Data,
+        | FlightError::OdGridMismatch { .. }
+        | FlightError::AssetGridMismatch { .. } => Exit::Data,
         _ => Exit::Software,
     }
 }

@@ -13,7 +13,7 @@ use teevtol::report::paper::{
     comparisons, comparisons_markdown, paper_name, pareto_summary, table1, table1_csv, table1_markdown,
     table2_markdown, TABLE1_FIELDS, TABLE2_FIELDS,
 };
-use teevtol::report::EvalRun;
+use teevtol::report::{population, EvalRun};
 use teevtol::util::write_atomic;
 
 #[derive(clap::Args, Debug)]
@@ -30,9 +30,54 @@ pub struct Args {
     /// The OD of Table II and of the example paths.
     #[arg(long, default_value = "OD3")]
     example_od: String,
+    /// Population evaluation (`teevtol eval --pairs population`'s eval.json); skipped with a note
+    /// when the file does not exist.
+    #[arg(long, default_value = "results/eval-population/eval.json")]
+    population: PathBuf,
     /// Output Markdown file.
     #[arg(long, default_value = "results/report.md")]
     out: PathBuf,
+}
+
+/// The rows of one mask setting for the paper's tables: the masked flights
+/// when the run has them (the policies' deployment mode), else all rows.
+fn paper_rows(rows: &[teevtol::report::EvalRow]) -> (Vec<teevtol::report::EvalRow>, &'static str) {
+    if rows.iter().any(|r| r.mask != "off") {
+        (rows.iter().filter(|r| r.mask != "off").cloned().collect(), "with invalid-action masking")
+    } else {
+        (rows.to_vec(), "unmasked")
+    }
+}
+
+fn population_section(s: &mut String, path: &Path) -> anyhow::Result<()> {
+    s.push_str("## Population: per policy × field class\n\n");
+    if !path.exists() {
+        let _ = writeln!(s, "*(no population run at {}: `make eval-population` flies it)*\n", path.display());
+        return Ok(());
+    }
+    let run = EvalRun::read(path).with_context(|| format!("reading {}", path.display()))?;
+    let fields: std::collections::BTreeSet<&str> = run.rows.iter().map(|r| r.field.as_str()).collect();
+    let pairs: std::collections::BTreeSet<&str> = run.rows.iter().map(|r| r.od.as_str()).collect();
+    let _ = writeln!(
+        s,
+        "From `{}`: {} pairs of the OD set's evaluation population (disjoint from the training pools \
+         and OD1-3) × {} fields, {} rollout, masked and unmasked. Field classes per policy: `trained` \
+         (in its ONNX metadata `teevtol.train_fields`), `held-out` (one of the paper's 20 conditions, \
+         not trained on), `unseen` (a condition outside the 20). Time references are the lexicographic \
+         optimum (least energy among the time-optimal paths).\n",
+        path.display(),
+        pairs.len(),
+        fields.len(),
+        run.mode
+    );
+    for n in &run.notes {
+        let _ = writeln!(s, "- note: {n}");
+    }
+    s.push_str(&population::summary_markdown(&population::summarise(&run.rows)));
+    s.push_str("\n### Why they crash\n\n");
+    s.push_str(&population::crash_markdown(&run.rows, run.spacing[0]));
+    s.push('\n');
+    Ok(())
 }
 
 /// `target` relative to `from_dir` (both made absolute), for links in the report.
@@ -88,7 +133,8 @@ fn training_section(s: &mut String, policies: &Path) {
 pub fn run(args: Args) -> anyhow::Result<()> {
     let run = EvalRun::read(&args.eval).with_context(|| format!("reading {}", args.eval.display()))?;
     let out_dir = args.out.parent().map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from("."));
-    let rows = &run.rows;
+    let (paper, masking) = paper_rows(&run.rows);
+    let rows = &paper;
     let strategies: BTreeMap<&str, &str> =
         rows.iter().map(|r| (r.strategy.as_str(), r.policy.as_str())).collect();
 
@@ -97,10 +143,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let mut s = String::from("# teevtol: the paper's results regenerated\n\n");
     let _ = writeln!(
         s,
-        "From `{}` ({} episodes, {} mode, seed {}; policies: {}). Energy in kJ, time in s. Everything \
-         below is computed by this project: the wind fields by its OpenFOAM runs, the baselines by its \
-         Dijkstra / Pareto planners, the policies by its PPO trainer, all flown through the same Rust \
-         environment.\n",
+        "From `{}` ({} episodes flown {masking}, {} mode, seed {}; policies: {}). Energy in kJ, time in s. \
+         Everything below is computed by this project: the wind fields by its OpenFOAM runs, the baselines \
+         by its Dijkstra / Pareto planners, the policies by its PPO trainer, all flown through the same \
+         Rust environment.\n",
         args.eval.display(),
         rows.len(),
         run.mode,
@@ -116,7 +162,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     s.push_str("## Table I: energy and time, Dijkstra vs ours\n\n");
     s.push_str(
         "Ours' diff. (%) as in the paper: (Ours-all − Ours-energy) / Ours-all and (Ours-all − Ours-time) / \
-         Ours-all.\n\n",
+         Ours-all. Dijkstra-time's energy is the lexicographic optimum: the least energy among the \
+         time-optimal paths (ground speed is fixed, so many paths tie on time; an arbitrary one of them \
+         can cost far more energy).\n\n",
     );
     s.push_str(&table1_markdown(&t1));
     s.push_str("\n## Unpaired t-tests (paper §IV-C)\n\n");
@@ -155,7 +203,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let m = matrix(rows);
     let n_fields = m.values().map(|f| f.len()).max().unwrap_or(0);
     let _ = writeln!(s, "{} policies × {} fields.\n", m.len(), n_fields);
-    let md = to_markdown(rows, &run.training_fields);
+    let md = to_markdown(&run.rows, &run.training_fields);
     if let Some(i) = md.find("## Generalisation") {
         // Reuse eval's matrix section without its heading.
         let body = &md[i..];
@@ -163,6 +211,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         s.push_str(body);
     }
     s.push('\n');
+
+    population_section(&mut s, &args.population)?;
 
     training_section(&mut s, &args.policies);
     figure(

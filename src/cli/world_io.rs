@@ -3,20 +3,15 @@
 //! evaluation population, optionally a seeded sample), the class of each
 //! field for a policy, and the planner references of many pairs.
 
-use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use rayon::prelude::*;
 use teevtol::city::{EvalPair, OdClass, OdPair, OdSet};
-use teevtol::flight::World;
+use teevtol::flight::{OdPair as FlightPair, World};
 use teevtol::foam::Condition;
-use teevtol::plan::{
-    astar, lexicographic_time_path_with, pareto_front, CellGraph, LowerBound, Objective, TimeToGo,
-    Workspace,
-};
+use teevtol::plan::{self, PlannedPath, RefRequest};
 use teevtol::report::Reference;
 use teevtol::wind::WindMeta;
 
@@ -91,7 +86,11 @@ pub fn select_pairs(
                     od_path.display()
                 );
             };
-            pop.pairs.iter().enumerate().map(|(i, (c, p))| named("pop", c, i - first_of(&pop.pairs, c), p)).collect()
+            pop.pairs
+                .iter()
+                .enumerate()
+                .map(|(i, (c, p))| named("pop", c, i - first_of(&pop.pairs, c), p))
+                .collect()
         }
     };
     let mut chosen = if names.is_empty() {
@@ -165,64 +164,36 @@ pub fn resolve_winds(args: &[String], dir: &Path) -> anyhow::Result<Vec<PathBuf>
     args.iter().map(|a| super::args::resolve_wind(a, dir).with_context(|| format!("--wind {a}"))).collect()
 }
 
-/// Planner references of every (field, pair): the energy optimum (A*), the
-/// lexicographic time optimum (least energy among the time-optimal paths;
-/// one time-to-go per destination and solid mask serves every field, as a
-/// move's time depends on the move alone, not on the wind) and, where
-/// `pareto(k)`, the exact Pareto front. Indexed `[field][pair]`.
-pub fn references(world: &World, pairs: &[EvalPair], pareto: &(dyn Fn(usize) -> bool + Sync)) -> Vec<Vec<Reference>> {
-    let grid = *world.grid();
-    let graphs: Vec<CellGraph<'_>> = world.scenes.iter().map(|s| CellGraph::new(s, &world.model)).collect();
-    let bounds: Vec<LowerBound> = graphs.iter().map(|g| LowerBound::new(g, Objective::Energy)).collect();
-    // Fields with the same solid mask share the time-to-go.
-    let mut group_of = vec![0usize; graphs.len()];
-    let mut reps: Vec<usize> = Vec::new();
-    for f in 0..graphs.len() {
-        match reps.iter().position(|&r| world.scenes[r].solid() == world.scenes[f].solid()) {
-            Some(g) => group_of[f] = g,
-            None => {
-                group_of[f] = reps.len();
-                reps.push(f);
+/// Planner references of every (field, pair) through the planners'
+/// many-pair API (`plan::references`): the energy optimum, the
+/// lexicographic time optimum (least energy among the time-optimal paths)
+/// and, for the pairs where `pareto(k)`, the exact Pareto front. Indexed
+/// `[field][pair]`.
+pub fn references(world: &World, pairs: &[EvalPair], pareto: &dyn Fn(usize) -> bool) -> Vec<Vec<Reference>> {
+    let fields: Vec<usize> = (0..world.scenes.len()).collect();
+    let mut out = vec![vec![Reference::default(); pairs.len()]; fields.len()];
+    for with_front in [false, true] {
+        let ks: Vec<usize> = (0..pairs.len()).filter(|&k| pareto(k) == with_front).collect();
+        if ks.is_empty() {
+            continue;
+        }
+        let od: Vec<FlightPair> =
+            ks.iter().map(|&k| FlightPair { origin: pairs[k].origin, dest: pairs[k].dest }).collect();
+        let request = RefRequest { energy: true, time: true, pareto: with_front };
+        let found = plan::references(world, &fields, &od, request);
+        for (f, row) in found.into_iter().enumerate() {
+            for (j, r) in row.into_iter().enumerate() {
+                let costs = |p: &PlannedPath| (p.energy_j() / 1e3, p.time_s());
+                out[f][ks[j]] = Reference {
+                    dijkstra_energy: r.energy.as_ref().map(costs),
+                    dijkstra_time: r.time.as_ref().map(costs),
+                    pareto: r
+                        .pareto
+                        .map(|front| front.points.iter().map(|p| (p.energy_j / 1e3, p.time_s)).collect())
+                        .unwrap_or_default(),
+                };
             }
         }
     }
-    let mut by_dest: BTreeMap<usize, Vec<usize>> = BTreeMap::new();
-    for (k, p) in pairs.iter().enumerate() {
-        by_dest.entry(grid.index(p.dest)).or_default().push(k);
-    }
-    let jobs: Vec<(usize, usize, &Vec<usize>)> =
-        (0..reps.len()).flat_map(|g| by_dest.iter().map(move |(&d, ks)| (g, d, ks))).collect();
-    let found: Vec<Vec<(usize, usize, Reference)>> = jobs
-        .par_iter()
-        .map_init(
-            || Workspace::new(grid.n_cells()),
-            |ws, &(g, dest, ks)| {
-                let ttg = TimeToGo::new(&graphs[reps[g]], dest, None);
-                let mut out = Vec::new();
-                for f in (0..graphs.len()).filter(|&f| group_of[f] == g) {
-                    let graph = &graphs[f];
-                    for &k in ks {
-                        let o = grid.index(pairs[k].origin);
-                        let energy = astar(graph, Objective::Energy, &bounds[f], o, dest, ws)
-                            .map(|p| (p.energy_j() / 1e3, p.time_s()));
-                        let time = lexicographic_time_path_with(graph, &ttg, o)
-                            .map(|p| (p.energy_j() / 1e3, p.time_s()));
-                        let front = if pareto(k) {
-                            pareto_front(graph, o, dest).points.iter().map(|p| (p.energy_j / 1e3, p.time_s)).collect()
-                        } else {
-                            Vec::new()
-                        };
-                        out.push((f, k, Reference { dijkstra_energy: energy, dijkstra_time: time, pareto: front }));
-                    }
-                }
-                out
-            },
-        )
-        .collect();
-    let mut refs = vec![vec![Reference::default(); pairs.len()]; graphs.len()];
-    for (f, k, r) in found.into_iter().flatten() {
-        refs[f][k] = r;
-    }
-    refs
+    out
 }
-

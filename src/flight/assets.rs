@@ -99,7 +99,11 @@ pub fn load_world_with(
         if let (Some(first), Some(s0)) = (wind_paths.first(), scenes.first()) {
             let s0: &Scene = s0;
             if let Some(difference) = field.grid.difference(&s0.grid) {
-                return Err(FlightError::AssetGridMismatch { path: p.clone(), first: first.clone(), difference });
+                return Err(FlightError::AssetGridMismatch {
+                    path: p.clone(),
+                    first: first.clone(),
+                    difference,
+                });
             }
         }
         scenes.push(Scene::new(&field));
@@ -111,7 +115,10 @@ pub fn load_world_with(
     }
     if let Some(pop) = &od.population {
         for (class, p) in pop.pairs.iter() {
-            world.check_pair(&OdPair { origin: p.origin, dest: p.dest }, &format!("population {class:?} pair"))?;
+            world.check_pair(
+                &OdPair { origin: p.origin, dest: p.dest },
+                &format!("population {class:?} pair"),
+            )?;
         }
     }
     Ok(AssetWorld { world, od, wind_paths: wind_paths.to_vec(), fields })
