@@ -98,9 +98,7 @@ fn baselines_cli_writes_tables_paths_vtk_and_fronts() {
     assert_eq!(doc["schema"], "teevtol-path/1");
     let e: f64 = doc["energy_j"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).sum();
     assert!((e - doc["total_energy_j"].as_f64().unwrap()).abs() < 1e-6);
-    assert!(std::fs::read_to_string(out.join("vtk/T000-S08_OD1_energy.vtk"))
-        .unwrap()
-        .contains("DATASET POLYDATA"));
+    assert!(std::fs::read_to_string(out.join("vtk/T000-S08_OD1_energy.vtp")).unwrap().contains("PolyData"));
     let front = std::fs::read_to_string(out.join("pareto/T000-S08_OD3.csv")).unwrap();
     assert!(front.lines().count() >= 2);
     assert!(dir.path().join("slices/T000-S08.json").exists());
@@ -142,4 +140,87 @@ fn config_show_prints_the_effective_config_with_a_file_merged_over_defaults() {
     assert!(!bad.status.success());
     let err = String::from_utf8_lossy(&bad.stderr);
     assert!(err.contains("energy.rho_kg_m3") && err.contains("f.toml"), "{err}");
+}
+
+fn baselines(winds: &Path, od: &Path, out: &Path, slices: &Path) -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_teevtol"));
+    c.arg("baselines").arg("--winds").arg(winds).arg("--od").arg(od).arg("--out").arg(out);
+    c.arg("--slices").arg(slices);
+    c
+}
+
+#[test]
+fn baselines_failure_leaves_the_previous_results_whole_and_names_a_solid_pair_cell() {
+    let dir = tempfile::tempdir().unwrap();
+    let (winds, od_path) = write_fixture(dir.path());
+    let out = dir.path().join("out");
+    let slices = dir.path().join("slices");
+    assert!(baselines(dir.path(), &od_path, &out, &slices).status().unwrap().success());
+    let before = std::fs::read_to_string(out.join("baselines.csv")).unwrap();
+    let n_files = std::fs::read_dir(out.join("paths")).unwrap().count();
+
+    // OD3's destination moved into a building: refused as solid (not as
+    // unreachable), and nothing of the failed run is left in --out.
+    let mut od = teevtol::city::OdSet::load(&od_path).unwrap();
+    let field = teevtol::wind::read_asset(&winds[0]).unwrap();
+    let solid_cell =
+        (0..field.grid.n_cells()).find(|&i| field.solid[i] != 0 && field.grid.cell(i)[2] >= 1).unwrap();
+    od.eval[2].dest = field.grid.cell(solid_cell);
+    let bad = dir.path().join("bad.json");
+    od.save(&bad).unwrap();
+    let o = baselines(dir.path(), &bad, &out, &slices).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert!(err.contains("OD3") && err.contains("is solid") && !err.contains("unreachable"), "{err}");
+    assert_eq!(std::fs::read_to_string(out.join("baselines.csv")).unwrap(), before);
+    assert_eq!(std::fs::read_dir(out.join("paths")).unwrap().count(), n_files);
+    let leftovers: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .flatten()
+        .filter(|e| e.file_name().to_string_lossy().starts_with("out.tmp-"))
+        .collect();
+    // The failed run's staging folder is gone once the next run starts.
+    assert!(baselines(dir.path(), &od_path, &out, &slices).status().unwrap().success());
+    let after: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .flatten()
+        .filter(|e| {
+            e.file_name().to_string_lossy().contains(".tmp-")
+                || e.file_name().to_string_lossy().contains(".old-")
+        })
+        .collect();
+    assert!(after.is_empty(), "left behind: {:?} (before the rerun: {leftovers:?})", after);
+}
+
+#[test]
+fn baselines_killed_midway_then_rerun_leaves_no_partial_or_stale_output() {
+    let dir = tempfile::tempdir().unwrap();
+    let (_winds, od_path) = write_fixture(dir.path());
+    let out = dir.path().join("out");
+    let slices = dir.path().join("slices");
+    for (signal, delay_ms) in [("KILL", 150u64), ("INT", 300), ("KILL", 600)] {
+        let mut child = baselines(dir.path(), &od_path, &out, &slices)
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(std::time::Duration::from_millis(delay_ms));
+        let _ = Command::new("kill").arg(format!("-{signal}")).arg(child.id().to_string()).status();
+        let status = child.wait().unwrap();
+        // Either it finished before the signal (complete results) or there
+        // are no results at all: never a partial --out.
+        if out.exists() {
+            let csv = std::fs::read_to_string(out.join("baselines.csv")).unwrap();
+            assert_eq!(csv.lines().count(), 1 + 2 * 3, "after {signal} at {delay_ms} ms ({status:?})");
+        }
+    }
+    assert!(baselines(dir.path(), &od_path, &out, &slices).status().unwrap().success());
+    assert_eq!(std::fs::read_to_string(out.join("baselines.csv")).unwrap().lines().count(), 7);
+    let stale: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.contains(".tmp-") || n.contains(".old-"))
+        .collect();
+    assert!(stale.is_empty(), "{stale:?}");
 }

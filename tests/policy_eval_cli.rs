@@ -125,7 +125,8 @@ fn sampled_pairs_are_reproducible_from_the_seed() {
         );
         assert!(o.status.success(), "{}", text(&o));
         let run = EvalRun::read(&out.join("eval.json")).unwrap();
-        let mut v: Vec<String> = run.rows.iter().map(|r| r.od.clone()).collect();
+        let mut v: Vec<String> =
+            run.rows.iter().filter(|r| r.policy == "good").map(|r| r.od.clone()).collect();
         v.dedup();
         v
     };

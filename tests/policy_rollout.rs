@@ -87,3 +87,68 @@ fn a_case_naming_a_missing_policy_is_refused() {
         .unwrap_err();
     assert!(err.to_string().contains("policy 7"), "{err}");
 }
+
+#[test]
+fn masked_rollout_takes_the_best_legal_action_and_never_an_illegal_one() {
+    use teevtol::flight::{legal_action_mask, N_ACTIONS};
+    use teevtol::policy::argmax;
+    let (world, cases) = setup();
+    let config = EnvConfig::default();
+    let mut policies = vec![
+        OnnxPolicy::load(&fixture("good.onnx")).unwrap(),
+        OnnxPolicy::load(&fixture("logits_only.onnx")).unwrap(),
+    ];
+    let opts = RolloutConfig { mask: true, ..Default::default() };
+    let out = rollout(world.clone(), &config, &mut policies, &cases, opts, |_, _| {}).unwrap();
+    let unmasked =
+        rollout(world.clone(), &config, &mut policies, &cases, RolloutConfig::default(), |_, _| {}).unwrap();
+    let crashes = |o: &[teevtol::policy::Outcome]| {
+        o.iter().filter(|o| matches!(o.cause, Termination::Collision | Termination::OutOfBounds)).count()
+    };
+    assert_eq!(crashes(&out), 0, "a masked rollout moved into solid or out of the grid");
+    // The fixtures do crash unmasked, so the assertion above has something to catch.
+    assert!(crashes(&unmasked) > 0);
+    for o in &out {
+        assert!(o.masked);
+        // Replay with the mask computed here, from the scene, cell by cell.
+        let mut env = FlightEnv::new(world.clone(), &config, 0);
+        let mut obs = env.reset_to(o.case.episode.field, o.case.episode.pair).unwrap();
+        let scene = &world.scenes[o.case.episode.field];
+        let mut cell = o.case.episode.pair.origin;
+        loop {
+            let logits = policies[o.case.policy].infer(&obs).unwrap().logits.unwrap();
+            let bits = legal_action_mask(scene, cell);
+            let legal: Vec<usize> = (0..N_ACTIONS).filter(|a| bits >> a & 1 == 1).collect();
+            let best = legal
+                .iter()
+                .copied()
+                .max_by(|&a, &b| logits[a].total_cmp(&logits[b]).then(b.cmp(&a)))
+                .unwrap();
+            let masked_row: Vec<f32> = (0..N_ACTIONS)
+                .map(|a| if bits >> a & 1 == 1 { logits[a] } else { f32::NEG_INFINITY })
+                .collect();
+            assert_eq!(argmax(&masked_row), best);
+            let t = env.step(best as i64).unwrap();
+            obs = t.obs;
+            let d = teevtol::flight::ACTION_OFFSETS[best];
+            cell = [0, 1, 2].map(|a| (cell[a] as i64 + d[a] as i64) as usize);
+            if let Some(info) = t.info {
+                assert_eq!(info.cause, o.cause, "case {:?}", o.case);
+                assert_eq!(info.energy_j, o.energy_j);
+                assert_eq!(o.last_action, best);
+                break;
+            }
+        }
+    }
+}
+
+#[test]
+fn sb3_action_output_cannot_be_masked_and_says_so() {
+    let (world, cases) = setup();
+    let mut policies = vec![OnnxPolicy::load(&fixture("sb3_actions.onnx")).unwrap()];
+    let cases: Vec<Case> = cases.into_iter().filter(|c| c.policy == 0).collect();
+    let opts = RolloutConfig { mask: true, ..Default::default() };
+    let out = rollout(world, &EnvConfig::default(), &mut policies, &cases, opts, |_, _| {}).unwrap();
+    assert!(!policies[0].maskable());
+    assert!(out.iter().all(|o| !o.masked));
+}
