@@ -172,7 +172,8 @@ fn flight(f: &FlightError) -> Exit {
         | FlightError::GridMismatch { .. }
         | FlightError::BadOdCell { .. }
         | FlightError::Empty(_)
-        | FlightError::OdGridMismatch { .. } => Exit::Data,
+        | FlightError::OdGridMismatch { .. }
+        | FlightError::AssetGridMismatch { .. } => Exit::Data,
         _ => Exit::Software,
     }
 }
