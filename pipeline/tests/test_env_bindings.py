@@ -9,6 +9,12 @@ from gymnasium.utils.env_checker import check_env
 import teevtol
 
 
+def col(first, last=None):
+    # Observation columns by their Rust names (teevtol.OBS_NAMES), never by number.
+    i = teevtol.OBS_NAMES.index(first)
+    return list(range(i, teevtol.OBS_NAMES.index(last or first) + 1))
+
+
 @pytest.fixture(scope="module")
 def world():
     return teevtol.World.synthetic(shape=(20, 14, 6), n_fields=2, n_pairs=12, seed=3)
@@ -31,7 +37,7 @@ def test_check_env_passes(world):
     env = gym.make(teevtol.ENV_ID, world=world, strategy="energy")
     check_env(env.unwrapped, skip_render_check=True)
     obs, _ = env.reset(seed=5)
-    assert obs.dtype == np.float32 and obs.shape == (22,)
+    assert obs.dtype == np.float32 and obs.shape == (teevtol.OBS_DIM,)
     assert env.observation_space.contains(obs)
 
 
@@ -42,7 +48,7 @@ def test_single_env_is_seeded_and_reports_episodes(world):
         obs, _ = env.reset(seed=seed)
         out = [obs]
         for t in range(300):
-            obs, r, term, trunc, info = env.step((t * 7) % 27)
+            obs, r, term, trunc, info = env.step((t * 7) % teevtol.N_ACTIONS)
             out.append(obs)
             if term or trunc:
                 assert info["cause"] in teevtol.TERMINATION_NAMES
@@ -52,7 +58,7 @@ def test_single_env_is_seeded_and_reports_episodes(world):
 
     assert np.array_equal(roll(11), roll(11))
     with pytest.raises(ValueError):
-        env.step(27)
+        env.step(teevtol.N_ACTIONS)
 
 
 def test_vector_env_same_step_autoreset_and_info(world):
@@ -60,11 +66,11 @@ def test_vector_env_same_step_autoreset_and_info(world):
     venv = teevtol.UrbanWindVectorEnv(world, num_envs=n, strategy="all", seed=1,
                                       autoreset_mode=gym.vector.AutoresetMode.SAME_STEP)
     obs, _ = venv.reset(seed=1)
-    assert obs.shape == (n, 22) and obs.dtype == np.float32
+    assert obs.shape == (n, teevtol.OBS_DIM) and obs.dtype == np.float32
     rng = np.random.default_rng(0)
     ended = 0
     for _ in range(50):
-        obs, rew, term, trunc, info = venv.step(rng.integers(0, 27, size=n))
+        obs, rew, term, trunc, info = venv.step(rng.integers(0, teevtol.N_ACTIONS, size=n))
         assert rew.dtype == np.float32 and term.dtype == np.bool_
         done = term | trunc
         if done.any():
@@ -75,7 +81,7 @@ def test_vector_env_same_step_autoreset_and_info(world):
             assert set(ep) >= {"energy_j", "time_s", "path_m", "steps", "cause", "return", "field", "stage"}
             assert np.all(ep["cause"][done] > 0)
             # The new episode starts fresh: no energy of the last moves yet.
-            assert np.all(obs[done, 19:22] == 0) and np.all(obs[done, 18] == 1)
+            assert np.all(obs[done][:, col("E_t", "E_t-2")] == 0) and np.all(obs[done][:, col("E_rem")] == 1)
             assert not np.array_equal(info["final_obs"][done], obs[done])
     assert ended > 0
     assert sum(venv.cause_counts.values()) == ended
@@ -88,12 +94,12 @@ def test_evaluation_mode_rolls_out_explicit_cases_once(world):
     cases = [(f, p["origin"], p["dest"]) for f in range(world.n_fields) for p in pairs]
     ev = teevtol.UrbanWindVectorEnv.evaluation(world, cases, strategy="energy")
     obs, _ = ev.reset()
-    assert np.array_equal(obs[:, 0:3], np.array([c[1] for c in cases]))
+    assert np.array_equal(obs[:, col("cx", "cz")], np.array([c[1] for c in cases]))
     for _ in range(100):
         if ev.all_finished:
             break
         # Greedy towards the destination: the sign of the index difference.
-        d = np.sign(obs[:, 3:6] - obs[:, 0:3]).astype(np.int64)
+        d = np.sign(obs[:, col("dx_", "dz_")] - obs[:, col("cx", "cz")]).astype(np.int64)
         obs, *_ = ev.step((d[:, 0] + 1) * 9 + (d[:, 1] + 1) * 3 + (d[:, 2] + 1))
     assert ev.all_finished
     for p, info_e in zip(ev.paths(), ev.episode_info()["energy_j"]):
@@ -118,7 +124,7 @@ def test_sb3_ppo_trains_unchanged(world):
     after = list(model.policy.parameters())
     assert any(not np.allclose(a.detach().numpy(), b.numpy()) for a, b in zip(after, before))
     action, _ = model.predict(env.reset(seed=0)[0], deterministic=True)
-    assert 0 <= int(action) < 27
+    assert 0 <= int(action) < teevtol.N_ACTIONS
 
 
 def test_config_dict_and_errors(world, tmp_path):

@@ -209,3 +209,18 @@ def test_reused_arrays_survive_one_step(syn):
     assert o2 is not o1 and np.array_equal(o1, keep)  # intact through the next step
     o3, *_ = venv.step(np.full(4, FORWARD))
     assert o3 is o1  # the buffers alternate: no allocation per step
+
+
+def test_unconverged_assets_are_refused_unless_allowed(inputs, tmp_path):
+    h5py = pytest.importorskip("h5py")
+    import shutil
+
+    wind, od = inputs
+    bad = tmp_path / "D000-S08.h5"
+    shutil.copy(wind, bad)
+    with h5py.File(bad, "r+") as f:
+        f.attrs["converged"] = np.array([0], dtype=np.int64)
+    with pytest.raises(ValueError, match="allow_unconverged=True"):
+        teevtol.World.from_assets([bad], od)
+    w = teevtol.World.from_assets([bad], od, allow_unconverged=True)
+    assert pickle.loads(pickle.dumps(w)).field_names == w.field_names  # the permission travels with the recipe

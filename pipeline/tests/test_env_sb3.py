@@ -48,7 +48,7 @@ def test_vecenv_steps_as_the_same_step_vector_env(syn):
     rng = np.random.default_rng(0)
     ended = 0
     for _ in range(60):
-        a = np.where(rng.random(n) < 0.6, teevtol.action_index(1, 0, 0), rng.integers(0, 27, n))
+        a = np.where(rng.random(n) < 0.6, teevtol.action_index(1, 0, 0), rng.integers(0, teevtol.N_ACTIONS, n))
         obs, rew, dones, infos = sb.step(a)
         o, r, te, tr, info = gv.step(a)
         assert np.array_equal(obs, o) and np.array_equal(rew, r) and np.array_equal(dones, te | tr)

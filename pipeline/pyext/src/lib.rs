@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1};
+use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyIndexError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};
@@ -89,6 +89,7 @@ pub(crate) enum Recipe {
     Assets {
         wind_paths: Vec<PathBuf>,
         od: PathBuf,
+        allow_unconverged: bool,
     },
 }
 
@@ -185,8 +186,8 @@ impl PyWorld {
                 );
                 Ok((cls.getattr("synthetic")?, args.into_pyobject(py)?))
             }
-            Recipe::Assets { wind_paths, od } => {
-                let args = (wind_paths.clone(), od.clone(), config);
+            Recipe::Assets { wind_paths, od, allow_unconverged } => {
+                let args = (wind_paths.clone(), od.clone(), config, *allow_unconverged);
                 Ok((cls.getattr("from_assets")?, args.into_pyobject(py)?))
             }
         }
@@ -202,16 +203,18 @@ impl PyWorld {
     }
 
     /// Wind assets (teevtol-wind/1 HDF5) on one grid plus an OD set JSON;
-    /// paths as `str` or `os.PathLike`.
+    /// paths as `str` or `os.PathLike`. Assets marked `converged = 0` are
+    /// refused unless `allow_unconverged=True`.
     #[staticmethod]
-    #[pyo3(signature = (wind_paths, od, config=None))]
+    #[pyo3(signature = (wind_paths, od, config=None, allow_unconverged=false))]
     fn from_assets(
         wind_paths: Vec<PathBuf>,
         od: PathBuf,
         config: Option<&Bound<'_, PyAny>>,
+        allow_unconverged: bool,
     ) -> PyResult<Self> {
         let config = config_from_py(config, None)?;
-        assets::load(&wind_paths, &od, config)
+        assets::load(&wind_paths, &od, config, allow_unconverged)
     }
 
     #[getter]
@@ -807,6 +810,42 @@ impl PyBatchEnv {
             self.collect_ended(py)?;
         }
         Ok(out)
+    }
+
+    /// Benchmark reference: steps `rounds` times through `actions` (int64
+    /// [R, N], row `r % R` in round `r`) entirely in Rust, into this env's
+    /// buffers, with no Python between steps; returns the episodes ended.
+    /// `pipeline/bench/bench_env.py` times it next to `step`.
+    fn step_rounds_in_rust(
+        &mut self,
+        py: Python<'_>,
+        actions: numpy::PyReadonlyArray2<'_, i64>,
+        rounds: usize,
+    ) -> PyResult<usize> {
+        let n = self.env.num_envs();
+        let table = actions.as_slice()?;
+        if actions.shape()[1] != n || table.is_empty() {
+            return Err(value_err(format!(
+                "actions must be [R, {n}] with R >= 1; got {:?}",
+                actions.shape()
+            )));
+        }
+        let set = &self.sets[self.current];
+        let (obs, rew, term, trunc) =
+            (set.obs.bind(py), set.reward.bind(py), set.terminated.bind(py), set.truncated.bind(py));
+        let (mut wo, mut wr, mut wte, mut wtr) =
+            (obs.readwrite(), rew.readwrite(), term.readwrite(), trunc.readwrite());
+        let (o, r, te, tr) =
+            (wo.as_slice_mut()?, wr.as_slice_mut()?, wte.as_slice_mut()?, wtr.as_slice_mut()?);
+        let env = &mut self.env;
+        py.detach(|| {
+            let mut done = 0;
+            for a in table.chunks(n).cycle().take(rounds) {
+                done += env.step_into(a, o, r, te, tr)?;
+            }
+            Ok::<usize, teevtol::flight::FlightError>(done)
+        })
+        .map_err(value_err)
     }
 
     /// Last observations [N, 22] of the envs that ended in the latest step
