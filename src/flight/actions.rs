@@ -56,10 +56,10 @@ pub fn legal_action_mask(scene: &Scene, cell: [usize; 3]) -> u32 {
         }
         let mut t = [0usize; 3];
         let mut inside = true;
-        for i in 0..3 {
-            let c = cell[i] as i64 + d[i] as i64;
-            inside &= c >= 0 && (c as u64) < shape[i] as u64;
-            t[i] = c.max(0) as usize;
+        for (((ti, &c), &o), &n) in t.iter_mut().zip(&cell).zip(d).zip(&shape) {
+            let v = c as i64 + o as i64;
+            inside &= v >= 0 && v < n as i64;
+            *ti = v.max(0) as usize;
         }
         if inside && !scene.is_solid(scene.grid.index(t)) {
             mask |= 1 << a;
@@ -121,7 +121,7 @@ mod tests {
                 let ended = out.terminated[i] || out.truncated[i];
                 let cause = if ended { env.last_info(i).cause } else { Termination::Running };
                 let stepped_legal = !matches!(cause, Termination::Collision | Termination::OutOfBounds);
-                let bit = legal_action_mask(scene, c) >> a & 1 == 1;
+                let bit = (legal_action_mask(scene, c) >> a) & 1 == 1;
                 assert_eq!(bit, stepped_legal, "cell {c:?} action {a}: mask {bit}, step ended {cause:?}");
                 assert_eq!(masks[i * N_ACTIONS + a] == 1, bit, "batch mask of cell {c:?} action {a}");
                 illegal += usize::from(!bit);
@@ -142,7 +142,7 @@ mod tests {
         // The ground, the domain faces and the boxes make many moves illegal.
         assert!(illegal > free.len() * 5, "only {illegal} illegal moves");
         for &c in &free {
-            assert!(legal_action_mask(&world.scenes[0], c) >> STAY_ACTION & 1 == 1);
+            assert!((legal_action_mask(&world.scenes[0], c) >> STAY_ACTION) & 1 == 1);
         }
     }
 
@@ -157,7 +157,7 @@ mod tests {
             // Fly legal moves only: never a collision or out-of-bounds end.
             for step in 0..30usize {
                 let mask = env.action_mask();
-                let legal: Vec<usize> = (0..N_ACTIONS).filter(|&a| mask >> a & 1 == 1).collect();
+                let legal: Vec<usize> = (0..N_ACTIONS).filter(|&a| (mask >> a) & 1 == 1).collect();
                 let t = env.step(legal[(step * 7 + 3) % legal.len()] as i64).unwrap();
                 if let Some(info) = t.info {
                     assert!(!matches!(info.cause, Termination::Collision | Termination::OutOfBounds));

@@ -482,7 +482,7 @@ impl PyFlightEnv {
     /// Legal actions from the current cell, bool [27] (sb3-contrib's MaskablePPO name).
     fn action_masks<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<bool>> {
         let m = self.env.action_mask();
-        PyArray1::from_vec(py, (0..N_ACTIONS).map(|a| m >> a & 1 == 1).collect())
+        PyArray1::from_vec(py, (0..N_ACTIONS).map(|a| (m >> a) & 1 == 1).collect())
     }
 
     #[getter]
