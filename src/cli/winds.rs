@@ -13,7 +13,7 @@ use teevtol::foam::{Condition, Preset, Surface};
 use teevtol::wind::{Compression, WriteOptions};
 use teevtol::Grid;
 
-use super::cases::{load_case_set, parse_conditions, positive_metres, resolve_grid, InflowArgs};
+use super::cases::{load_case_set, parse_conditions, resolve_grid, InflowArgs};
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
