@@ -219,7 +219,7 @@ mod tests {
         assert_eq!(lo, 0.0);
         assert!((hi - 0.1611).abs() < 1e-4, "{hi}");
         let (lo, hi) = wilson(300, 300, Z95);
-        assert!(hi == 1.0 && (lo - 0.98736).abs() < 1e-4, "{lo}");
+        assert!((hi - 1.0).abs() < 1e-12 && (lo - 0.98736).abs() < 1e-4, "{lo} {hi}");
     }
 
     #[test]
