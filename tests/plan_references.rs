@@ -16,7 +16,7 @@ fn spec() -> SyntheticSpec {
         wind_m_s: [12.0, -5.0],
         building_cover: 0.18,
         n_fields: 3,
-        n_pairs: 10,
+        n_pairs: 16,
         seed: 5,
         ..Default::default()
     }
@@ -39,6 +39,8 @@ fn pairs(world: &teevtol::flight::World) -> Vec<OdPair> {
 
 #[test]
 fn references_equal_per_pair_optima_in_every_field() {
+    // Enough A* queries per field for the landmark route.
+    assert!(3 * spec().n_pairs >= teevtol::plan::LANDMARK_MIN_QUERIES);
     for mode in [EnergyMode::Paper, EnergyMode::Extended] {
         let world = synthetic_world(&spec(), &EnergyConfig { mode, ..EnergyConfig::default() });
         let grid = world.grid();
@@ -82,12 +84,13 @@ fn the_time_optimum_does_not_depend_on_the_wind() {
     let refs =
         references(&world, &[0, 1, 2], &pairs, RefRequest { energy: false, time: true, pareto: false });
     let mut energy_differs = false;
+    assert_eq!(refs[0].len(), pairs.len());
     for i in 0..pairs.len() {
-        let t: Vec<_> = (0..3).map(|f| refs[f][i].time.as_ref().unwrap()).collect();
-        for f in 1..3 {
+        let t: Vec<_> = refs.iter().map(|field| field[i].time.as_ref().unwrap()).collect();
+        for (f, tf) in t.iter().enumerate().skip(1) {
             // Equal up to the rounding of other moves summed in another order.
             assert!(
-                (t[f].time_s() - t[0].time_s()).abs() <= 1e-12 * t[0].time_s(),
+                (tf.time_s() - t[0].time_s()).abs() <= 1e-12 * t[0].time_s(),
                 "pair {i}: same fastest time in every field"
             );
             assert!(refs[f][i].energy.is_none());

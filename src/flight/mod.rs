@@ -32,10 +32,10 @@ pub use actions::{
     ALL_ACTIONS_MASK, N_ACTIONS, STAY_ACTION,
 };
 pub use assets::{load_world, load_world_with, pools_of, AssetWorld, LoadOptions};
-pub use batch::{BatchEnv, CauseCounts, EvalEpisode, StepBuffers};
+pub use batch::{Autoreset, BatchEnv, CauseCounts, EvalEpisode, StepBuffers};
 pub use config::{CurriculumConfig, EnvConfig, FlightConfig, RewardConfig, Strategy};
 pub use curriculum::{Curriculum, OdDraw, OdPair, OdPools, ShapingTable, STAGE_NAMES};
-pub use energy::{EnergyConfig, EnergyMode, EnergyModel, MoveCost};
+pub use energy::{AirspeedLimit, EnergyConfig, EnergyMode, EnergyModel, MoveCost};
 pub use env::{FlightEnv, Transition};
 pub use episode::{strategy_cost, EpisodeInfo, Termination};
 pub use error::FlightError;

@@ -1,15 +1,26 @@
 //! `World.from_assets`: the crate's asset loader, wrapped.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use pyo3::PyResult;
 use teevtol::flight::{load_world, FlightConfig, OdPair};
+use teevtol::wind::{read_header, require_converged};
 
-use crate::{value_err, NamedPair, PyWorld};
+use crate::{value_err, NamedPair, PyWorld, Recipe};
 
-pub(crate) fn load(wind_paths: &[String], od: &str, config: FlightConfig) -> PyResult<PyWorld> {
-    let paths: Vec<PathBuf> = wind_paths.iter().map(PathBuf::from).collect();
-    let aw = load_world(&paths, od.as_ref(), &config.energy).map_err(value_err)?;
+pub(crate) fn load(
+    wind_paths: &[PathBuf],
+    od: &Path,
+    config: FlightConfig,
+    allow_unconverged: bool,
+) -> PyResult<PyWorld> {
+    // The one convergence rule (wind::require_converged), on the headers
+    // before any field is read.
+    for p in wind_paths {
+        let h = read_header(p).map_err(value_err)?;
+        require_converged(p, &h.meta, allow_unconverged).map_err(value_err)?;
+    }
+    let aw = load_world(wind_paths, od, &config.energy).map_err(value_err)?;
     let eval_pairs = aw
         .od
         .eval
@@ -24,5 +35,12 @@ pub(crate) fn load(wind_paths: &[String], od: &str, config: FlightConfig) -> PyR
             distance_m: e.distance_m,
         })
         .collect();
-    Ok(PyWorld { world: aw.world, config, eval_pairs })
+    // The files were just read, so they exist and canonicalize.
+    let absolute = |p: &Path| std::fs::canonicalize(p).unwrap_or_else(|_| p.to_owned());
+    let recipe = Recipe::Assets {
+        wind_paths: wind_paths.iter().map(|p| absolute(p)).collect(),
+        od: absolute(od),
+        allow_unconverged,
+    };
+    Ok(PyWorld { world: aw.world, config, eval_pairs, recipe })
 }
