@@ -214,6 +214,15 @@ fn inconsistent_cell_addressing_is_refused() {
     std::fs::remove_file(case.join("processor0/constant/polyMesh/cellProcAddressing")).unwrap();
     let e = err(read_case(&case, None));
     assert!(e.contains("cellProcAddressing") && e.contains("missing"), "{e}");
+    // Hand-made subdomains without any addressing read in processor order.
+    let (_t, case) = copy("decomposed");
+    for p in ["processor0", "processor1"] {
+        std::fs::remove_file(case.join(p).join("constant/polyMesh/cellProcAddressing")).unwrap();
+    }
+    let d = read_case(&case, None).unwrap();
+    assert_eq!(d.centres.len(), 8);
+    assert_eq!(d.centres[0], [5.0, 5.0, 5.0]);
+    assert_eq!(d.centres[1], [5.0, 15.0, 5.0], "processor0's second cell, global cell 2");
 }
 
 #[test]

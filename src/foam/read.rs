@@ -494,7 +494,8 @@ pub fn read_case(case: &Path, time: Option<&str>) -> Result<CellData, FoamError>
 
 /// Each subdomain's `cellProcAddressing`, checked to be a one-to-one map of
 /// all subdomain cells onto 0..total (and total the reconstructed mesh's
-/// cell count when its owner file says it).
+/// cell count when its owner file says it). Subdomains none of which has the
+/// file (not made by decomposePar) keep processor order.
 fn cell_addressing(case: &Path, dirs: &[PathBuf], parts: &[CellData]) -> Result<Vec<Vec<usize>>, FoamError> {
     let total: usize = parts.iter().map(|p| p.centres.len()).sum();
     if let Some(n) = root_cell_count(case).filter(|n| *n != total) {
@@ -503,17 +504,30 @@ fn cell_addressing(case: &Path, dirs: &[PathBuf], parts: &[CellData]) -> Result<
             format!("the subdomains hold {total} cells, constant/polyMesh/owner says nCells:{n}"),
         ));
     }
+    let files: Vec<PathBuf> = dirs.iter().map(|d| d.join("constant/polyMesh/cellProcAddressing")).collect();
+    if files.iter().all(|p| existing(p).is_none()) {
+        // Not written by decomposePar (hand-made subdomains): processor order.
+        let mut next = 0;
+        return Ok(parts
+            .iter()
+            .map(|p| {
+                next += p.centres.len();
+                (next - p.centres.len()..next).collect()
+            })
+            .collect());
+    }
     let mut seen = vec![false; total];
     let mut maps = Vec::with_capacity(dirs.len());
-    for (d, part) in dirs.iter().zip(parts) {
-        let p = d.join("constant/polyMesh/cellProcAddressing");
-        if existing(&p).is_none() {
+    for (p, part) in files.iter().zip(parts) {
+        if existing(p).is_none() {
             return Err(case_err(
-                &p,
-                "missing: without it the decomposition cannot be checked (rerun decomposePar)".into(),
+                p,
+                "missing while other subdomains have it: the decomposition cannot be checked \
+                 (rerun decomposePar)"
+                    .into(),
             ));
         }
-        let f = FoamFile::open(&p)?;
+        let f = FoamFile::open(p)?;
         let n = part.centres.len();
         let map = f.cursor().label_list_len(
             Len::Exactly(n, "one per cell of the subdomain"),
