@@ -17,6 +17,8 @@ pub enum CityError {
     NoBuildings { path: PathBuf, detail: String },
     #[error("{path}: cannot parse OBJ: {message}")]
     ObjParse { path: PathBuf, message: String },
+    #[error("{path}: line {line}: face refers to vertex {index}, but {n_vertices} vertices are defined {scope} (expected an index in 1..={n_vertices}, or -1..=-{n_vertices} counting back)")]
+    ObjFaceIndex { path: PathBuf, line: usize, index: i64, n_vertices: usize, scope: &'static str },
     #[error("{path}: OBJ holds no faces (expected at least one closed building solid)")]
     EmptyMesh { path: PathBuf },
     #[error("{path}: object '{object}': vertex {vertex} is not finite ({value})")]

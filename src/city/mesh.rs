@@ -125,8 +125,16 @@ impl CityMesh {
             ignore_lines: true,
             ..Default::default()
         };
-        let (models, _materials) = tobj::load_obj(path, &opts)
-            .map_err(|e| CityError::ObjParse { path: path.to_owned(), message: e.to_string() })?;
+        let (models, _materials) = tobj::load_obj(path, &opts).map_err(|e| {
+            // tobj names no line or index; find the face it refused.
+            let found = match e {
+                tobj::LoadError::FaceVertexOutOfBounds => {
+                    std::fs::read(path).ok().and_then(|b| find_bad_face_index(path, &b))
+                }
+                _ => None,
+            };
+            found.unwrap_or_else(|| CityError::ObjParse { path: path.to_owned(), message: e.to_string() })
+        })?;
         let mut objects = Vec::new();
         for m in models {
             let vertices: Vec<[f64; 3]> =
@@ -164,23 +172,22 @@ impl CityMesh {
         if self.objects.iter().all(|o| o.triangles.is_empty()) {
             return Err(CityError::EmptyMesh { path: path.to_owned() });
         }
+        for o in &self.objects {
+            check_finite(o, path)?;
+        }
+        // The extent goes first: a city in degrees or millimetres has tiny
+        // volumes and would otherwise be blamed on one building's shape.
+        let raw = self.bbox().ok_or_else(|| CityError::EmptyMesh { path: path.to_owned() })?;
+        check_extent(raw, path)?;
         let mut log = RepairLog::default();
         let mut objects = Vec::with_capacity(self.objects.len());
         for o in self.objects {
             objects.push(check_object(o, path, &mut log, topology_repairs)?);
         }
         let mesh = CityMesh { objects };
+        // Again after the repairs, which may drop faces and their vertices.
         let bb = mesh.bbox().ok_or_else(|| CityError::EmptyMesh { path: path.to_owned() })?;
-        let ext = bb.extent();
-        let horizontal_ok = ext[..2].iter().all(|e| (MIN_EXTENT_M..=MAX_EXTENT_M).contains(e));
-        if !horizontal_ok || ext[2] > MAX_EXTENT_M || ext[2] <= 0.0 {
-            return Err(CityError::BadExtent {
-                path: path.to_owned(),
-                extent_m: ext,
-                min_m: MIN_EXTENT_M,
-                max_m: MAX_EXTENT_M,
-            });
-        }
+        check_extent(bb, path)?;
         if bb.min[2].abs() > 1.0 {
             log.notes.push(format!(
                 "lowest vertex is at z = {:.2} m; the grid puts the ground at z = 0 (shift the OBJ if its z is an absolute elevation)",
@@ -241,6 +248,76 @@ impl CityMesh {
     }
 }
 
+/// The first face whose vertex index tobj must have refused (0, past the
+/// vertices the file defines, or counting back past its first vertex), with
+/// its 1-based line; `None` if no `f` line is out of range that way.
+fn find_bad_face_index(path: &Path, bytes: &[u8]) -> Option<CityError> {
+    let lines: Vec<&[u8]> = bytes.split(|&b| b == b'\n').collect();
+    let is_vertex = |l: &str| l.split_whitespace().next() == Some("v");
+    let n_total = lines.iter().filter(|l| std::str::from_utf8(l).is_ok_and(is_vertex)).count();
+    // First pass against the whole file; then, since tobj resolves a face
+    // when its group ends, against the vertices defined before the face.
+    for whole_file in [true, false] {
+        let mut before = 0usize;
+        for (n, l) in lines.iter().enumerate() {
+            let Ok(l) = std::str::from_utf8(l) else { continue };
+            let mut words = l.split_whitespace();
+            match words.next() {
+                Some("v") => before += 1,
+                Some("f") => {
+                    for w in words {
+                        let Ok(index) = w.split('/').next().unwrap_or("").parse::<i64>() else { continue };
+                        let (limit, scope) = match (index < 0, whole_file) {
+                            (true, _) => (before, "before this line"),
+                            (false, true) => (n_total, "in the file"),
+                            (false, false) => (before, "before this line"),
+                        };
+                        if index == 0 || index.unsigned_abs() > limit as u64 {
+                            return Some(CityError::ObjFaceIndex {
+                                path: path.to_owned(),
+                                line: n + 1,
+                                index,
+                                n_vertices: limit,
+                                scope,
+                            });
+                        }
+                    }
+                }
+                _ => {}
+            }
+        }
+    }
+    None
+}
+
+fn check_finite(o: &MeshObject, path: &Path) -> Result<(), CityError> {
+    for (i, v) in o.vertices.iter().enumerate() {
+        if !v.iter().all(|c| c.is_finite()) {
+            return Err(CityError::NonFiniteVertex {
+                path: path.to_owned(),
+                object: o.name.clone(),
+                vertex: i,
+                value: format!("{v:?}"),
+            });
+        }
+    }
+    Ok(())
+}
+
+fn check_extent(bb: Aabb, path: &Path) -> Result<(), CityError> {
+    let ext = bb.extent();
+    let horizontal_ok = ext[..2].iter().all(|e| (MIN_EXTENT_M..=MAX_EXTENT_M).contains(e));
+    if !horizontal_ok || ext[2] > MAX_EXTENT_M || ext[2] <= 0.0 {
+        return Err(CityError::BadExtent {
+            path: path.to_owned(),
+            extent_m: ext,
+            min_m: MIN_EXTENT_M,
+            max_m: MAX_EXTENT_M,
+        });
+    }
+    Ok(())
+}
+
 /// Welds, drops degenerate faces, checks edges, orients and checks volume.
 fn check_object(
     o: MeshObject,
@@ -249,16 +326,6 @@ fn check_object(
     topology_repairs: bool,
 ) -> Result<MeshObject, CityError> {
     let name = o.name.clone();
-    for (i, v) in o.vertices.iter().enumerate() {
-        if !v.iter().all(|c| c.is_finite()) {
-            return Err(CityError::NonFiniteVertex {
-                path: path.to_owned(),
-                object: name,
-                vertex: i,
-                value: format!("{v:?}"),
-            });
-        }
-    }
     for (f, t) in o.triangles.iter().enumerate() {
         if let Some(&bad) = t.iter().find(|&&i| i as usize >= o.vertices.len()) {
             return Err(CityError::BadIndex {
@@ -565,6 +632,71 @@ mod tests {
         let (checked, log) = mesh.checked(Path::new("mem")).unwrap();
         assert_eq!(checked.objects[0], b);
         assert_eq!(log.flipped_faces + log.flipped_shells + log.dropped_degenerate_faces, 0);
+    }
+
+    #[test]
+    fn extent_is_checked_before_volume() {
+        // A 20 x 30 x 40 m box in degrees-like units: each solid is far below
+        // the zero-volume threshold, but the extent is what is wrong.
+        let b = box_object("tower", [0.0; 3], [2e-4, 3e-4, 4e-4]);
+        let e = CityMesh { objects: vec![b] }.checked(Path::new("city.obj")).unwrap_err();
+        assert!(matches!(e, CityError::BadExtent { .. }), "{e:?}");
+        let msg = e.to_string();
+        assert!(msg.starts_with("city.obj: ") && msg.contains("expected metres"), "{msg}");
+        assert!(msg.contains("between 1 m and 50000 m"), "{msg}");
+    }
+
+    fn box_obj_file(faces_edit: impl Fn(&mut Vec<String>)) -> (tempfile::TempDir, std::path::PathBuf) {
+        let text =
+            CityMesh { objects: vec![box_object("b", [0.0; 3], [10.0, 20.0, 30.0])] }.to_obj_string("");
+        let mut lines: Vec<String> = text.lines().map(str::to_owned).collect();
+        faces_edit(&mut lines);
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("bad.obj");
+        std::fs::write(&p, lines.join("\n")).unwrap();
+        (dir, p)
+    }
+
+    #[test]
+    fn face_index_error_names_line_index_and_count() {
+        // Line 1 is "g b", 2-9 the vertices, 10 the first face.
+        let cases: [(&str, i64, usize, &str); 3] = [
+            ("f 1 2 9999", 9999, 8, "in the file"),
+            ("f 0 1 2", 0, 8, "in the file"),
+            ("f 1 2 -9", -9, 8, "before this line"),
+        ];
+        for (face, index, n, scope) in cases {
+            let (_d, p) = box_obj_file(|l| {
+                assert!(l[9].starts_with("f "));
+                l[9] = face.into();
+            });
+            let e = CityMesh::load_obj(&p).unwrap_err();
+            let msg = e.to_string();
+            match e {
+                CityError::ObjFaceIndex { line, index: i, n_vertices, .. } => {
+                    assert_eq!((line, i, n_vertices), (10, index, n), "{face}: {msg}");
+                }
+                other => panic!("{face}: {other:?}"),
+            }
+            assert!(msg.contains("bad.obj") && msg.contains("line 10"), "{msg}");
+            assert!(msg.contains(&format!("vertex {index}")) && msg.contains(scope), "{msg}");
+            assert!(msg.contains("expected an index in 1..=8"), "{msg}");
+        }
+    }
+
+    #[test]
+    fn forward_reference_past_its_group_is_found() {
+        // Face of group a refers to vertex 9, defined only in group c: tobj
+        // refuses it when group a ends.
+        let text = "g a\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\ng c\nv 0 0 1\nv 1 1 1\nv 2 2 2\nv 3 3 3\nv 4 4 4\nv 5 5 5\n";
+        let e = find_bad_face_index(Path::new("x.obj"), text.as_bytes()).unwrap();
+        match e {
+            CityError::ObjFaceIndex { line, index, n_vertices, scope, .. } => {
+                assert_eq!((line, index, n_vertices, scope), (5, 9, 3, "before this line"));
+            }
+            other => panic!("{other:?}"),
+        }
+        assert!(find_bad_face_index(Path::new("x.obj"), b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 -3\n").is_none());
     }
 
     #[test]
