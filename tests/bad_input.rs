@@ -57,17 +57,6 @@ const KNOWN_OPEN: &[(&str, &str, &str)] = &[
     ("cli-baselines-no-assets-in-dir", "eval", "untyped bail (exit 70, not 66)"),
     ("cli-baselines-unknown-pair", "eval", "untyped bail (exit 70, not 64)"),
     ("cli-eval-unknown-pair", "eval", "untyped bail (exit 70, not 64)"),
-    // lead (src/city mesh checks, unowned this session).
-    (
-        "obj-degrees-extent",
-        "lead (src/city)",
-        "zero-volume check fires before the extent check; no 'expected'",
-    ),
-    (
-        "obj-index-out-of-range",
-        "lead (src/city)",
-        "tobj's 'face vertex index out of bounds' names no line/index",
-    ),
 ];
 
 struct Case {
