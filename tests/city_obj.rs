@@ -117,7 +117,7 @@ fn empty_and_garbage_files_are_refused() {
     let (e, _) = load_err("# only a comment\nv 1 2 3\n");
     assert!(matches!(e, CityError::EmptyMesh { .. }), "{e:?}");
     let (e, _) = load_err("f 1 2 3\n");
-    assert!(matches!(e, CityError::ObjParse { .. } | CityError::BadIndex { .. }), "{e:?}");
+    assert!(matches!(e, CityError::ObjFaceIndex { line: 1, index: 1, n_vertices: 0, .. }), "{e:?}");
     let (e, _) = load_err("v a b c\nf 1 1 1\n");
     assert!(matches!(e, CityError::ObjParse { .. }), "{e:?}");
 }
@@ -127,8 +127,9 @@ fn out_of_range_index_is_refused() {
     let mut faces = good_faces();
     faces[0] = "1 2 99".into();
     let f: Vec<&str> = faces.iter().map(String::as_str).collect();
-    let (e, _) = load_err(&box_obj(&f));
-    assert!(matches!(e, CityError::ObjParse { .. } | CityError::BadIndex { .. }), "{e:?}");
+    let (e, msg) = load_err(&box_obj(&f));
+    assert!(matches!(e, CityError::ObjFaceIndex { index: 99, n_vertices: 8, .. }), "{e:?}");
+    assert!(msg.contains("line ") && msg.contains("vertex 99") && msg.contains("expected"), "{msg}");
 }
 
 #[test]
