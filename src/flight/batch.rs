@@ -516,9 +516,9 @@ mod autoreset_tests {
             if pending.iter().any(|&p| p) {
                 let before = bn.obs.clone();
                 next.step(&acts, &mut bn).unwrap();
-                for i in 0..n {
+                for (i, &was_pending) in pending.iter().enumerate() {
                     let row = i * OBS_DIM..(i + 1) * OBS_DIM;
-                    if pending[i] {
+                    if was_pending {
                         assert_eq!(bn.obs[row.clone()], bs.obs[row], "env {i} restarts where same-step did");
                         assert!(bn.reward[i] == 0.0 && !bn.terminated[i] && !bn.truncated[i]);
                     } else {
@@ -530,13 +530,13 @@ mod autoreset_tests {
             }
             same.step(&acts, &mut bs).unwrap();
             next.step(&acts, &mut bn).unwrap();
-            for i in 0..n {
+            for (i, pend) in pending.iter_mut().enumerate() {
                 let row = i * OBS_DIM..(i + 1) * OBS_DIM;
                 assert_eq!(bs.reward[i], bn.reward[i]);
                 assert_eq!((bs.terminated[i], bs.truncated[i]), (bn.terminated[i], bn.truncated[i]));
                 if bs.terminated[i] || bs.truncated[i] {
                     assert_eq!(bn.obs[row.clone()], same.final_obs()[row], "env {i}: the last observation");
-                    pending[i] = true;
+                    *pend = true;
                     ended += 1;
                 } else {
                     assert_eq!(bn.obs[row.clone()], bs.obs[row]);

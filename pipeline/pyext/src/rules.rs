@@ -49,6 +49,10 @@ fn gap_pct<'py>(
         reference: Reference { dijkstra_energy, dijkstra_time, pareto: Vec::new() },
         cells: Vec::new(),
         move_energy_kj: Vec::new(),
+        pair_set: String::new(),
+        field_class: String::new(),
+        mask: String::new(),
+        crash: None,
     };
     let d = PyDict::new(py);
     d.set_item("energy", row.energy_gap_pct())?;
