@@ -117,7 +117,7 @@ def fresh_training_od(args, cfg: dict) -> str:
     from .expert import fresh_pairs
 
     od = json.loads(Path(args.od).read_text())
-    world = make_world(args.winds, args.od, cfg, "")
+    world = make_world(args.winds, args.od, cfg, "", allow_unconverged=args.allow_unconverged)
     fresh = fresh_pairs(args.od, world, args.fresh_pairs_per_class, args.seed + 17)
     stages = {c: fresh[c] + od["pools"][c] for c in ("near", "mid", "far")}
     total = sum(len(v) for v in stages.values())
@@ -137,7 +137,8 @@ def fresh_training_od(args, cfg: dict) -> str:
     return str(path)
 
 
-def make_world(winds: list[str], od: str, cfg: dict, synthetic: str, heldout: bool = False):
+def make_world(winds: list[str], od: str, cfg: dict, synthetic: str, heldout: bool = False,
+               allow_unconverged: bool = False):
     """World of wind assets, or (``synthetic`` = "NX,NY,NZ") a seeded synthetic world.
 
     The synthetic world is for smoke tests of the learning code only; its
@@ -148,7 +149,7 @@ def make_world(winds: list[str], od: str, cfg: dict, synthetic: str, heldout: bo
         wind = (8.0, 0.0) if heldout else (4.0, 0.0)
         return teevtol.World.synthetic(shape=shape, wind=wind, n_fields=1 if heldout else 2, n_pairs=16, seed=0,
                                        config=cfg)
-    return teevtol.World.from_assets(list(winds), od=od, config=cfg)
+    return teevtol.World.from_assets(list(winds), od=od, config=cfg, allow_unconverged=allow_unconverged)
 
 
 class TrainEnv:
@@ -163,7 +164,7 @@ class TrainEnv:
         else:
             od = training_od(args.od, args.eval_pair_fraction, Path(args.out))
         self.od_path = od
-        self.world = make_world(args.winds, od, cfg, args.synthetic)
+        self.world = make_world(args.winds, od, cfg, args.synthetic, allow_unconverged=args.allow_unconverged)
         self.venv = teevtol.UrbanWindVectorEnv(
             self.world, num_envs=args.num_envs, strategy=args.strategy, seed=args.seed, config=cfg
         )
@@ -228,7 +229,8 @@ class EvalSet:
         for split, winds in (("train", args.winds), ("heldout", args.eval_winds)):
             if not winds and not args.synthetic:
                 continue
-            world = make_world(winds, args.od, env_config(args), args.synthetic, heldout=split == "heldout")
+            world = make_world(winds, args.od, env_config(args), args.synthetic, heldout=split == "heldout",
+                               allow_unconverged=args.allow_unconverged)
             cases, meta = [], []
             for f in range(world.n_fields):
                 for pair in world.eval_pairs:

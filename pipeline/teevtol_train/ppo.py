@@ -105,6 +105,8 @@ class Args:
     """training wind assets (.h5); one scene each, episodes spread over them"""
     eval_winds: list[str] = field(default_factory=list)
     """held-out wind assets evaluated (not trained on) during training"""
+    allow_unconverged: bool = False
+    """train on wind assets marked converged = false (refused otherwise, as by teevtol eval)"""
     synthetic: str = ""
     """"NX,NY,NZ": train on a seeded synthetic world instead of --winds (smoke tests only)"""
     od: str = "assets/od/helsinki.json"

@@ -54,6 +54,8 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--od", default=str(Path(__file__).resolve().parents[2] / "assets/od/helsinki.json"))
     ap.add_argument("--cap-ms", type=float, default=12.0)
     ap.add_argument("--factors", nargs="*", type=float, default=[1.0])
+    ap.add_argument("--allow-unconverged", action="store_true",
+                    help="fly wind assets marked converged = false (refused otherwise)")
     a = ap.parse_args(argv)
     speeds = []
     for w in a.winds:
@@ -62,7 +64,7 @@ def main(argv: list[str] | None = None) -> None:
             raise SystemExit(f"{w}: expected a field name like D180-S16 to read its nominal speed from")
         speeds.append(float(m.group(1)))
     sess = ort.InferenceSession(a.policy)
-    world = teevtol.World.from_assets(a.winds, od=a.od)
+    world = teevtol.World.from_assets(a.winds, od=a.od, allow_unconverged=a.allow_unconverged)
     names = [Path(w).stem for w in a.winds]
     modes = [(f"x{f:g}", [f] * len(speeds)) for f in a.factors]
     modes.append((f"cap {a.cap_ms:g} m/s", [min(1.0, a.cap_ms / s) for s in speeds]))

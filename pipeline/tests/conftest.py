@@ -26,4 +26,5 @@ def inputs(tmp_path_factory):
 def world(inputs):
     teevtol = pytest.importorskip("teevtol")
     wind, od = inputs
-    return teevtol.World.from_assets([str(wind)], od=str(od))
+    # The sample asset is synthetic (converged = false by design), so it must be allowed explicitly.
+    return teevtol.World.from_assets([str(wind)], od=str(od), allow_unconverged=True)
