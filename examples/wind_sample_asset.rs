@@ -41,6 +41,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     f.meta.speed_ms = 8.0;
     f.meta.direction_deg = 90.0;
     f.meta.solver = "synthetic".into();
+    // An analytic field has no solver run to converge: it is a finished field, flown as any
+    // converged asset (the refusal of unconverged ones is tested by flipping this attribute).
+    f.meta.converged = true;
     f.meta.convergence_criterion = "synthetic".into();
     f.meta.generator_version = format!("teevtol {}", env!("CARGO_PKG_VERSION"));
     write_asset(std::path::Path::new(&out), &f, &WriteOptions { compression, frame, ..Default::default() })?;

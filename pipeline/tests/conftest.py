@@ -26,5 +26,4 @@ def inputs(tmp_path_factory):
 def world(inputs):
     teevtol = pytest.importorskip("teevtol")
     wind, od = inputs
-    # The sample asset is synthetic (converged = false by design), so it must be allowed explicitly.
-    return teevtol.World.from_assets([str(wind)], od=str(od), allow_unconverged=True)
+    return teevtol.World.from_assets([str(wind)], od=str(od))

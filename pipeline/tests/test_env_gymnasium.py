@@ -139,7 +139,7 @@ def test_make_vec_fast_path_and_time_limit(syn):
 
 def test_worlds_pickle_as_their_recipe(syn, inputs):
     wind, od = inputs
-    for w in (syn, teevtol.World.from_assets([wind], od=od, config={"env": {"max_steps": 9}}, allow_unconverged=True)):
+    for w in (syn, teevtol.World.from_assets([wind], od=od, config={"env": {"max_steps": 9}})):
         w2 = pickle.loads(pickle.dumps(w))
         assert w2 is not w and w2.field_names == w.field_names and w2.grid_shape == w.grid_shape
         assert np.array_equal(w2.obs_low, w.obs_low) and np.array_equal(w2.obs_high, w.obs_high)
@@ -170,7 +170,7 @@ def test_async_vector_env_in_worker_processes(inputs):
         av.close()
         sv.close()
     # A World argument pickles too.
-    av = gym.vector.AsyncVectorEnv([lambda w=teevtol.World.from_assets([wind], od, allow_unconverged=True): teevtol.UrbanWindEnv(w)] * 2,
+    av = gym.vector.AsyncVectorEnv([lambda w=teevtol.World.from_assets([wind], od): teevtol.UrbanWindEnv(w)] * 2,
                                    context="spawn")
     try:
         assert av.reset(seed=0)[0].shape == (2, teevtol.OBS_DIM)

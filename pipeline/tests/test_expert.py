@@ -65,7 +65,7 @@ def test_ppo_warm_started_from_demonstrations_clones_then_trains(inputs, world, 
     data = expert.collect(world, eval_cases(world) * 8, "energy", seed=2, detour_prob=0.2, progress=False)
     demo = expert.save(data, tmp_path / "demo.npz")
     wind, od = inputs
-    args = Args(winds=[str(wind)], eval_winds=[], allow_unconverged=True, od=str(od), out=str(tmp_path / "run"), num_envs=64, num_steps=16,
+    args = Args(winds=[str(wind)], eval_winds=[], od=str(od), out=str(tmp_path / "run"), num_envs=64, num_steps=16,
                 total_timesteps=64 * 16 * 3, time_budget_s=120, eval_every_s=1e9, checkpoint_every_s=0,
                 progress=False, threads=1, seed=3, expert=str(demo), bc_epochs=40, critic_warmup_iters=1,
                 dagger_rounds=1, dagger_pairs_per_field=6)

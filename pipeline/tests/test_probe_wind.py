@@ -42,8 +42,7 @@ def test_probe_flies_what_pytorch_flies_on_the_same_rescaled_observations(tmp_pa
     # The rescaling reaches the policy: this agent flies differently without the wind.
     assert flown[1.0] != flown[0.0]
 
-    probe_wind.main([str(onnx), "--winds", str(wind), "--od", str(od), "--factors", "1", "0", "--cap-ms", "4",
-                     "--allow-unconverged"])
+    probe_wind.main([str(onnx), "--winds", str(wind), "--od", str(od), "--factors", "1", "0", "--cap-ms", "4"])
     lines = capsys.readouterr().out.strip().splitlines()
     assert [ln.split(":")[0] for ln in lines] == ["x1", "x0", "cap 4 m/s"]
     half = flown[0.5]  # cap 4 m/s on an 8 m/s field halves the observed wind

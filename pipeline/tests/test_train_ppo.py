@@ -19,7 +19,7 @@ from teevtol_train.ppo import Args, train  # noqa: E402
 
 def small_args(inputs, out, **kw) -> Args:
     wind, od = inputs
-    base = dict(winds=[str(wind)], eval_winds=[str(wind)], allow_unconverged=True, od=str(od), out=str(out), num_envs=64, num_steps=16,
+    base = dict(winds=[str(wind)], eval_winds=[str(wind)], od=str(od), out=str(out), num_envs=64, num_steps=16,
                 total_timesteps=64 * 16 * 3, time_budget_s=120, eval_every_s=1e9, checkpoint_every_s=0,
                 progress=False, threads=1, seed=3)
     base.update(kw)
