@@ -135,8 +135,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     match (&grid, &args.grid) {
         (Some(g), None) => eprintln!("grid: {} (the city's shipped grid)", g.display()),
         (None, _) => eprintln!(
-            "grid: none given and no {} next to the OBJ; the domain is sized from the city alone",
-            "<stem>.grid.json"
+            "grid: none given and no <stem>.grid.json next to {}; the domain is sized from the city alone",
+            args.obj.display()
         ),
         _ => {}
     }

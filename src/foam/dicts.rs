@@ -348,6 +348,10 @@ top         {{ {top} }}\n    ground      {{ {wall} }}\n    \"buildings.*\" {{ {w
     ]
 }
 
+/// Renders one `0/` file: class, object, dimensions, internal field,
+/// lateral entries, top entry, wall entry.
+type FieldFn<'a> = dyn Fn(&str, &str, &str, &str, String, &str, &str) -> String + 'a;
+
 /// `0/` for the ABL inflow: the profile on the inlets and the top, the
 /// rough-wall function with the same z0 on the ground; buildings keep the
 /// smooth wall functions.
@@ -356,7 +360,7 @@ fn abl_zero_fields(
     z0_m: f64,
     zref_m: f64,
     lateral: &dyn Fn(&str, &str, &str) -> String,
-    field: &dyn Fn(&str, &str, &str, &str, String, &str, &str) -> String,
+    field: &FieldFn<'_>,
 ) -> Vec<(&'static str, String)> {
     let u = c.velocity();
     let p = super::abl::AblProfile::new(c.speed_ms as f64, zref_m, z0_m);
