@@ -108,9 +108,24 @@ mod tests {
         let status = child.wait().unwrap();
         reset();
         assert!(!status.success());
-        std::thread::sleep(std::time::Duration::from_millis(200));
-        // SAFETY: signal 0 only probes for existence.
-        let alive = unsafe { libc::kill(-pgid, 0) } == 0;
+        // Live (non-zombie) members of the group; orphans are reaped by init later.
+        let live = || {
+            std::fs::read_dir("/proc")
+                .unwrap()
+                .flatten()
+                .filter_map(|e| std::fs::read_to_string(e.path().join("stat")).ok())
+                .filter(|st| {
+                    let rest = st.rsplit_once(')').map(|(_, r)| r).unwrap_or("");
+                    let f: Vec<&str> = rest.split_whitespace().collect();
+                    f.len() > 2 && f[2] == pgid.to_string() && f[0] != "Z"
+                })
+                .count()
+        };
+        let t0 = std::time::Instant::now();
+        while live() > 0 && t0.elapsed() < std::time::Duration::from_secs(5) {
+            std::thread::sleep(std::time::Duration::from_millis(50));
+        }
+        let alive = live() > 0;
         assert!(!alive, "process group {pgid} still has members");
     }
 }
