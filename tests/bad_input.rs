@@ -29,26 +29,10 @@ const CANT_CREATE: i32 = 73;
 
 /// (case, owner, why): failing today because of a defect outside the CLI.
 const KNOWN_OPEN: &[(&str, &str, &str)] = &[
-    // readers (src/foam/read.rs, src/wind/asset.rs): issue 11's reader checks.
-    ("foam-mesh-owner-label-huge", "readers", "owner label 2^40 allocates and aborts"),
-    ("foam-mesh-neighbour-label-huge", "readers", "neighbour label 2^40 allocates and aborts"),
-    ("foam-mesh-owner-label-beyond-cells", "readers", "owner label 5000 blamed on 100/U, not owner"),
-    ("foam-mesh-points-nan-point", "readers", "NaN mesh point accepted (exit 0)"),
-    ("foam-mesh-points-inf-point", "readers", "inf mesh point accepted (exit 0)"),
-    ("foam-decomposed-processor1-missing", "readers", "half the case imported (exit 0)"),
-    ("foam-decomposed-addressing-duplicate", "readers", "cellProcAddressing not read (exit 0)"),
-    ("foam-decomposed-dict-says-three", "readers", "decomposeParDict count not checked (exit 0)"),
-    ("h5-u-nan", "readers", "NaN wind accepted (exit 0)"),
-    ("h5-k-inf", "readers", "inf k accepted (exit 0)"),
-    ("h5-u-int16", "readers", "int16 u accepted (exit 0)"),
-    ("h5-solid-float-half", "readers", "float solid 0.5 cast to 0 (exit 0)"),
-    ("h5-origin-nan", "readers", "NaN origin accepted (exit 0)"),
     // eval (src/cli/{baselines,eval}.rs, src/city/od.rs): consumers' checks and untyped bails.
-    ("baselines-unconverged-asset", "eval", "converged = false flown (exit 0)"),
     ("baselines-wind-grid-differs", "eval", "grid mismatch is an untyped bail (exit 70, not 65)"),
     ("od-grid-origin-shifted", "eval", "grid mismatch is an untyped bail (exit 70, not 65)"),
     ("od-grid-spacing-zero", "eval", "grid mismatch is an untyped bail (exit 70, not 65)"),
-    ("eval-wind-grid-differs-from-od", "eval", "refused by the env, message names neither file"),
     ("od-pair-origin-in-building", "eval", "reported unreachable (exit 70), not solid, file not named"),
     ("cli-baselines-no-assets-in-dir", "eval", "untyped bail (exit 70, not 66)"),
     ("cli-baselines-unknown-pair", "eval", "untyped bail (exit 70, not 64)"),
