@@ -537,7 +537,7 @@ fn cell_addressing(case: &Path, dirs: &[PathBuf], parts: &[CellData]) -> Result<
         for (local, &g) in map.iter().enumerate() {
             if std::mem::replace(&mut seen[g], true) {
                 return Err(case_err(
-                    &p,
+                    p,
                     format!("cell {local} maps to global cell {g}, which another cell already has"),
                 ));
             }

@@ -434,7 +434,7 @@ fn check_grid(g: &Grid, path: &Path) -> Result<(), WindError> {
         ));
     }
     let cells = g.shape.iter().try_fold(1usize, |acc, &s| if s == 0 { None } else { acc.checked_mul(s) });
-    if !cells.is_some_and(|c| c <= MAX_CELLS) {
+    if cells.is_none_or(|c| c > MAX_CELLS) {
         return Err(invalid(
             path,
             "shape",
@@ -577,6 +577,11 @@ fn header_of(file: &hdf5::File, path: &Path) -> Result<AssetHeader, WindError> {
         reason: e.to_string(),
     })?;
     let s = |name: &str| strings.get(name).cloned().unwrap_or_default();
+    let c = num("converged")?;
+    if c != 0.0 && c != 1.0 {
+        return Err(invalid(path, "converged", format!("expected 0 or 1, found {c}")));
+    }
+    let converged = c == 1.0;
     let meta = WindMeta {
         name: s("name"),
         speed_ms: num("speed_ms")?,
@@ -586,11 +591,7 @@ fn header_of(file: &hdf5::File, path: &Path) -> Result<AssetHeader, WindError> {
         solver: s("solver"),
         n_cfd_cells: num("n_cfd_cells")? as u64,
         iterations: num("iterations")? as u64,
-        converged: match num("converged")? {
-            c if c == 0.0 => false,
-            c if c == 1.0 => true,
-            c => return Err(invalid(path, "converged", format!("expected 0 or 1, found {c}"))),
-        },
+        converged,
         convergence_criterion: s("convergence_criterion"),
         final_residuals,
         generator_version: s("generator_version"),
@@ -738,9 +739,10 @@ fn check_coordinates(file: &hdf5::File, g: &Grid, path: &Path) -> Result<(), Win
         }
         let c: Vec<f64> = ds.read_raw().map_err(h5err(path, format!("reading `{name}`")))?;
         let tol = 1e-6 * g.spacing[axis].max(g.origin[axis].abs());
-        if let Some(i) =
-            (0..n).find(|&i| !((c[i] - (g.origin[axis] + (i as f64 + 0.5) * g.spacing[axis])).abs() <= tol))
-        {
+        if let Some(i) = (0..n).find(|&i| {
+            let d = (c[i] - (g.origin[axis] + (i as f64 + 0.5) * g.spacing[axis])).abs();
+            d.is_nan() || d > tol
+        }) {
             return Err(invalid(
                 path,
                 name,
@@ -883,7 +885,8 @@ mod tests {
         // the buildings vanished) silently; NaN wind passed.
         let dir = tempfile::tempdir().unwrap();
         let n = 105;
-        let cases: Vec<(&str, Box<dyn FnOnce(&hdf5::File)>, &str)> = vec![
+        type Edit<'a> = Box<dyn FnOnce(&hdf5::File) + 'a>;
+        let cases: Vec<(&str, Edit<'_>, &str)> = vec![
             (
                 "int16 u",
                 Box::new(|f| replace(f, "u", &vec![3i16; n])),
