@@ -577,6 +577,11 @@ fn header_of(file: &hdf5::File, path: &Path) -> Result<AssetHeader, WindError> {
         reason: e.to_string(),
     })?;
     let s = |name: &str| strings.get(name).cloned().unwrap_or_default();
+    let c = num("converged")?;
+    if c != 0.0 && c != 1.0 {
+        return Err(invalid(path, "converged", format!("expected 0 or 1, found {c}")));
+    }
+    let converged = c == 1.0;
     let meta = WindMeta {
         name: s("name"),
         speed_ms: num("speed_ms")?,
@@ -586,11 +591,7 @@ fn header_of(file: &hdf5::File, path: &Path) -> Result<AssetHeader, WindError> {
         solver: s("solver"),
         n_cfd_cells: num("n_cfd_cells")? as u64,
         iterations: num("iterations")? as u64,
-        converged: match num("converged")? {
-            0.0 => false,
-            1.0 => true,
-            c => return Err(invalid(path, "converged", format!("expected 0 or 1, found {c}"))),
-        },
+        converged,
         convergence_criterion: s("convergence_criterion"),
         final_residuals,
         generator_version: s("generator_version"),
@@ -739,9 +740,8 @@ fn check_coordinates(file: &hdf5::File, g: &Grid, path: &Path) -> Result<(), Win
         let c: Vec<f64> = ds.read_raw().map_err(h5err(path, format!("reading `{name}`")))?;
         let tol = 1e-6 * g.spacing[axis].max(g.origin[axis].abs());
         if let Some(i) = (0..n).find(|&i| {
-            // NaN counts as off the grid too.
-            let off = (c[i] - (g.origin[axis] + (i as f64 + 0.5) * g.spacing[axis])).abs();
-            !matches!(off.partial_cmp(&tol), Some(std::cmp::Ordering::Less | std::cmp::Ordering::Equal))
+            let d = (c[i] - (g.origin[axis] + (i as f64 + 0.5) * g.spacing[axis])).abs();
+            d.is_nan() || d > tol
         }) {
             return Err(invalid(
                 path,
@@ -885,8 +885,8 @@ mod tests {
         // the buildings vanished) silently; NaN wind passed.
         let dir = tempfile::tempdir().unwrap();
         let n = 105;
-        type Corrupt<'a> = Box<dyn FnOnce(&hdf5::File) + 'a>;
-        let cases: Vec<(&str, Corrupt, &str)> = vec![
+        type Edit<'a> = Box<dyn FnOnce(&hdf5::File) + 'a>;
+        let cases: Vec<(&str, Edit<'_>, &str)> = vec![
             (
                 "int16 u",
                 Box::new(|f| replace(f, "u", &vec![3i16; n])),
