@@ -28,16 +28,7 @@ const NO_INPUT: i32 = 66;
 const CANT_CREATE: i32 = 73;
 
 /// (case, owner, why): failing today because of a defect outside the CLI.
-const KNOWN_OPEN: &[(&str, &str, &str)] = &[
-    // eval (src/cli/{baselines,eval}.rs, src/city/od.rs): consumers' checks and untyped bails.
-    ("baselines-wind-grid-differs", "eval", "grid mismatch is an untyped bail (exit 70, not 65)"),
-    ("od-grid-origin-shifted", "eval", "grid mismatch is an untyped bail (exit 70, not 65)"),
-    ("od-grid-spacing-zero", "eval", "grid mismatch is an untyped bail (exit 70, not 65)"),
-    ("od-pair-origin-in-building", "eval", "reported unreachable (exit 70), not solid, file not named"),
-    ("cli-baselines-no-assets-in-dir", "eval", "untyped bail (exit 70, not 66)"),
-    ("cli-baselines-unknown-pair", "eval", "untyped bail (exit 70, not 64)"),
-    ("cli-eval-unknown-pair", "eval", "untyped bail (exit 70, not 64)"),
-];
+const KNOWN_OPEN: &[(&str, &str, &str)] = &[];
 
 struct Case {
     name: String,

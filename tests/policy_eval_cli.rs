@@ -188,3 +188,31 @@ fn pair_whose_origin_is_its_destination_is_refused() {
     let t = text(&o);
     assert!(!o.status.success() && t.contains("OD1") && t.contains("same cell"), "{t}");
 }
+
+#[test]
+fn vtk_flag_writes_one_polydata_file_per_flight_with_its_cells() {
+    let dir = tempfile::tempdir().unwrap();
+    let (winds, od) = assets(dir.path());
+    let out = dir.path().join("vtk-run");
+    let o = eval(&winds[..1], &od, &out, &["--mask", "both", "--vtk"]);
+    assert!(o.status.success(), "{}", text(&o));
+    let run = EvalRun::read(&out.join("eval.json")).unwrap();
+    let files: Vec<PathBuf> = std::fs::read_dir(out.join("vtk"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.is_file())
+        .collect();
+    assert_eq!(files.len(), run.rows.len(), "one .vtp per flight");
+    for r in &run.rows {
+        // The masked run's file (an SB3 action output's row there says `unmaskable`).
+        let tag = if r.mask == "off" { "off" } else { "on" };
+        let p = out.join(format!("vtk/{}_{}_{}_mask-{tag}.vtp", r.policy, r.field, r.od));
+        let xml = std::fs::read_to_string(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+        assert!(xml.contains("<VTKFile type=\"PolyData\""), "{}", p.display());
+        assert!(
+            xml.contains(&format!("NumberOfPoints=\"{}\"", r.cells.len())),
+            "{}: points = cells",
+            p.display()
+        );
+    }
+}

@@ -88,7 +88,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let pairs: Vec<_> =
         od.eval.iter().filter(|p| args.pairs.is_empty() || args.pairs.contains(&p.name)).collect();
     if pairs.is_empty() {
-        bail!("no evaluation pairs selected from {} (asked for {:?})", args.od.display(), args.pairs);
+        return Err(super::exit::usage(format!(
+            "no evaluation pairs selected from {} (asked for {:?})",
+            args.od.display(),
+            args.pairs
+        )));
     }
     // Everything is written into one temporary folder beside --out and
     // renamed into place at the end: a failed or killed run leaves the
@@ -121,11 +125,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 field.meta.name.clone()
             };
             if let Some(d) = field.grid.difference(&od.grid) {
-                bail!(
-                    "wind asset {} and the OD set {} are on different grids: {d}",
-                    path.display(),
-                    args.od.display()
-                );
+                return Err(teevtol::flight::FlightError::OdGridMismatch {
+                    path: args.od.clone(),
+                    wind: path.clone(),
+                    difference: d.to_string(),
+                }
+                .into());
             }
             write_slice(&args.slices, &name, &field, slice_k)?;
             let world = World::new(vec![Scene::new(&field)], &cfg.energy, pools_of(&od))
@@ -134,7 +139,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             for p in &pairs {
                 world
                     .check_pair(&OdPair { origin: p.origin, dest: p.dest }, &format!("eval pair {}", p.name))
-                    .with_context(|| format!("{} in {}", p.name, path.display()))?;
+                    .with_context(|| {
+                        format!("{} of the OD set {} in {}", p.name, args.od.display(), path.display())
+                    })?;
             }
             let sha = sha256_file(path).with_context(|| format!("hashing {}", path.display()))?;
             Ok((name, world, path.display().to_string(), sha))
@@ -190,7 +197,7 @@ fn wind_files(args: &Args) -> anyhow::Result<Vec<PathBuf>> {
         .collect();
     v.sort();
     if v.is_empty() {
-        bail!("no *.h5 wind assets in {}", args.winds.display());
+        return Err(super::exit::no_input(format!("no *.h5 wind assets in {}", args.winds.display())));
     }
     Ok(v)
 }

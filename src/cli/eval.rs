@@ -88,6 +88,10 @@ pub struct Args {
     /// Fly wind assets whose `converged` attribute is false (refused otherwise).
     #[arg(long)]
     allow_unconverged: bool,
+    /// Also write every flight's path as VTK XML PolyData (`<out>/vtk/<policy>_<field>_<pair>_mask-<on|off>.vtp`,
+    /// with every per-move array), for ParaView.
+    #[arg(long)]
+    vtk: bool,
 }
 
 fn policy_name(path: &Path) -> String {
@@ -330,6 +334,28 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         steps,
     };
     run.write(&args.out).with_context(|| format!("writing results into {}", args.out.display()))?;
+    if args.vtk {
+        let mut n = 0usize;
+        for (mask, outcomes) in &flown {
+            for (i, o) in outcomes.iter().enumerate() {
+                let f = o.case.episode.field;
+                let (pol, field, od) = (&names[o.case.policy], &field_names[f], &pairs[case_pair[i]].name);
+                let tag = if *mask { "on" } else { "off" };
+                let rel = format!("vtk/{pol}_{field}_{od}_mask-{tag}.vtp");
+                let title =
+                    format!("teevtol policy {pol} path {field} {od} (mask {tag}, {})", o.cause.name());
+                super::export::write_path_vtp(
+                    &args.out.join(&rel),
+                    &o.path,
+                    &world.scenes[f],
+                    &world.model,
+                    &title,
+                )?;
+                n += 1;
+            }
+        }
+        println!("wrote {n} policy paths as VTK XML PolyData under {}/vtk", args.out.display());
+    }
 
     let ok = run.rows.iter().filter(|r| r.success).count();
     println!(

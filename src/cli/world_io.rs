@@ -100,12 +100,14 @@ pub fn select_pairs(
         for n in names {
             match all.iter().find(|p| &p.name == n) {
                 Some(p) => v.push(p.clone()),
-                None => bail!(
-                    "--pair {n}: not among the {} pairs of {} (e.g. {})",
-                    set.name(),
-                    od_path.display(),
-                    all.iter().take(3).map(|p| p.name.as_str()).collect::<Vec<_>>().join(", ")
-                ),
+                None => {
+                    return Err(super::exit::usage(format!(
+                        "--pair {n}: not among the {} pairs of {} (e.g. {})",
+                        set.name(),
+                        od_path.display(),
+                        all.iter().take(3).map(|p| p.name.as_str()).collect::<Vec<_>>().join(", ")
+                    )))
+                }
             }
         }
         v
