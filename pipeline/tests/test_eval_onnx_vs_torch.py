@@ -31,7 +31,7 @@ def test_greedy_onnx_rollout_equals_pytorch_rollout(tmp_path, inputs, world, see
     torch_paths = ev.paths()
 
     out = tmp_path / "eval"
-    testing.teevtol_cli("eval", "--policy", str(onnx_path), "--wind", str(wind), "--od", str(od),
+    testing.teevtol_cli("eval", "--policy", str(onnx_path), "--wind", str(wind), "--od", str(od), "--mask", "off",
                         "--out", str(out), "--greedy", "--no-baselines")
     rows = json.loads((out / "eval.json").read_text())["rows"]
     assert [r["od"] for r in rows] == [p["name"] for p in world.eval_pairs]

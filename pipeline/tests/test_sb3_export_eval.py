@@ -49,7 +49,7 @@ def test_sb3_ppo_export_runs_through_teevtol_eval(tmp_path, inputs, world):
         th.distributions.Distribution.set_default_validate_args(validate)
 
     out = tmp_path / "eval"
-    res = testing.teevtol_cli("eval", "--policy", str(onnx_path), "--wind", str(wind), "--od", str(od),
+    res = testing.teevtol_cli("eval", "--policy", str(onnx_path), "--wind", str(wind), "--od", str(od), "--mask", "off",
                               "--out", str(out))
     assert "SB3-style actions" in res.stderr, res.stderr
     run = json.loads((out / "eval.json").read_text())

@@ -74,7 +74,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         ..Default::default()
     };
     let field = resample::resample(&cells, &grid, solid.as_deref(), meta);
-    let mut opts = WriteOptions { compression: args.compression, ..Default::default() };
+    let mut opts = WriteOptions {
+        compression: args.compression,
+        frame: super::winds::city_frame(args.grid.as_deref()),
+        ..Default::default()
+    };
     opts.extra_attrs.insert("resample_method".into(), resample::METHOD.into());
     opts.extra_attrs.insert(
         "solid_mask".into(),

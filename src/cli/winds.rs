@@ -132,7 +132,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         conditions: conds,
         jobs: args.jobs,
         warm_start: !args.no_warm_start,
-        write: WriteOptions { compression: args.compression, ..Default::default() },
+        write: WriteOptions {
+            compression: args.compression,
+            frame: city_frame(grid_file.as_deref()),
+            ..Default::default()
+        },
     };
     let bars = Bars::new();
     let outcome = run_winds(&job, &|e| bars.draw(e));
@@ -340,4 +344,26 @@ exec teevtol winds $ARGS --conditions \"${{TASKS[$SLURM_ARRAY_TASK_ID]}}\"\n",
         conds.len()
     );
     Ok(())
+}
+
+/// The city's local frame (lon/lat of the origin) from a city grid.json, written into assets as their
+/// CF grid mapping. A bare grid JSON (no `frame`) is valid input and gives none.
+pub(crate) fn city_frame(grid_json: Option<&Path>) -> Option<teevtol::city::LocalFrame> {
+    teevtol::city::CityGridFile::load(grid_json?).ok()?.frame
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn city_frame_comes_from_a_city_grid_only() {
+        let city = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/city/helsinki.grid.json");
+        assert!(city_frame(Some(&city)).is_some(), "the shipped city grid carries its lon/lat frame");
+        assert!(city_frame(None).is_none());
+        let dir = tempfile::tempdir().unwrap();
+        let bare = dir.path().join("grid.json");
+        std::fs::write(&bare, r#"{"origin":[0,0,0],"spacing":[10,10,10],"shape":[4,4,4]}"#).unwrap();
+        assert!(city_frame(Some(&bare)).is_none());
+    }
 }

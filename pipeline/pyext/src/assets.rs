@@ -3,8 +3,7 @@
 use std::path::{Path, PathBuf};
 
 use pyo3::PyResult;
-use teevtol::flight::{load_world, FlightConfig, OdPair};
-use teevtol::wind::{read_header, require_converged};
+use teevtol::flight::{load_world_with, FlightConfig, LoadOptions, OdPair};
 
 use crate::{value_err, NamedPair, PyWorld, Recipe};
 
@@ -14,13 +13,9 @@ pub(crate) fn load(
     config: FlightConfig,
     allow_unconverged: bool,
 ) -> PyResult<PyWorld> {
-    // The one convergence rule (wind::require_converged), on the headers
-    // before any field is read.
-    for p in wind_paths {
-        let h = read_header(p).map_err(value_err)?;
-        require_converged(p, &h.meta, allow_unconverged).map_err(value_err)?;
-    }
-    let aw = load_world(wind_paths, od, &config.energy).map_err(value_err)?;
+    // The one loader applies the one convergence rule (wind::require_converged).
+    let options = LoadOptions { allow_unconverged };
+    let aw = load_world_with(wind_paths, od, &config.energy, &options).map_err(value_err)?;
     let eval_pairs = aw
         .od
         .eval
