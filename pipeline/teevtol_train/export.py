@@ -10,13 +10,11 @@ graph. ``metadata_props``: ``teevtol.obs_version``, ``teevtol.strategy``,
 
 from __future__ import annotations
 
-import os
 import sys
-import tempfile
 from pathlib import Path
 
-import onnx
 import torch
+from teevtol.onnx_file import write_policy_model
 
 from .agent import Agent, ExportedPolicy
 from .checkpoint import load_agent_from_checkpoint
@@ -45,22 +43,7 @@ def export_agent(agent: Agent, path: str | Path, metadata: dict[str, str], obs_d
     )
     model = program.model_proto
     meta = {"teevtol.obs_version": OBS_VERSION, **metadata}
-    del model.metadata_props[:]
-    for k, v in sorted(meta.items()):
-        entry = model.metadata_props.add()
-        entry.key, entry.value = k, str(v)
-    onnx.checker.check_model(model)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(model.SerializeToString())
-        os.chmod(tmp, 0o644)  # mkstemp creates 0600; the policy is a shipped, readable asset
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return path
+    return write_policy_model(model, path, meta)
 
 
 def main(argv: list[str]) -> None:

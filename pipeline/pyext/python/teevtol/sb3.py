@@ -15,8 +15,6 @@ Needs ``stable-baselines3`` (and ``sb3-contrib`` for ``MaskablePPO``).
 
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -25,6 +23,7 @@ from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 
 from . import _teevtol
 from .envs import _spaces, _with_max_steps, _world
+from .onnx_file import write_policy_model
 
 _SUCCESS = _teevtol.TERMINATION_NAMES.index("success")
 
@@ -180,7 +179,6 @@ def export_onnx(model, path, *, vec_normalize: VecNormalize | None = None, strat
     ``Discrete(27)`` action space) to ``path`` in the project's contract,
     atomically, and returns the path. The dynamo exporter never sees
     ``torch.distributions`` (logits come from the actor head directly)."""
-    import onnx
     import torch
 
     path = Path(path)
@@ -193,22 +191,7 @@ def export_onnx(model, path, *, vec_normalize: VecNormalize | None = None, strat
     meta = {"teevtol.obs_version": str(_teevtol.OBS_VERSION), "teevtol.strategy": strategy,
             "teevtol.train_fields": ",".join(train_fields), "teevtol.trainer": "stable-baselines3",
             **(metadata or {})}
-    del proto.metadata_props[:]
-    for k, v in sorted(meta.items()):
-        e = proto.metadata_props.add()
-        e.key, e.value = k, str(v)
-    onnx.checker.check_model(proto)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(proto.SerializeToString())
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return path
+    return write_policy_model(proto, path, meta)
 
 
 # The recipe measured on near pairs (pipeline/tests/test_env_sb3.py): small
