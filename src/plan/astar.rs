@@ -331,15 +331,7 @@ pub fn astar_cost(
     };
     // Least possible weight of each edge, to skip neighbours that cannot
     // improve before costing the move (as in dijkstra.rs).
-    let lower: [f64; 26] = graph.edges.map(|e| {
-        let a = e.action as usize;
-        let (lo_e, t) = (graph.model.min_move_energy_j(a), graph.model.time_s(a));
-        match objective {
-            Objective::Energy => lo_e,
-            Objective::Time => t,
-            Objective::Weighted(w) => (w * lo_e + (1.0 - w) * t) * (1.0 - 1e-12),
-        }
-    });
+    let lower = graph.edge_lower_bounds(objective);
     let solid = graph.scene.solid();
     let scene = graph.scene;
     let mut open = RadixHeap::new();

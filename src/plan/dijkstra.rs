@@ -123,15 +123,7 @@ pub fn dijkstra_until(
     let deltas: [isize; 26] = graph.edges.map(|e| sign * e.delta);
     // Least possible weight of each edge: with it, a neighbour that cannot
     // improve is skipped before its (costly) move cost is computed.
-    let lower: [f64; 26] = graph.edges.map(|e| {
-        let a = e.action as usize;
-        let (lo_e, t) = (graph.model.min_move_energy_j(a), graph.model.time_s(a));
-        match objective {
-            Objective::Energy => lo_e,
-            Objective::Time => t,
-            Objective::Weighted(w) => (w * lo_e + (1.0 - w) * t) * (1.0 - 1e-12),
-        }
-    });
+    let lower = graph.edge_lower_bounds(objective);
     // Bucket width a hair below the least edge weight, so a relaxation out of
     // a bucket lands in a later one despite rounding (see buckets.rs).
     let delta = lower.iter().copied().fold(f64::INFINITY, f64::min) * (1.0 - 1e-9);

@@ -60,6 +60,20 @@ impl<'a> CellGraph<'a> {
         CellGraph { scene, model, edges, shape }
     }
 
+    /// Least possible weight of each of the 26 edges under `objective` (the cheapest airspeed for
+    /// energy), so a search can skip a neighbour that cannot improve before costing the move.
+    pub fn edge_lower_bounds(&self, objective: Objective) -> [f64; 26] {
+        self.edges.map(|e| {
+            let a = e.action as usize;
+            let (lo_e, t) = (self.model.min_move_energy_j(a), self.model.time_s(a));
+            match objective {
+                Objective::Energy => lo_e,
+                Objective::Time => t,
+                Objective::Weighted(w) => (w * lo_e + (1.0 - w) * t) * (1.0 - 1e-12),
+            }
+        })
+    }
+
     pub fn n_cells(&self) -> usize {
         self.shape[0] * self.shape[1] * self.shape[2]
     }
