@@ -216,3 +216,101 @@ fn vtk_flag_writes_one_polydata_file_per_flight_with_its_cells() {
         );
     }
 }
+
+/// Files under `dir` (relative), with their bytes, except eval.json whose
+/// `wall_s` is a timing.
+fn results_of(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut v = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap().flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                stack.push(p);
+            } else if p.file_name().is_some_and(|n| n != "eval.json") {
+                let rel = p.strip_prefix(dir).unwrap().to_string_lossy().into_owned();
+                v.push((rel, std::fs::read(&p).unwrap()));
+            }
+        }
+    }
+    v.sort();
+    v
+}
+
+fn leftovers(dir: &Path) -> Vec<String> {
+    std::fs::read_dir(dir)
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.contains(".tmp-") || n.contains(".old-"))
+        .collect()
+}
+
+#[test]
+fn eval_killed_or_interrupted_at_several_points_keeps_the_previous_results_whole() {
+    use std::os::unix::process::ExitStatusExt;
+    let dir = tempfile::tempdir().unwrap();
+    let (winds, od) = assets(dir.path());
+    let out = dir.path().join("results");
+    // The results on record (A), and those of the runs that get killed (B):
+    // other pairs and mask settings, so a half-written folder would mix them.
+    let a_args = ["--pairs", "population", "--mask", "both", "--vtk"];
+    let b_args = ["--pairs", "pools", "--mask", "on", "--vtk"];
+    let o = eval(&winds, &od, &dir.path().join("b"), &b_args);
+    assert!(o.status.success(), "{}", text(&o));
+    let b = results_of(&dir.path().join("b"));
+    let t0 = std::time::Instant::now();
+    let o = eval(&winds, &od, &out, &a_args);
+    let full_s = t0.elapsed().as_secs_f64();
+    assert!(o.status.success(), "{}", text(&o));
+    let a = results_of(&out);
+    assert!(a.iter().any(|(n, _)| n.starts_with("vtk/")) && a != b);
+    // A hand-written note in the folder is not an output: every run keeps it.
+    std::fs::write(out.join("README.md"), "kept").unwrap();
+    let now = || {
+        let mut v = results_of(&out);
+        v.retain(|(n, _)| n != "README.md");
+        v
+    };
+
+    let mut interrupted = 0;
+    for (sig, frac) in [
+        (libc::SIGKILL, 0.2),
+        (libc::SIGINT, 0.4),
+        (libc::SIGKILL, 0.6),
+        (libc::SIGTERM, 0.75),
+        (libc::SIGKILL, 0.9),
+    ] {
+        let mut c = Command::new(env!("CARGO_BIN_EXE_teevtol"));
+        c.arg("eval").arg("--policy").arg(fixture("good.onnx")).arg(fixture("sb3_actions.onnx"));
+        c.arg("--wind").args(&winds).arg("--od").arg(&od).arg("--out").arg(&out).arg("--no-pareto");
+        let mut child = c
+            .args(b_args)
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(std::time::Duration::from_secs_f64(full_s * frac));
+        // SAFETY: signalling our own child by its pid.
+        unsafe {
+            libc::kill(child.id() as libc::pid_t, sig);
+        }
+        let status = child.wait().unwrap();
+        let got = now();
+        if status.signal().is_some() {
+            interrupted += 1;
+            assert!(got == a, "signal {sig} at {frac} of a run: the results on record changed ({status:?})");
+        } else {
+            // It finished before the signal: then the new results are whole.
+            assert!(got == b, "a run that finished wrote other results than its own ({status:?})");
+            assert!(eval(&winds, &od, &out, &a_args).status.success());
+        }
+        assert_eq!(std::fs::read_to_string(out.join("README.md")).unwrap(), "kept");
+    }
+    assert!(interrupted >= 3, "only {interrupted} of 5 signals arrived during a run ({full_s:.2} s per run)");
+    // The next run removes what the killed ones left and writes whole results.
+    let o = eval(&winds, &od, &out, &b_args);
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(now() == b, "the rerun wrote other results");
+    assert!(leftovers(dir.path()).is_empty(), "left behind: {:?}", leftovers(dir.path()));
+}

@@ -27,6 +27,8 @@ use teevtol::plan::{
 use teevtol::util::{sha256_file, write_atomic};
 use teevtol::wind::read_asset;
 
+use super::staging::Staging;
+
 #[derive(clap::Args, Debug)]
 pub struct Args {
     /// Folder of wind assets (`*.h5`), used when no --wind is given.
@@ -369,63 +371,4 @@ fn write_tables(
     write_atomic(&out.join("summary.json"), serde_json::to_string_pretty(&summary)?.as_bytes())
         .context("writing summary.json")?;
     Ok(())
-}
-
-/// The temporary folder a run writes into: `<out>.tmp-<pid>` beside `out`,
-/// renamed onto `out` by [`Staging::commit`] (the old `out` is moved aside
-/// first and removed after). Stale temporary folders of killed runs are
-/// removed when the next run starts.
-struct Staging {
-    dir: PathBuf,
-    out: PathBuf,
-}
-
-impl Staging {
-    fn new(out: &Path) -> anyhow::Result<Self> {
-        let name = out.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "out".into());
-        let parent = out.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
-        std::fs::create_dir_all(parent).with_context(|| format!("creating {}", parent.display()))?;
-        let prefix = format!("{name}.tmp-");
-        for e in std::fs::read_dir(parent).with_context(|| format!("listing {}", parent.display()))?.flatten()
-        {
-            let stale =
-                e.file_name().to_string_lossy().strip_prefix(&prefix).and_then(|p| p.parse::<u32>().ok());
-            if let Some(pid) = stale {
-                if pid != std::process::id() && !Path::new(&format!("/proc/{pid}")).exists() {
-                    let _ = std::fs::remove_dir_all(e.path());
-                }
-            }
-        }
-        let dir = parent.join(format!("{prefix}{}", std::process::id()));
-        if dir.exists() {
-            std::fs::remove_dir_all(&dir).with_context(|| format!("removing {}", dir.display()))?;
-        }
-        std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
-        Ok(Staging { dir, out: out.to_path_buf() })
-    }
-
-    fn commit(self) -> anyhow::Result<()> {
-        let old = self.out.with_file_name(format!(
-            "{}.old-{}",
-            self.out.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default(),
-            std::process::id()
-        ));
-        let had_old = self.out.exists();
-        // The folder's hand-written README is not an output of the run: keep it.
-        let readme = self.out.join("README.md");
-        if readme.is_file() && !self.dir.join("README.md").exists() {
-            std::fs::copy(&readme, self.dir.join("README.md"))
-                .with_context(|| format!("keeping {}", readme.display()))?;
-        }
-        if had_old {
-            std::fs::rename(&self.out, &old)
-                .with_context(|| format!("moving {} aside", self.out.display()))?;
-        }
-        std::fs::rename(&self.dir, &self.out)
-            .with_context(|| format!("renaming {} to {}", self.dir.display(), self.out.display()))?;
-        if had_old {
-            std::fs::remove_dir_all(&old).with_context(|| format!("removing {}", old.display()))?;
-        }
-        Ok(())
-    }
 }

@@ -3,8 +3,8 @@
 //! case flown as ONE batch of the evaluation env through ort (per mask
 //! setting), next to the energy optimum, the lexicographic time optimum and
 //! the exact Pareto front. Writes eval.csv, eval.md (per policy × field
-//! class, and the policy × field matrix) and eval.json into `--out`, as one
-//! folder renamed into place at the end.
+//! class, and the policy × field matrix), eval.json and, with `--vtk`, the
+//! flights' paths into `--out`, as one folder renamed into place at the end.
 
 use std::collections::{BTreeMap, HashSet};
 use std::path::{Path, PathBuf};
@@ -17,6 +17,7 @@ use teevtol::flight::{action_offset, load_world_with, obs, EvalEpisode, FlightCo
 use teevtol::policy::{rollout, ActionMode, Case, OnnxPolicy, Outcome, RolloutConfig};
 use teevtol::report::{Crash, EvalRow, EvalRun, Reference, EVAL_SCHEMA};
 
+use super::staging::Staging;
 use super::world_io::{self, PairSet};
 
 /// Which rollouts to fly.
@@ -190,6 +191,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     .context("loading the wind assets and the OD set")?;
     let pairs: Vec<EvalPair> =
         world_io::select_pairs(&aw.od, &args.od, args.pair_set, &args.pairs, args.sample_pairs, args.seed)?;
+    // Results (tables and VTK paths) are written into one temporary folder
+    // beside --out, renamed into place at the end: a failed or killed run
+    // leaves the previous results whole, and the next run removes the
+    // killed run's folder.
+    let staging = Staging::new(&args.out)?;
+    let out = staging.dir.clone();
     let world = aw.world.clone();
     let field_names: Vec<String> = world.scenes.iter().map(|s| s.name.clone()).collect();
     let grid = *world.grid();
@@ -333,7 +340,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         ort_calls,
         steps,
     };
-    run.write(&args.out).with_context(|| format!("writing results into {}", args.out.display()))?;
+    run.write(&out).with_context(|| format!("writing results into {}", out.display()))?;
     if args.vtk {
         let mut n = 0usize;
         for (mask, outcomes) in &flown {
@@ -345,7 +352,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 let title =
                     format!("teevtol policy {pol} path {field} {od} (mask {tag}, {})", o.cause.name());
                 super::export::write_path_vtp(
-                    &args.out.join(&rel),
+                    &out.join(&rel),
                     &o.path,
                     &world.scenes[f],
                     &world.model,
@@ -356,6 +363,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         }
         println!("wrote {n} policy paths as VTK XML PolyData under {}/vtk", args.out.display());
     }
+    staging.commit()?;
 
     let ok = run.rows.iter().filter(|r| r.success).count();
     println!(

@@ -15,6 +15,7 @@ mod export;
 mod import;
 mod info;
 mod report;
+mod staging;
 mod winds;
 mod world_io;
 
