@@ -75,6 +75,10 @@ struct CaseResult {
     time_opt_time_s: f64,
     time_opt_energy_kj: f64,
     time_opt_moves: usize,
+    /// Moves of each optimum that need more airspeed than V_max (priced at
+    /// V_max under "clamp"; 0 under "infeasible", which forbids them).
+    energy_opt_capped_moves: usize,
+    time_opt_capped_moves: usize,
     /// Least energy among the time-optimal paths (the front's fastest point).
     time_opt_min_energy_kj: Option<f64>,
     pareto_points: Option<usize>,
@@ -253,6 +257,8 @@ fn plan_case(
         time_opt_time_s: pt.time_s(),
         time_opt_energy_kj: pt.energy_j() * 1e-3,
         time_opt_moves: pt.actions.len(),
+        energy_opt_capped_moves: pe.capped_moves,
+        time_opt_capped_moves: pt.capped_moves,
         time_opt_min_energy_kj: min_e,
         pareto_points: n_pareto,
         files,
@@ -306,13 +312,14 @@ fn write_tables(
 ) -> anyhow::Result<()> {
     let mut csv = String::from(
         "field,od,class,distance_m,dijkstra_energy_kj,dijkstra_energy_time_s,dijkstra_time_s,dijkstra_time_energy_kj,\
-         time_optimal_min_energy_kj,pareto_points,energy_path_moves,time_path_moves\n",
+         time_optimal_min_energy_kj,pareto_points,energy_path_moves,time_path_moves,\
+         energy_path_capped_moves,time_path_capped_moves\n",
     );
     let opt = |v: Option<f64>| v.map(|x| format!("{x:.4}")).unwrap_or_default();
     for r in rows {
         let _ = writeln!(
             csv,
-            "{},{},{},{:.1},{:.4},{:.4},{:.4},{:.4},{},{},{},{}",
+            "{},{},{},{:.1},{:.4},{:.4},{:.4},{:.4},{},{},{},{},{},{}",
             r.field,
             r.od,
             r.class,
@@ -324,7 +331,9 @@ fn write_tables(
             opt(r.time_opt_min_energy_kj),
             r.pareto_points.map(|n| n.to_string()).unwrap_or_default(),
             r.energy_opt_moves,
-            r.time_opt_moves
+            r.time_opt_moves,
+            r.energy_opt_capped_moves,
+            r.time_opt_capped_moves
         );
     }
     write_atomic(&out.join("baselines.csv"), csv.as_bytes()).context("writing baselines.csv")?;
@@ -343,12 +352,13 @@ fn write_tables(
     let _ = writeln!(
         md,
         "| Field | OD | Class | Dijkstra-energy (kJ) | its time (s) | Dijkstra-time (s) | its energy (kJ) | \
-         min energy at min time (kJ) | Pareto points |\n|---|---|---|---:|---:|---:|---:|---:|---:|"
+         min energy at min time (kJ) | Pareto points | capped moves (energy / time path) |\n\
+         |---|---|---|---:|---:|---:|---:|---:|---:|---:|"
     );
     for r in rows {
         let _ = writeln!(
             md,
-            "| {} | {} | {} | {:.2} | {:.2} | {:.2} | {:.2} | {} | {} |",
+            "| {} | {} | {} | {:.2} | {:.2} | {:.2} | {:.2} | {} | {} | {} / {} |",
             r.field,
             r.od,
             r.class,
@@ -358,6 +368,8 @@ fn write_tables(
             r.time_opt_energy_kj,
             r.time_opt_min_energy_kj.map(|x| format!("{x:.2}")).unwrap_or_else(|| "–".into()),
             r.pareto_points.map(|n| n.to_string()).unwrap_or_else(|| "–".into()),
+            r.energy_opt_capped_moves,
+            r.time_opt_capped_moves,
         );
     }
     write_atomic(&out.join("baselines.md"), md.as_bytes()).context("writing baselines.md")?;

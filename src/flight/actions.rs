@@ -101,9 +101,10 @@ mod tests {
     };
 
     /// Ground truth by stepping: for every cell and action, does the env
-    /// end the move as a collision or out of bounds? Flies one evaluation
-    /// batch per action over all `cells` and compares with the mask, both
-    /// from [`legal_action_mask`] and from `BatchEnv::action_masks_into`.
+    /// end the move as a collision, out of bounds or (under "infeasible")
+    /// beyond V_max? Flies one evaluation batch per action over all `cells`
+    /// and compares with the mask, both from [`World::action_mask`] and from
+    /// `BatchEnv::action_masks_into`.
     fn check_masks_against_the_step_rule(world: &Arc<World>, field: usize, cells: &[[usize; 3]]) -> usize {
         let scene = &world.scenes[field];
         let dest = cells[0];
@@ -120,8 +121,14 @@ mod tests {
             for (i, &c) in cells.iter().enumerate() {
                 let ended = out.terminated[i] || out.truncated[i];
                 let cause = if ended { env.last_info(i).cause } else { Termination::Running };
-                let stepped_legal = !matches!(cause, Termination::Collision | Termination::OutOfBounds);
-                let bit = (legal_action_mask(scene, c) >> a) & 1 == 1;
+                let stepped_legal = !matches!(
+                    cause,
+                    Termination::Collision | Termination::OutOfBounds | Termination::AirspeedLimit
+                );
+                let bit = (world.action_mask(field, c) >> a) & 1 == 1;
+                if (legal_action_mask(scene, c) >> a) & 1 == 0 {
+                    assert!(!bit, "cell {c:?} action {a}: the airspeed rule never frees a blocked move");
+                }
                 assert_eq!(bit, stepped_legal, "cell {c:?} action {a}: mask {bit}, step ended {cause:?}");
                 assert_eq!(masks[i * N_ACTIONS + a] == 1, bit, "batch mask of cell {c:?} action {a}");
                 illegal += usize::from(!bit);
@@ -143,6 +150,32 @@ mod tests {
         assert!(illegal > free.len() * 5, "only {illegal} illegal moves");
         for &c in &free {
             assert!((legal_action_mask(&world.scenes[0], c) >> STAY_ACTION) & 1 == 1);
+        }
+    }
+
+    #[test]
+    fn under_infeasible_the_mask_also_removes_exactly_the_moves_beyond_v_max() {
+        use crate::flight::AirspeedLimit;
+        // A wind near V_max: some moves into it need more airspeed than V_max.
+        let energy = EnergyConfig { airspeed_limit: AirspeedLimit::Infeasible, ..EnergyConfig::default() };
+        let spec = SyntheticSpec {
+            n_fields: 2,
+            building_cover: 0.15,
+            wind_m_s: [energy.airspeed_max_m_s as f32 - 2.0, 0.0],
+            ..Default::default()
+        };
+        let world = synthetic_world(&spec, &energy);
+        let clamp = synthetic_world(&spec, &EnergyConfig::default());
+        let grid = *world.grid();
+        let free: Vec<[usize; 3]> =
+            (0..grid.n_cells()).filter(|&i| !world.scenes[0].is_solid(i)).map(|i| grid.cell(i)).collect();
+        check_masks_against_the_step_rule(&world, 1, &free);
+        let forbidden: u32 =
+            free.iter().map(|&c| (clamp.action_mask(1, c) & !world.action_mask(1, c)).count_ones()).sum();
+        assert!(forbidden > 0, "the test wind forbids no move; raise it");
+        // Under "clamp" the mask is the scene's alone.
+        for &c in &free {
+            assert_eq!(clamp.action_mask(1, c), legal_action_mask(&clamp.scenes[1], c));
         }
     }
 

@@ -9,7 +9,7 @@ use std::sync::Arc;
 use rand::Rng;
 use rayon::prelude::*;
 
-use super::actions::{legal_action_mask, write_mask_bytes, N_ACTIONS};
+use super::actions::{write_mask_bytes, N_ACTIONS};
 use super::config::EnvConfig;
 use super::curriculum::{Curriculum, OdDraw, OdPair, ShapingTable};
 use super::episode::{Episode, EpisodeInfo, Rules, Termination};
@@ -362,7 +362,7 @@ impl BatchEnv {
     }
 
     /// Writes the legal-action mask of every env's current cell into `out`
-    /// (`[N, 27]`, 1 = legal; [`legal_action_mask`]). After an auto-reset
+    /// (`[N, 27]`, 1 = legal; [`World::action_mask`]). After an auto-reset
     /// that is the new episode's origin; a finished evaluation env keeps
     /// the cell it ended in.
     ///
@@ -372,8 +372,10 @@ impl BatchEnv {
         check_len("action masks", out.len(), self.slots.len() * N_ACTIONS)?;
         let world = &*self.world;
         self.slots.par_iter().zip(out.par_chunks_mut(N_ACTIONS)).with_min_len(256).for_each(|(slot, o)| {
-            let scene = &world.scenes[slot.episode.field as usize];
-            write_mask_bytes(legal_action_mask(scene, slot.episode.cell.map(|c| c as usize)), o);
+            write_mask_bytes(
+                world.action_mask(slot.episode.field as usize, slot.episode.cell.map(|c| c as usize)),
+                o,
+            );
         });
         Ok(())
     }

@@ -5,7 +5,7 @@ use std::sync::Arc;
 
 use rand::Rng;
 
-use super::actions::{legal_action_mask, N_ACTIONS};
+use super::actions::N_ACTIONS;
 use super::config::EnvConfig;
 use super::curriculum::{Curriculum, OdDraw, OdPair, ShapingTable};
 use super::energy::MoveCost;
@@ -121,10 +121,10 @@ impl FlightEnv {
         (self.episode.field as usize, self.episode.draw.pair)
     }
 
-    /// Legal actions from the current cell ([`legal_action_mask`], bit a = action a).
+    /// Legal actions from the current cell ([`World::action_mask`], bit a = action a).
     pub fn action_mask(&self) -> u32 {
         let (field, _) = self.current();
-        legal_action_mask(&self.world.scenes[field], self.episode.cell.map(|c| c as usize))
+        self.world.action_mask(field, self.episode.cell.map(|c| c as usize))
     }
 
     /// Path flown so far in this episode.

@@ -7,6 +7,7 @@ use std::sync::Arc;
 use crate::wind::WindField;
 use crate::Grid;
 
+use super::actions::legal_action_mask;
 use super::curriculum::{OdPair, OdPools};
 use super::energy::{EnergyConfig, EnergyModel};
 use super::error::FlightError;
@@ -156,6 +157,17 @@ impl World {
 
     pub fn grid(&self) -> &Grid {
         &self.scenes[0].grid
+    }
+
+    /// The actions allowed from `cell` of field `field` (bit a = action a):
+    /// moves inside the grid into free cells ([`legal_action_mask`]), less
+    /// those the airspeed rule forbids under "infeasible"
+    /// ([`EnergyModel::forbidden_moves`]; none under the default "clamp").
+    /// The env, the bindings and every rollout mask with this, so a masked
+    /// move is exactly one that would end the flight.
+    pub fn action_mask(&self, field: usize, cell: [usize; 3]) -> u32 {
+        let scene = &self.scenes[field];
+        legal_action_mask(scene, cell) & !self.model.forbidden_moves(scene, scene.grid.index(cell))
     }
 
     /// Checks an explicit (evaluation) OD pair against every scene.

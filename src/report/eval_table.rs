@@ -52,6 +52,11 @@ pub struct EvalRow {
     pub time_s: f64,
     pub steps: u32,
     pub path_m: f64,
+    /// Moves that needed more airspeed than V_max (priced at V_max under
+    /// the default "clamp" rule; a policy's such move ends its flight under
+    /// "infeasible").
+    #[serde(default)]
+    pub capped_moves: u32,
     pub reference: Reference,
     /// Visited cells, origin first.
     pub cells: Vec<[usize; 3]>,
@@ -150,14 +155,14 @@ pub fn to_csv(rows: &[EvalRow]) -> String {
     let mut s = String::from(
         "policy,strategy,field,od,od_class,success,cause,energy_kj,time_s,steps,path_m,\
          dijkstra_energy_kj,dijkstra_energy_time_s,dijkstra_time_energy_kj,dijkstra_time_s,\
-         energy_gap_pct,time_gap_pct,pareto_points,pareto_energy_gap_pct,pair_set,field_class,mask\n",
+         energy_gap_pct,time_gap_pct,pareto_points,pareto_energy_gap_pct,pair_set,field_class,mask,capped_moves\n",
     );
     for r in rows {
         let de = r.reference.dijkstra_energy;
         let dt = r.reference.dijkstra_time;
         let _ = writeln!(
             s,
-            "{},{},{},{},{},{},{},{:.4},{:.4},{},{:.2},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{:.4},{:.4},{},{:.2},{},{},{},{},{},{},{},{},{},{},{},{}",
             r.policy,
             r.strategy,
             r.field,
@@ -180,6 +185,7 @@ pub fn to_csv(rows: &[EvalRow]) -> String {
             r.pair_set,
             r.field_class,
             r.mask,
+            r.capped_moves,
         );
     }
     s
@@ -409,6 +415,7 @@ mod tests {
             time_s: t,
             steps: 10,
             path_m: 100.0,
+            capped_moves: 0,
             reference: Reference {
                 dijkstra_energy: Some((100.0, 90.0)),
                 dijkstra_time: Some((120.0, 80.0)),

@@ -46,6 +46,7 @@ fn gap_pct<'py>(
         time_s,
         steps: 0,
         path_m: 0.0,
+        capped_moves: 0,
         reference: Reference { dijkstra_energy, dijkstra_time, pareto: Vec::new() },
         cells: Vec::new(),
         move_energy_kj: Vec::new(),
