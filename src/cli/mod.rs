@@ -17,6 +17,7 @@ mod info;
 mod report;
 mod staging;
 mod winds;
+mod winds_metadata;
 mod world_io;
 
 /// Shown under every `--help`; the codes are decided in `exit.rs`.

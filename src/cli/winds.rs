@@ -61,6 +61,15 @@ pub struct Args {
     pub slurm: Option<PathBuf>,
     #[command(flatten)]
     pub inflow: InflowArgs,
+    /// Solve nothing: rewrite the metadata of the finished assets in --out (CF names, the
+    /// city's lon/lat grid mapping, inflow, blockage, margins, --mesh-uncertainty) to what
+    /// this version writes. Refuses an asset made from other inputs; the arrays stay as they are.
+    #[arg(long)]
+    pub refresh_metadata: bool,
+    /// JSON `{"attrs": {name: text}}` of measured mesh-uncertainty attributes recorded in
+    /// every asset written or refreshed (openfoam_cases/mesh_uncertainty.json for the shipped ones).
+    #[arg(long)]
+    pub mesh_uncertainty: Option<PathBuf>,
 }
 
 /// Recorded in every asset: the solid voxels are the city stage's mask.
@@ -113,6 +122,24 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         }
     };
     super::args::check_voxels(&grid, &format!("the asset grid of {}", args.obj.display()))?;
+    let uncertainty = match &args.mesh_uncertainty {
+        Some(p) => super::winds_metadata::read_uncertainty(p)?,
+        None => Default::default(),
+    };
+    if args.refresh_metadata {
+        let refresh = super::winds_metadata::Refresh {
+            cases: &cs,
+            solid_source: SOLID_SOURCE,
+            assets: &args.out,
+            frame: city_frame(grid_file.as_deref()),
+            uncertainty,
+        };
+        for c in &conds {
+            let p = refresh.one(c)?;
+            println!("{}: metadata refreshed ({})", c.name(), p.display());
+        }
+        return Ok(());
+    }
     if args.mesh_only {
         let n = teevtol::foam::winds::ensure_mesh(&cs, &surface, &args.cases)?;
         println!("shared mesh {}/mesh: {n} cells", args.cases.display());
@@ -135,6 +162,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         write: WriteOptions {
             compression: args.compression,
             frame: city_frame(grid_file.as_deref()),
+            extra_attrs: uncertainty,
             ..Default::default()
         },
     };
