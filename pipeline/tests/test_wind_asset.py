@@ -127,3 +127,22 @@ def test_shipped_assets_are_converged_and_open_with_named_dims(path):
         assert np.all(ds["u"].values[ds["solid"].values == 1] == 0)
     finally:
         ds.close()
+
+
+@pytest.mark.parametrize("name", ["D000-S08", "D225-S18"])
+def test_shipped_assets_are_placed_by_pyproj_and_carry_the_cfd_record(name):
+    """What a GIS or CFD user opens: the shipped assets themselves (metadata from
+    `make winds-metadata`)."""
+    frame = json.loads(CITY_GRID.read_text())["frame"]
+    ds = xr.open_dataset(ROOT / "assets" / "winds" / f"{name}.h5", engine="h5netcdf")
+    try:
+        assert ds["u"].attrs["standard_name"] == "eastward_wind" and ds["z"].attrs["positive"] == "up"
+        crs = pyproj.CRS.from_cf(ds["crs"].attrs)
+        lon, lat = pyproj.Transformer.from_crs(crs, "EPSG:4326", always_xy=True).transform(0.0, 0.0)
+        assert (lon, lat) == (pytest.approx(frame["lon0_deg"], abs=1e-9), pytest.approx(frame["lat0_deg"], abs=1e-9))
+        assert 0.0 < float(ds.attrs["blockage_ratio"]) < 0.2
+        assert "top" in ds.attrs["domain_margins_hmax"]
+        assert float(ds.attrs["mesh_uncertainty_dijkstra_energy_p95_pct"]) > 0.0
+        assert int(ds.attrs["converged"]) == 1
+    finally:
+        ds.close()
