@@ -62,15 +62,35 @@ fn write_case(dir: &Path, binary: bool) -> PathBuf {
     p
 }
 
-fn best_of<F: FnMut() -> usize>(n: usize, mut f: F) -> (f64, usize) {
+/// CPU seconds (user + system, all threads) of this process so far: the
+/// machine is shared, so wall time alone says little.
+fn cpu_s() -> f64 {
+    // SAFETY: getrusage only writes the struct it is given.
+    let mut u: libc::rusage = unsafe { std::mem::zeroed() };
+    unsafe { libc::getrusage(libc::RUSAGE_SELF, &mut u) };
+    let tv = |t: libc::timeval| t.tv_sec as f64 + t.tv_usec as f64 * 1e-6;
+    tv(u.ru_utime) + tv(u.ru_stime)
+}
+
+/// (best wall s, median CPU s, output) of `n` runs.
+fn best_of<F: FnMut() -> usize>(n: usize, mut f: F) -> (f64, f64, usize) {
     let mut best = f64::INFINITY;
+    let mut cpu = Vec::new();
     let mut out = 0;
     for _ in 0..n {
-        let t = Instant::now();
+        let (t, c) = (Instant::now(), cpu_s());
         out = f();
         best = best.min(t.elapsed().as_secs_f64());
+        cpu.push(cpu_s() - c);
     }
-    (best, out)
+    cpu.sort_by(f64::total_cmp);
+    (best, cpu[n / 2], out)
+}
+
+/// The 1-minute load average, printed beside the timings.
+fn load() -> String {
+    std::fs::read_to_string("/proc/loadavg")
+        .map_or("?".into(), |s| s.split_whitespace().next().unwrap_or("?").into())
 }
 
 fn met(ok: bool) -> &'static str {
@@ -98,22 +118,23 @@ fn fluidfoam_seconds(case: &Path) -> Option<f64> {
 fn main() {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("build/bench/foam_parse");
     println!(
-        "OpenFOAM volVectorField parse, {N} cells (best of 3; fluidfoam best of 2), machine: {}",
-        std::env::consts::ARCH
+        "OpenFOAM volVectorField parse, {N} cells (best of 3; fluidfoam best of 2), machine: {}, load {}",
+        std::env::consts::ARCH,
+        load()
     );
     println!(
         "(teevtol on {} rayon threads; `read s` = reading the file's bytes alone, the memory-speed floor)",
         rayon::current_num_threads()
     );
-    println!("| format | size MB | read s | teevtol s | teevtol MB/s | teevtol Mcells/s | fluidfoam s | fluidfoam MB/s | speed-up |");
-    println!("|---|---|---|---|---|---|---|---|---|");
+    println!("| format | size MB | read s | teevtol s | teevtol CPU s (median) | teevtol MB/s | teevtol Mcells/s | fluidfoam s | fluidfoam MB/s | speed-up |");
+    println!("|---|---|---|---|---|---|---|---|---|---|");
     let mut goals = Vec::new();
     for binary in [false, true] {
         let dir = root.join(if binary { "binary" } else { "ascii" });
         let p = write_case(&dir, binary);
         let mb = std::fs::metadata(&p).unwrap().len() as f64 / 1e6;
-        let (t_read, _) = best_of(3, || std::fs::read(&p).unwrap().len());
-        let (t, n) = best_of(3, || read_internal_field(&p, 3, Some(N)).unwrap().len() / 3);
+        let (t_read, _, _) = best_of(3, || std::fs::read(&p).unwrap().len());
+        let (t, cpu, n) = best_of(3, || read_internal_field(&p, 3, Some(N)).unwrap().len() / 3);
         assert_eq!(n, N);
         let ff = fluidfoam_seconds(&dir);
         if binary {
@@ -126,7 +147,7 @@ fn main() {
             ));
         }
         println!(
-            "| {} | {mb:.1} | {t_read:.3} | {t:.3} | {:.0} | {:.2} | {} | {} | {} |",
+            "| {} | {mb:.1} | {t_read:.3} | {t:.3} | {cpu:.3} | {:.0} | {:.2} | {} | {} | {} |",
             if binary { "binary" } else { "ascii" },
             mb / t,
             N as f64 / t / 1e6,
@@ -136,7 +157,7 @@ fn main() {
         );
     }
     for g in goals {
-        println!("goal (issue 15) {g}");
+        println!("goal (issue 15) {g} (load {})", load());
     }
     // Resampling: 1M scattered cell centres in a 1.5 x 2.1 x 0.28 km box onto
     // the Helsinki asset grid (106 x 170 x 10 voxels of 10 m).
@@ -153,7 +174,7 @@ fn main() {
         cells.epsilon.push(0.01);
     }
     let grid = Grid { origin: [-530.0, -850.0, 0.0], spacing: [10.0; 3], shape: [106, 170, 10] };
-    let (t, n) = best_of(3, || resample(&cells, &grid, None, WindMeta::default()).u.len());
+    let (t, _, n) = best_of(3, || resample(&cells, &grid, None, WindMeta::default()).u.len());
     println!(
         "\nresample (IDW of 8 nearest, bucket search, rayon on {} threads, index build included): {N} CFD cells -> {n} voxels in {t:.3} s = {:.2} M voxels/s, {:.2} M CFD cells/s",
         rayon::current_num_threads(),

@@ -59,10 +59,32 @@ impl Len {
     }
 }
 
+/// Files at least this large are mapped rather than read: reading copies the
+/// page cache into fresh memory (one page fault per 4 KiB), which cost as much
+/// as converting a binary list (issue 15); mapping shares the cached pages.
+pub const MAP_MIN_BYTES: u64 = 1 << 20;
+
+/// A file's bytes: owned (small files, inflated gzip, in-memory input) or a
+/// read-only mapping of a large file.
+pub enum Bytes {
+    Owned(Vec<u8>),
+    Mapped(memmap2::Mmap),
+}
+
+impl std::ops::Deref for Bytes {
+    type Target = [u8];
+    fn deref(&self) -> &[u8] {
+        match self {
+            Bytes::Owned(v) => v,
+            Bytes::Mapped(m) => m,
+        }
+    }
+}
+
 /// A file's bytes plus what its header says about them.
 pub struct FoamFile {
     pub path: PathBuf,
-    pub bytes: Vec<u8>,
+    pub bytes: Bytes,
     pub binary: bool,
     pub class: String,
     /// The header's `note` (polyMesh files carry `nPoints:.. nCells:..` there).
@@ -97,13 +119,24 @@ pub fn big_vec<T>(n: usize) -> Vec<T> {
     v
 }
 
-/// Reads a whole file into a [`big_vec`].
-fn read_file(path: &Path) -> std::io::Result<Vec<u8>> {
+/// A whole file: mapped when it is a regular file of at least
+/// [`MAP_MIN_BYTES`], otherwise read into a [`big_vec`].
+fn read_file(path: &Path) -> std::io::Result<Bytes> {
     let mut f = std::fs::File::open(path)?;
-    let len = f.metadata().map(|m| m.len() as usize).unwrap_or(0);
-    let mut v = big_vec(len + 1);
+    let meta = f.metadata()?;
+    if meta.is_file() && meta.len() >= MAP_MIN_BYTES {
+        // SAFETY: the mapping is read-only and private to this FoamFile. The
+        // readers read finished cases (a solver's written time directories);
+        // a file truncated by another process while mapped would fault
+        // (SIGBUS), which is the one risk a read() copy does not have.
+        // `populate` maps the cached pages up front (one call, not one fault
+        // per 64 KiB).
+        let m = unsafe { memmap2::MmapOptions::new().populate().map(&f)? };
+        return Ok(Bytes::Mapped(m));
+    }
+    let mut v = big_vec(meta.len() as usize + 1);
     f.read_to_end(&mut v)?;
-    Ok(v)
+    Ok(Bytes::Owned(v))
 }
 
 /// Resolves `path` or `path.gz`.
@@ -155,11 +188,23 @@ impl FoamFile {
             cause: std::io::Error::new(std::io::ErrorKind::NotFound, "no such file (nor .gz)"),
         })?;
         let raw = read_file(&real).map_err(FoamError::io(&real))?;
-        let bytes = if raw.starts_with(&[0x1f, 0x8b]) { gunzip_capped(&real, &raw, gzip_cap)? } else { raw };
-        FoamFile::from_bytes(real, bytes)
+        let bytes = if raw.starts_with(&[0x1f, 0x8b]) {
+            Bytes::Owned(gunzip_capped(&real, &raw, gzip_cap)?)
+        } else {
+            raw
+        };
+        FoamFile::parse_header(real, bytes)
     }
 
+    /// A file from bytes in memory (tests, fuzzing, inflated data).
+    ///
+    /// # Errors
+    /// [`FoamError::Parse`] on a bad header.
     pub fn from_bytes(path: PathBuf, bytes: Vec<u8>) -> Result<FoamFile, FoamError> {
+        FoamFile::parse_header(path, Bytes::Owned(bytes))
+    }
+
+    fn parse_header(path: PathBuf, bytes: Bytes) -> Result<FoamFile, FoamError> {
         let mut f = FoamFile {
             path,
             bytes,
@@ -318,14 +363,201 @@ fn snippet(bytes: &[u8], pos: usize) -> String {
     }
 }
 
+/// Little-endian items of `S` bytes converted to f64 into a [`big_vec`], in
+/// blocks that are checked finite while in L1 cache (one pass over memory,
+/// not a copy plus a scan); `Err((index, value))` names the first
+/// non-finite value. Sequential: with the output's page faults as the cost,
+/// splitting over threads measured slower on the shared 2-core machine.
+fn convert_finite<const S: usize>(
+    raw: &[u8],
+    total: usize,
+    conv: impl Fn([u8; S]) -> f64,
+) -> Result<Vec<f64>, (usize, f64)> {
+    const BLOCK: usize = 512;
+    let mut out = big_vec::<f64>(total);
+    for block in raw.chunks(BLOCK * S) {
+        let start = out.len();
+        out.extend(block.chunks_exact(S).map(|c| {
+            let mut a = [0u8; S];
+            a.copy_from_slice(c);
+            conv(a)
+        }));
+        // Branch-free test of the block; the position only on failure.
+        if !out[start..].iter().fold(true, |ok, v| ok & v.is_finite()) {
+            let bad = start + out[start..].iter().position(|v| !v.is_finite()).unwrap_or(0);
+            return Err((bad, out[bad]));
+        }
+    }
+    Ok(out)
+}
+
+/// 10^0 ..= 10^22: the powers of ten that are exact in f64.
+const EXACT_POW10: [f64; 23] = [
+    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18,
+    1e19, 1e20, 1e21, 1e22,
+];
+
+/// 10^0 ..= 10^19 as integers.
+const POW10_U64: [u64; 20] = {
+    let mut t = [1u64; 20];
+    let mut i = 1;
+    while i < 20 {
+        t[i] = t[i - 1] * 10;
+        i += 1;
+    }
+    t
+};
+
+/// Leading ASCII digits of `b` from `i`: (value, end); eight at a time
+/// while there are eight (SWAR: one 64-bit load, test and combine instead of
+/// eight dependent multiply-adds). The value wraps past 19 digits (callers
+/// refuse that many).
+#[inline(always)]
+fn digits(b: &[u8], mut i: usize) -> (u64, usize) {
+    const LO: u64 = 0x3030_3030_3030_3030;
+    const HI: u64 = 0xF0F0_F0F0_F0F0_F0F0;
+    let mut v = 0u64;
+    while let Some(w) = b.get(i..i + 8) {
+        let x = u64::from_le_bytes([w[0], w[1], w[2], w[3], w[4], w[5], w[6], w[7]]);
+        // Every byte in b'0'..=b'9': high nibble 3, and +6 does not carry out of it.
+        if x & HI != LO || x.wrapping_add(0x0606_0606_0606_0606) & HI != LO {
+            break;
+        }
+        let mut d = x - LO;
+        d = d.wrapping_mul(10).wrapping_add(d >> 8);
+        d = ((d & 0x0000_00FF_0000_00FF)
+            .wrapping_mul(100 + (1_000_000 << 32))
+            .wrapping_add(((d >> 16) & 0x0000_00FF_0000_00FF).wrapping_mul(1 + (10_000 << 32))))
+            >> 32;
+        v = v.wrapping_mul(100_000_000).wrapping_add(d);
+        i += 8;
+    }
+    while let Some(d) = b.get(i).map(|c| c.wrapping_sub(b'0')).filter(|d| *d <= 9) {
+        v = v.wrapping_mul(10).wrapping_add(u64::from(d));
+        i += 1;
+    }
+    (v, i)
+}
+
+/// The number at the start of `b` when it is plain, `[+-]d+[.d+][(e|E)[+-]d{1,3}]`
+/// with at most 19 significant digits, and exactly computable: a mantissa
+/// below 2^53 times or over an exact power of ten is one correctly rounded
+/// operation (Clinger's fast path), so the value is bit-identical to
+/// fast_float's and so is the length read. `None` = not that form; the
+/// caller then asks fast_float (which handles, or refuses, everything else).
+#[inline(always)]
+fn plain_number(b: &[u8]) -> Option<(f64, usize)> {
+    let (neg, i) = match b.first() {
+        Some(b'-') => (true, 1),
+        Some(b'+') => (false, 1),
+        _ => (false, 0),
+    };
+    let (int, j) = digits(b, i);
+    if j == i {
+        return None;
+    }
+    let (mut m, mut n_digits, mut exp, mut i) = (int, j - i, 0i32, j);
+    if b.get(i) == Some(&b'.') {
+        let (frac, j) = digits(b, i + 1);
+        if j == i + 1 || n_digits + (j - i - 1) > 19 {
+            return None;
+        }
+        m = m.wrapping_mul(POW10_U64[j - i - 1]).wrapping_add(frac);
+        n_digits += j - i - 1;
+        exp = -((j - i - 1) as i32);
+        i = j;
+    }
+    if n_digits > 19 {
+        return None;
+    }
+    if matches!(b.get(i), Some(b'e' | b'E')) {
+        let (eneg, k) = match b.get(i + 1) {
+            Some(b'-') => (true, i + 2),
+            Some(b'+') => (false, i + 2),
+            _ => (false, i + 1),
+        };
+        let (e, j) = digits(b, k);
+        if j == k || j - k > 3 {
+            return None;
+        }
+        exp += if eneg { -(e as i32) } else { e as i32 };
+        i = j;
+    }
+    if m > 1 << 53 || exp.unsigned_abs() > 22 {
+        return None;
+    }
+    let p = EXACT_POW10[exp.unsigned_abs() as usize];
+    let v = if exp >= 0 { m as f64 * p } else { m as f64 / p };
+    Some((if neg { -v } else { v }, i))
+}
+
+/// One item at `pos` in the common layout (spaces/newlines, plain numbers
+/// each ended as [`ends_number`] demands), appended to `out`; the position
+/// after it. `None` (nothing appended) for anything else, which the general
+/// parser then reads or reports exactly as before.
+#[inline(always)]
+fn plain_item(b: &[u8], pos: usize, n_comp: usize, out: &mut Vec<f64>) -> Option<usize> {
+    match n_comp {
+        1 => plain_item_n::<1>(b, pos, out),
+        3 => plain_item_n::<3>(b, pos, out),
+        _ => None,
+    }
+}
+
+#[inline(always)]
+fn plain_item_n<const N: usize>(b: &[u8], mut pos: usize, out: &mut Vec<f64>) -> Option<usize> {
+    #[inline(always)]
+    fn ws(b: &[u8], mut pos: usize) -> usize {
+        while matches!(b.get(pos), Some(b' ' | b'\n' | b'\t' | b'\r')) {
+            pos += 1;
+        }
+        pos
+    }
+    let mut vals = [0.0f64; N];
+    if N > 1 {
+        pos = ws(b, pos);
+        if b.get(pos) != Some(&b'(') {
+            return None;
+        }
+        pos += 1;
+    }
+    for v in &mut vals {
+        pos = ws(b, pos);
+        let (x, used) = plain_number(b.get(pos..)?)?;
+        pos += used;
+        if !ends_number(b.get(pos)) {
+            return None;
+        }
+        *v = x;
+    }
+    if N > 1 {
+        pos = ws(b, pos);
+        if b.get(pos) != Some(&b')') {
+            return None;
+        }
+        pos += 1;
+    }
+    // `extend` of an array: a fixed-size store, not a memmove call.
+    out.extend(vals);
+    Some(pos)
+}
+
 /// Bytes that may follow a number: anything else glued to it (`1.5.5`,
 /// `2x`) makes the token malformed rather than two numbers.
-#[inline]
+#[inline(always)]
 fn ends_number(b: Option<&u8>) -> bool {
-    match b {
-        None => true,
-        Some(c) => c.is_ascii_whitespace() || matches!(c, b')' | b'(' | b';' | b'}' | b'{' | b'/' | b']'),
-    }
+    // A table: this test follows every number of an ASCII list.
+    const ENDS: [bool; 256] = {
+        let mut t = [false; 256];
+        let mut c = 0;
+        while c < 256 {
+            let b = c as u8;
+            t[c] = b.is_ascii_whitespace() || matches!(b, b')' | b'(' | b';' | b'}' | b'{' | b'/' | b']');
+            c += 1;
+        }
+        t
+    };
+    b.is_none_or(|&c| ENDS[c as usize])
 }
 
 impl<'a> Cursor<'a> {
@@ -590,24 +822,16 @@ impl<'a> Cursor<'a> {
         if self.f.binary {
             let size = if label { self.f.label_bytes } else { self.f.scalar_bytes };
             let raw = self.binary_items(n, n_comp, size)?;
-            let mut out = big_vec::<f64>(total);
-            match (size, label) {
-                (8, false) => out
-                    .extend(raw.chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().unwrap_or([0; 8])))),
-                (4, false) => out.extend(
-                    raw.chunks_exact(4).map(|c| f32::from_le_bytes(c.try_into().unwrap_or([0; 4])) as f64),
-                ),
-                (8, true) => out.extend(
-                    raw.chunks_exact(8).map(|c| i64::from_le_bytes(c.try_into().unwrap_or([0; 8])) as f64),
-                ),
-                _ => out.extend(
-                    raw.chunks_exact(4).map(|c| i32::from_le_bytes(c.try_into().unwrap_or([0; 4])) as f64),
-                ),
-            }
-            if let Some(bad) = out.iter().position(|v| !v.is_finite()) {
-                return Err(self
-                    .err("finite binary values", &format!("{} at item {} of {n}", out[bad], bad / n_comp)));
-            }
+            let out = match (size, label) {
+                (8, false) => convert_finite(raw, total, f64::from_le_bytes),
+                (4, false) => convert_finite(raw, total, |c| f64::from(f32::from_le_bytes(c))),
+                // Labels as f64 are always finite.
+                (8, true) => convert_finite(raw, total, |c| i64::from_le_bytes(c) as f64),
+                _ => convert_finite(raw, total, |c| f64::from(i32::from_le_bytes(c))),
+            };
+            let out = out.map_err(|(bad, v)| {
+                self.err("finite binary values", &format!("{v} at item {} of {n}", bad / n_comp))
+            })?;
             self.expect(b')')?;
             return Ok(out);
         }
@@ -674,7 +898,10 @@ impl<'a> Cursor<'a> {
             .into_par_iter()
             .map(|i| {
                 let mut c = Cursor { f, pos: cuts[i] };
-                let mut vals = Vec::with_capacity(want.min((cuts[i + 1] - cuts[i]) / 2 + 1));
+                // The first piece has room for the whole list: it becomes the
+                // result, so only the later pieces are copied.
+                let cap = if i == 0 { want } else { want.min((cuts[i + 1] - cuts[i]) / 2 + 1) };
+                let mut vals = big_vec(cap);
                 loop {
                     c.ws();
                     if c.pos >= cuts[i + 1] {
@@ -690,10 +917,14 @@ impl<'a> Cursor<'a> {
                 }
             })
             .collect();
-        let mut out = big_vec(want);
+        let mut out: Vec<f64> = Vec::new();
         for part in parts {
             let (vals, closed) = part?;
-            out.extend_from_slice(&vals);
+            if out.is_empty() {
+                out = vals;
+            } else {
+                out.extend_from_slice(&vals);
+            }
             if let Some(p) = closed {
                 if out.len() != want {
                     return None;
@@ -725,9 +956,15 @@ impl<'a> Cursor<'a> {
         Ok(raw)
     }
 
-    /// One ASCII item appended to `out` (no allocation per item).
+    /// One ASCII item appended to `out` (no allocation per item): the
+    /// common layout by [`plain_item`], anything else (comments, unusual
+    /// numbers, errors) by the general path below.
     #[inline(always)]
     fn item_into(&mut self, n_comp: usize, out: &mut Vec<f64>) -> Result<(), FoamError> {
+        if let Some(p) = plain_item(&self.f.bytes, self.pos, n_comp, out) {
+            self.pos = p;
+            return Ok(());
+        }
         if n_comp == 1 {
             out.push(self.scalar()?);
             return Ok(());
@@ -1008,6 +1245,65 @@ mod tests {
         let bad = t.replacen(&format!("({k} {}.5", k % 7), &format!("({k} nan"), 1);
         let e = file(bad.as_bytes()).cursor().number_list(3, false).err().map(|e| e.to_string());
         assert!(e.as_ref().is_some_and(|e| e.contains("finite") && e.contains("item 50000")), "{e:?}");
+    }
+
+    #[test]
+    fn plain_numbers_equal_fast_float_bit_for_bit() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(15);
+        let mut texts: Vec<String> =
+            ["0", "-0", "+0.0", "1", "-1.5", "1e5", "1E-5", "12345678901234567890", "1.", ".5"]
+                .iter()
+                .map(|s| s.to_string())
+                .collect();
+        for _ in 0..20_000 {
+            let v: f64 = rng.random_range(-1.0..1.0) * 10f64.powi(rng.random_range(-30..30));
+            texts.push(format!("{v:.8e}"));
+            texts.push(format!("{v:e}"));
+            texts.push(format!("{v}"));
+            texts.push(format!("{:.6}", v));
+            texts.push(format!("{}", rng.random_range(-1_000_000i64..1_000_000)));
+        }
+        let mut plain = 0;
+        for t in &texts {
+            let b = format!("{t} ");
+            if let Some((v, used)) = plain_number(b.as_bytes()) {
+                plain += 1;
+                let (w, n) = fast_float2::parse_partial::<f64, _>(b.as_bytes()).unwrap();
+                assert_eq!((v.to_bits(), used), (w.to_bits(), n), "{t}");
+            }
+        }
+        // The common forms take the plain path (otherwise this tests nothing).
+        assert!(plain > texts.len() / 2, "{plain} of {}", texts.len());
+        for t in ["1.", ".5", "12345678901234567890", "1e", "1e1234", "nan", "inf", "-", "1.5e+"] {
+            assert!(plain_number(t.as_bytes()).is_none(), "{t}");
+        }
+    }
+
+    #[test]
+    fn binary_lists_are_checked_finite_in_every_block_and_large_files_are_mapped() {
+        let mut vals: Vec<f64> = (0..5000).map(|i| i as f64 * 0.5).collect();
+        let payload: Vec<u8> = vals.iter().flat_map(|v| v.to_le_bytes()).collect();
+        let f = binary("LSB;label=32;scalar=64", 5000, &payload);
+        assert_eq!(f.cursor().number_list(1, false).unwrap(), vals);
+        vals[4321] = f64::INFINITY;
+        let payload: Vec<u8> = vals.iter().flat_map(|v| v.to_le_bytes()).collect();
+        let e = binary("LSB;label=32;scalar=64", 1000, &payload[..]).cursor().number_list(5, false);
+        assert!(e.unwrap_err().to_string().contains("inf at item 864 of 1000"));
+        // A file past MAP_MIN_BYTES is mapped and reads the same.
+        let dir = tempfile::tempdir().unwrap();
+        let n = (MAP_MIN_BYTES as usize) / 8 + 10;
+        let vals: Vec<f64> = (0..n).map(|i| (i as f64).sqrt()).collect();
+        let mut b = format!(
+            "FoamFile {{ format binary; class scalarField; arch \"LSB;label=32;scalar=64\"; }}\n{n}\n("
+        )
+        .into_bytes();
+        b.extend(vals.iter().flat_map(|v| v.to_le_bytes()));
+        b.extend_from_slice(b")\n");
+        std::fs::write(dir.path().join("s"), &b).unwrap();
+        let f = FoamFile::open(&dir.path().join("s")).unwrap();
+        assert!(matches!(f.bytes, Bytes::Mapped(_)));
+        assert_eq!(f.cursor().number_list(1, false).unwrap(), vals);
     }
 
     #[test]
