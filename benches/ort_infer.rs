@@ -26,6 +26,16 @@ fn values_of(args: &[String], flag: &str) -> Vec<String> {
     args.iter().skip_while(|a| *a != flag).skip(1).take_while(|a| !a.starts_with("--")).cloned().collect()
 }
 
+/// CPU seconds (user + system, all threads) of this process so far: the
+/// machine is shared, so wall time alone says little.
+fn cpu_s() -> f64 {
+    // SAFETY: getrusage only writes the struct it is given.
+    let mut u: libc::rusage = unsafe { std::mem::zeroed() };
+    unsafe { libc::getrusage(libc::RUSAGE_SELF, &mut u) };
+    let tv = |t: libc::timeval| t.tv_sec as f64 + t.tv_usec as f64 * 1e-6;
+    tv(u.ru_utime) + tv(u.ru_stime)
+}
+
 /// `--eval`: rollout vs bare inference on the same observations.
 fn eval_throughput(args: &[String]) {
     let od = PathBuf::from(values_of(args, "--od").first().expect("--od OD.json"));
@@ -54,9 +64,9 @@ fn eval_throughput(args: &[String]) {
     // Warm-up (ort's first calls allocate), then the timed rollout.
     rollout(world.clone(), &cfg, &mut policies, &cases[..cases.len().min(64)], options, |_, _| {})
         .expect("warm-up rollout");
-    let t0 = Instant::now();
+    let (t0, c0) = (Instant::now(), cpu_s());
     let outcomes = rollout(world.clone(), &cfg, &mut policies, &cases, options, |_, _| {}).expect("rollout");
-    let rollout_s = t0.elapsed().as_secs_f64();
+    let (rollout_s, rollout_cpu_s) = (t0.elapsed().as_secs_f64(), cpu_s() - c0);
     let successes = outcomes.iter().filter(|o| o.success()).count();
     let steps: u64 = outcomes.iter().map(|o| o.steps as u64).sum();
 
@@ -89,14 +99,14 @@ fn eval_throughput(args: &[String]) {
         }
         env.step_into(&actions, &mut obs, &mut reward, &mut term, &mut trunc).expect("step");
     }
-    let t0 = Instant::now();
+    let (t0, c0) = (Instant::now(), cpu_s());
     for (p, batch) in &recorded {
         policies[*p].infer(batch).expect("inference");
     }
-    let bare_s = t0.elapsed().as_secs_f64();
+    let (bare_s, bare_cpu_s) = (t0.elapsed().as_secs_f64(), cpu_s() - c0);
     let obs_rows: usize = recorded.iter().map(|(_, b)| b.len() / OBS_WIDTH).sum();
     println!(
-        "{{\"impl\":\"rust-rollout\",\"flights\":{},\"fields\":{},\"pairs\":{},\"policies\":{},\"rollout_s\":{rollout_s:.4},\"bare_inference_s\":{bare_s:.4},\"ort_calls\":{},\"obs_rows\":{obs_rows},\"env_steps\":{steps},\"successes\":{successes}}}",
+        "{{\"impl\":\"rust-rollout\",\"flights\":{},\"fields\":{},\"pairs\":{},\"policies\":{},\"rollout_s\":{rollout_s:.4},\"rollout_cpu_s\":{rollout_cpu_s:.4},\"bare_inference_s\":{bare_s:.4},\"bare_inference_cpu_s\":{bare_cpu_s:.4},\"ort_calls\":{},\"obs_rows\":{obs_rows},\"env_steps\":{steps},\"successes\":{successes}}}",
         n,
         world.scenes.len(),
         pairs.len(),

@@ -152,3 +152,53 @@ fn sb3_action_output_cannot_be_masked_and_says_so() {
     assert!(!policies[0].maskable());
     assert!(out.iter().all(|o| !o.masked));
 }
+
+#[test]
+fn parallel_inference_samples_exactly_as_the_policies_called_in_turn() {
+    // The rollout runs the policies' ort calls at once; sampling must still
+    // draw from the one seeded sampler in policy order. Reference: the same
+    // batch env stepped with each policy's act() called one after the other.
+    use teevtol::flight::{BatchEnv, OBS_DIM, STAY_ACTION};
+    let (world, cases) = setup();
+    let config = EnvConfig::default();
+    let load = || {
+        vec![
+            OnnxPolicy::load(&fixture("good.onnx")).unwrap(),
+            OnnxPolicy::load(&fixture("logits_only.onnx")).unwrap(),
+        ]
+    };
+    let opts = RolloutConfig { mode: ActionMode::Sample, seed: 9, mask: false };
+    let out = rollout(world.clone(), &config, &mut load(), &cases, opts, |_, _| {}).unwrap();
+
+    let mut policies = load();
+    let episodes: Vec<EvalEpisode> = cases.iter().map(|c| c.episode).collect();
+    let mut env = BatchEnv::evaluation(world, &config, &episodes).unwrap();
+    let n = cases.len();
+    let mut obs = vec![0.0f32; n * OBS_DIM];
+    env.reset(Some(9), &mut obs).unwrap();
+    let (mut r, mut te, mut tr) = (vec![0.0f32; n], vec![false; n], vec![false; n]);
+    let mut actions = vec![STAY_ACTION as i64; n];
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
+    while !env.all_finished() {
+        for (p, policy) in policies.iter_mut().enumerate() {
+            let rows: Vec<usize> = (0..n).filter(|&i| cases[i].policy == p && !env.is_finished(i)).collect();
+            if rows.is_empty() {
+                continue;
+            }
+            let batch: Vec<f32> =
+                rows.iter().flat_map(|&i| obs[i * OBS_DIM..(i + 1) * OBS_DIM].to_vec()).collect();
+            for (&i, a) in rows.iter().zip(policy.act(&batch, ActionMode::Sample, &mut rng).unwrap()) {
+                actions[i] = a as i64;
+            }
+        }
+        env.step_into(&actions, &mut obs, &mut r, &mut te, &mut tr).unwrap();
+    }
+    for (i, o) in out.iter().enumerate() {
+        let info = env.last_info(i);
+        assert_eq!(
+            (o.cause, o.energy_j, o.time_s, o.steps),
+            (info.cause, info.energy_j, info.time_s, info.steps)
+        );
+        assert_eq!(Some(&o.path), env.path(i), "case {i}");
+    }
+}

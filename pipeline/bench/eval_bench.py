@@ -82,12 +82,12 @@ def python_loop(policies, winds, od) -> dict:
         return env, calls
 
     fly(cases[: min(64, len(cases))])  # warm-up
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     env, calls = fly(cases)
-    secs = time.perf_counter() - t0
+    secs, cpu = time.perf_counter() - t0, time.process_time() - c0
     causes = np.asarray(env.episode_info()["cause"])
     success = teevtol.TERMINATION_NAMES.index("success")
-    return {"impl": "python-vector-env+onnxruntime", "flights": len(cases), "seconds": secs,
+    return {"impl": "python-vector-env+onnxruntime", "flights": len(cases), "seconds": secs, "cpu_s": cpu,
             "ort_calls": calls, "successes": int((causes == success).sum())}
 
 
@@ -111,10 +111,10 @@ def main() -> None:
     rust_fps, bare_fps, py_fps = flights / r["rollout_s"], flights / r["bare_inference_s"], flights / p["seconds"]
     print(f"flights: {len(policies)} policies x {r['fields']} fields x {r['pairs']} pool pairs = {flights}; "
           f"{r['env_steps']} env steps, {r['obs_rows']} observations in {r['ort_calls']} ort calls; 1 intra-op thread each")
-    print(f"{'':44} {'seconds':>8} {'flights/s':>10}")
-    print(f"{'teevtol eval rollout (Rust env + ort)':44} {r['rollout_s']:>8.3f} {rust_fps:>10.0f}")
-    print(f"{'bare ort inference, same observations':44} {r['bare_inference_s']:>8.3f} {bare_fps:>10.0f}")
-    print(f"{'Python vector env + onnxruntime loop':44} {p['seconds']:>8.3f} {py_fps:>10.0f}")
+    print(f"{'':44} {'seconds':>8} {'CPU s':>8} {'flights/s':>10}  (load {os.getloadavg()[0]:.1f})")
+    print(f"{'teevtol eval rollout (Rust env + ort)':44} {r['rollout_s']:>8.3f} {r['rollout_cpu_s']:>8.3f} {rust_fps:>10.0f}")
+    print(f"{'bare ort inference, same observations':44} {r['bare_inference_s']:>8.3f} {r['bare_inference_cpu_s']:>8.3f} {bare_fps:>10.0f}")
+    print(f"{'Python vector env + onnxruntime loop':44} {p['seconds']:>8.3f} {p['cpu_s']:>8.3f} {py_fps:>10.0f}")
     print(f"rollout / bare inference time: {r['rollout_s'] / r['bare_inference_s']:.2f}x (target <= 1.3x); "
           f"rollout vs Python loop: {rust_fps / py_fps:.2f}x the flights/s (target >= 1.5x)")
     print(f"successes: rust {r['successes']}, python {p['successes']} (same flights, same greedy rule)")

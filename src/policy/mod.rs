@@ -27,5 +27,5 @@ pub mod runtime;
 
 pub use contract::{Contract, OutputForm, N_ACTIONS, OBS_VERSION, OBS_WIDTH};
 pub use error::PolicyError;
-pub use onnx_policy::{apply_mask, argmax, sample, ActionMode, Inference, OnnxPolicy, PolicyMeta};
+pub use onnx_policy::{apply_mask, argmax, choose, sample, ActionMode, Inference, OnnxPolicy, PolicyMeta};
 pub use rollout::{rollout, Case, Outcome, RolloutConfig};

@@ -299,30 +299,44 @@ impl OnnxPolicy {
         mode: ActionMode,
         rng: &mut R,
     ) -> Result<(Vec<usize>, bool), PolicyError> {
-        let inf = self.infer(obs)?;
-        let Some(mut logits) = inf.logits else {
-            return Ok((inf.greedy, false));
-        };
-        let masked = if let Some(m) = mask {
-            if m.len() != logits.len() {
-                return Err(PolicyError::Case(format!(
-                    "action mask of {} entries for {} logits ([N, {N_ACTIONS}] each)",
-                    m.len(),
-                    logits.len()
-                )));
-            }
-            apply_mask(&mut logits, m);
-            true
-        } else {
-            false
-        };
-        let actions = match mode {
-            ActionMode::Sample => logits.chunks_exact(N_ACTIONS).map(|row| sample(row, rng)).collect(),
-            ActionMode::Greedy if masked => logits.chunks_exact(N_ACTIONS).map(argmax).collect(),
-            ActionMode::Greedy => inf.greedy,
-        };
-        Ok((actions, masked))
+        choose(self.infer(obs)?, mask, mode, rng)
     }
+}
+
+/// The actions of an [`Inference`] (see [`OnnxPolicy::act_masked`]): kept
+/// apart from the ort call so that several policies can infer at once and
+/// still draw from one sampler in a fixed order.
+///
+/// # Errors
+/// A mask whose length is not the logits' is a [`PolicyError::Case`].
+pub fn choose<R: Rng>(
+    inf: Inference,
+    mask: Option<&[u8]>,
+    mode: ActionMode,
+    rng: &mut R,
+) -> Result<(Vec<usize>, bool), PolicyError> {
+    let Some(mut logits) = inf.logits else {
+        return Ok((inf.greedy, false));
+    };
+    let masked = if let Some(m) = mask {
+        if m.len() != logits.len() {
+            return Err(PolicyError::Case(format!(
+                "action mask of {} entries for {} logits ([N, {N_ACTIONS}] each)",
+                m.len(),
+                logits.len()
+            )));
+        }
+        apply_mask(&mut logits, m);
+        true
+    } else {
+        false
+    };
+    let actions = match mode {
+        ActionMode::Sample => logits.chunks_exact(N_ACTIONS).map(|row| sample(row, rng)).collect(),
+        ActionMode::Greedy if masked => logits.chunks_exact(N_ACTIONS).map(argmax).collect(),
+        ActionMode::Greedy => inf.greedy,
+    };
+    Ok((actions, masked))
 }
 
 /// Sets the logit of every illegal action (mask byte 0) to −∞; a row whose

@@ -5,13 +5,14 @@ use std::sync::Arc;
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
 
 use crate::flight::{
     BatchEnv, EnvConfig, EvalEpisode, PathRecord, Termination, World, N_ACTIONS, OBS_DIM, STAY_ACTION,
 };
 
 use super::error::PolicyError;
-use super::onnx_policy::{ActionMode, OnnxPolicy};
+use super::onnx_policy::{choose, ActionMode, Inference, OnnxPolicy};
 
 /// One evaluation episode flown by one policy.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -96,9 +97,11 @@ pub fn rollout(
     // Rows of each policy, so that each policy sees one contiguous batch.
     let rows_of: Vec<Vec<usize>> =
         (0..policies.len()).map(|p| (0..n).filter(|&i| cases[i].policy == p).collect()).collect();
-    let mut batch: Vec<f32> = Vec::with_capacity(n * OBS_DIM);
+    let n_pol = policies.len();
+    let mut batches: Vec<Vec<f32>> = vec![Vec::new(); n_pol];
+    let mut actives: Vec<Vec<usize>> = vec![Vec::new(); n_pol];
     let mut all_masks = vec![0u8; if options.mask { n * N_ACTIONS } else { 0 }];
-    let mut batch_masks: Vec<u8> = Vec::new();
+    let mut batch_masks: Vec<Vec<u8>> = vec![Vec::new(); n_pol];
     let masked: Vec<bool> = policies.iter().map(|p| options.mask && p.maskable()).collect();
     let mut last_obs = vec![0.0f32; n * OBS_DIM];
     let mut step = 0u32;
@@ -107,21 +110,33 @@ pub fn rollout(
             env.action_masks_into(&mut all_masks)?;
         }
         for (p, rows) in rows_of.iter().enumerate() {
-            let active: Vec<usize> = rows.iter().copied().filter(|&i| !env.is_finished(i)).collect();
-            if active.is_empty() {
-                continue;
-            }
+            let (active, batch, bm) = (&mut actives[p], &mut batches[p], &mut batch_masks[p]);
+            active.clear();
+            active.extend(rows.iter().copied().filter(|&i| !env.is_finished(i)));
             batch.clear();
-            batch_masks.clear();
-            for &i in &active {
+            bm.clear();
+            for &i in active.iter() {
                 batch.extend_from_slice(&obs[i * OBS_DIM..(i + 1) * OBS_DIM]);
                 if masked[p] {
-                    batch_masks.extend_from_slice(&all_masks[i * N_ACTIONS..(i + 1) * N_ACTIONS]);
+                    bm.extend_from_slice(&all_masks[i * N_ACTIONS..(i + 1) * N_ACTIONS]);
                 }
             }
-            let mask = masked[p].then_some(batch_masks.as_slice());
-            let (chosen, _) = policies[p].act_masked(&batch, mask, options.mode, &mut rng)?;
-            for (&i, a) in active.iter().zip(chosen) {
+        }
+        // The policies' ort calls at once (independent sessions of one
+        // intra-op thread each: inference is most of a rollout's time), then
+        // the actions chosen in policy order, so a sampler draws exactly as
+        // when the calls ran one after the other.
+        let inferred: Vec<Option<Result<Inference, PolicyError>>> = policies
+            .par_iter_mut()
+            .zip(batches.par_iter())
+            .zip(actives.par_iter())
+            .map(|((policy, batch), active)| (!active.is_empty()).then(|| policy.infer(batch)))
+            .collect();
+        for (p, inf) in inferred.into_iter().enumerate() {
+            let Some(inf) = inf else { continue };
+            let mask = masked[p].then_some(batch_masks[p].as_slice());
+            let (chosen, _) = choose(inf?, mask, options.mode, &mut rng)?;
+            for (&i, a) in actives[p].iter().zip(chosen) {
                 actions[i] = a as i64;
             }
         }
