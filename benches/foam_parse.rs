@@ -14,6 +14,9 @@ use teevtol::Grid;
 
 const N: usize = 1_000_000;
 
+mod common;
+use common::cpu_s;
+
 fn header(binary: bool) -> String {
     format!(
         "FoamFile\n{{\n    version     2.0;\n    format      {};\n    class       volVectorField;\n{}    \
@@ -60,16 +63,6 @@ fn write_case(dir: &Path, binary: bool) -> PathBuf {
     std::fs::create_dir_all(dir.join("constant")).unwrap();
     std::fs::create_dir_all(dir.join("system")).unwrap();
     p
-}
-
-/// CPU seconds (user + system, all threads) of this process so far: the
-/// machine is shared, so wall time alone says little.
-fn cpu_s() -> f64 {
-    // SAFETY: getrusage only writes the struct it is given.
-    let mut u: libc::rusage = unsafe { std::mem::zeroed() };
-    unsafe { libc::getrusage(libc::RUSAGE_SELF, &mut u) };
-    let tv = |t: libc::timeval| t.tv_sec as f64 + t.tv_usec as f64 * 1e-6;
-    tv(u.ru_utime) + tv(u.ru_stime)
 }
 
 /// (best wall s, median CPU s, output) of `n` runs.

@@ -22,18 +22,11 @@ use teevtol::flight::{load_world, BatchEnv, EnergyConfig, EnvConfig, EvalEpisode
 use teevtol::policy::{rollout, ActionMode, Case, OnnxPolicy, RolloutConfig, OBS_WIDTH};
 
 /// Values following `flag` up to the next `--flag`.
+mod common;
+use common::cpu_s;
+
 fn values_of(args: &[String], flag: &str) -> Vec<String> {
     args.iter().skip_while(|a| *a != flag).skip(1).take_while(|a| !a.starts_with("--")).cloned().collect()
-}
-
-/// CPU seconds (user + system, all threads) of this process so far: the
-/// machine is shared, so wall time alone says little.
-fn cpu_s() -> f64 {
-    // SAFETY: getrusage only writes the struct it is given.
-    let mut u: libc::rusage = unsafe { std::mem::zeroed() };
-    unsafe { libc::getrusage(libc::RUSAGE_SELF, &mut u) };
-    let tv = |t: libc::timeval| t.tv_sec as f64 + t.tv_usec as f64 * 1e-6;
-    tv(u.ru_utime) + tv(u.ru_stime)
 }
 
 /// `--eval`: rollout vs bare inference on the same observations.

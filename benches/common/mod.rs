@@ -1,14 +1,17 @@
 //! Helpers shared by the flight-stage benchmarks.
 
-/// CPU seconds this process has used (user + system, from /proc; 0 where
-/// unavailable). The machine is shared, so wall-clock throughput under load
+/// CPU seconds this process has used (user + system, all threads, from
+/// getrusage: microseconds, where /proc's ticks were 10 ms, too coarse for a
+/// 6 ms parse). The machine is shared, so wall-clock throughput under load
 /// understates the code; per-CPU-second figures show what it costs.
 pub fn cpu_s() -> f64 {
-    let Ok(stat) = std::fs::read_to_string("/proc/self/stat") else { return 0.0 };
-    let after = stat.rsplit(')').next().unwrap_or("");
-    let f: Vec<&str> = after.split_whitespace().collect();
-    let ticks = |i: usize| f.get(i).and_then(|v| v.parse::<f64>().ok()).unwrap_or(0.0);
-    (ticks(11) + ticks(12)) / 100.0
+    // SAFETY: getrusage only writes the struct it is given.
+    let mut u: libc::rusage = unsafe { std::mem::zeroed() };
+    if unsafe { libc::getrusage(libc::RUSAGE_SELF, &mut u) } != 0 {
+        return 0.0;
+    }
+    let tv = |t: libc::timeval| t.tv_sec as f64 + t.tv_usec as f64 * 1e-6;
+    tv(u.ru_utime) + tv(u.ru_stime)
 }
 
 /// CPU seconds of the calling thread (nanosecond clock): per-query CPU
