@@ -54,7 +54,8 @@ fn median(v: &mut [f64]) -> f64 {
 /// references of every field x pair (energy + lexicographic time), and what
 /// the exact Pareto front costs per pair.
 fn city_references() {
-    use teevtol::flight::{load_world, OdPair};
+    use teevtol::city::OdPair;
+    use teevtol::flight::load_world;
     use teevtol::plan::{
         astar, lexicographic_time_path, references, shortest_path, LowerBound, RefRequest, Workspace,
     };
@@ -76,11 +77,9 @@ fn city_references() {
     let aw = load_world(&winds, od, &EnergyConfig::default()).expect("shipped assets load");
     let world = &aw.world;
     let grid = world.grid();
-    let pool: Vec<OdPair> = world.pools.stages.iter().flatten().copied().collect();
+    let pool: Vec<OdPair> = world.pools.stages.iter().flatten().cloned().collect();
     let mut pairs = pool.clone();
-    pairs.extend(
-        pool.iter().take(300 - pool.len().min(300)).map(|p| OdPair { origin: p.dest, dest: p.origin }),
-    );
+    pairs.extend(pool.iter().take(300 - pool.len().min(300)).map(OdPair::reversed));
     let nf = world.scenes.len();
     println!(
         "city references: grid {:?} ({} cells), {} fields, {} pairs, {} rayon threads",
@@ -196,7 +195,7 @@ fn city_references() {
 
     // The exact front: per pair, BOA* with both reverse searches of its own
     // (pareto_front) against the API (time-to-go shared by the fields).
-    let few: Vec<OdPair> = pairs.iter().step_by(30).copied().collect();
+    let few: Vec<OdPair> = pairs.iter().step_by(30).cloned().collect();
     let (t0, c0) = (Instant::now(), cpu_s());
     let front_refs = references(world, &sample, &few, RefRequest { energy: true, time: true, pareto: true });
     let (par_s, par_cpu) = (t0.elapsed().as_secs_f64(), cpu_s() - c0);

@@ -38,12 +38,15 @@ fn eval_throughput(args: &[String]) {
     let mut policies = load();
     // Policy-major, then field, then the pools' pairs in near, mid, far order
     // (the Python side builds the same list).
-    let pairs: Vec<_> = world.pools.stages.iter().flatten().copied().collect();
+    let pairs: Vec<_> = world.pools.stages.iter().flatten().cloned().collect();
     let mut cases = Vec::new();
     for p in 0..policies.len() {
         for field in 0..world.scenes.len() {
             for pair in &pairs {
-                cases.push(Case { policy: p, episode: EvalEpisode { field, pair: *pair } });
+                cases.push(Case {
+                    policy: p,
+                    episode: EvalEpisode { field, origin: pair.origin, dest: pair.dest },
+                });
             }
         }
     }

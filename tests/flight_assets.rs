@@ -7,7 +7,7 @@ use std::process::Command;
 
 use teevtol::city::{sample_od_set, OdConfig};
 use teevtol::flight::synthetic::{synthetic_field, synthetic_solid};
-use teevtol::flight::{load_world, EnergyConfig, EnvConfig, FlightEnv, OdPair, Termination};
+use teevtol::flight::{load_world, EnergyConfig, EnvConfig, FlightEnv, Termination};
 use teevtol::plan::{shortest_path, CellGraph, Objective};
 use teevtol::wind::{write_asset, WriteOptions};
 use teevtol::Grid;
@@ -52,7 +52,7 @@ fn assets_load_into_a_world_whose_paths_replay_exactly() {
     let grid = aw.world.grid();
     let path = shortest_path(&g, Objective::Energy, grid.index(e.origin), grid.index(e.dest)).unwrap();
     let mut env = FlightEnv::new(aw.world.clone(), &EnvConfig { max_steps: 10_000, ..Default::default() }, 0);
-    env.reset_to(1, OdPair { origin: e.origin, dest: e.dest }).unwrap();
+    env.reset_to(1, e.origin, e.dest).unwrap();
     let mut info = None;
     for &a in &path.actions {
         info = env.step(a as i64).unwrap().info;

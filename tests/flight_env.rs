@@ -3,9 +3,10 @@
 
 use std::sync::Arc;
 
+use teevtol::city::{OdClass, OdPair};
 use teevtol::flight::synthetic::{scene_of, synthetic_world, SyntheticSpec};
 use teevtol::flight::{
-    action_index, BatchEnv, EnergyConfig, EnvConfig, EvalEpisode, FlightEnv, OdPair, OdPools, StepBuffers,
+    action_index, obs, BatchEnv, EnergyConfig, EnvConfig, EvalEpisode, FlightEnv, OdPools, StepBuffers,
     Termination, Transition, World, OBS_DIM, STAY_ACTION,
 };
 use teevtol::wind::WindField;
@@ -17,7 +18,8 @@ fn tiny_world(energy: EnergyConfig) -> Arc<World> {
     let mut solid = vec![0u8; grid.n_cells()];
     solid[grid.index([3, 1, 1])] = 1;
     let field = WindField::uniform(grid, solid, [2.0, 0.0, 0.0]);
-    let pools = OdPools { stages: [vec![OdPair { origin: [0, 1, 1], dest: [2, 1, 1] }], vec![], vec![]] };
+    let pair = OdPair::on_grid(&grid, "pool-near-000".into(), OdClass::Near, [0, 1, 1], [2, 1, 1]);
+    let pools = OdPools { stages: [vec![pair], vec![], vec![]] };
     World::new(vec![scene_of(&field)], &energy, pools).unwrap()
 }
 
@@ -31,11 +33,14 @@ fn success_reward_and_observation_layout() {
     let cfg = EnvConfig::default();
     let mut env = FlightEnv::new(world.clone(), &cfg, 7);
     let obs = env.observation();
-    assert_eq!(&obs[0..6], &[0.0, 1.0, 1.0, 2.0, 1.0, 1.0]);
+    assert_eq!(&obs[obs::CELL], &[0.0, 1.0, 1.0]);
+    assert_eq!(&obs[obs::DEST], &[2.0, 1.0, 1.0]);
     // Obstacles: +x: solid at i=3 → (3 − 0.5)·10; −x: the boundary 5 m away.
-    assert_eq!(&obs[6..12], &[25.0, 5.0, 25.0, 15.0, 25.0, 15.0]);
-    assert_eq!(&obs[12..18], &[5.0, 15.0, 15.0, 2.0, 0.0, 0.0]);
-    assert_eq!(&obs[18..22], &[1.0, 0.0, 0.0, 0.0]);
+    assert_eq!(&obs[obs::OBSTACLE], &[25.0, 5.0, 25.0, 15.0, 25.0, 15.0]);
+    assert_eq!(&obs[obs::POSITION], &[5.0, 15.0, 15.0]);
+    assert_eq!(&obs[obs::WIND], &[2.0, 0.0, 0.0]);
+    assert_eq!(obs[obs::ENERGY_REMAINING], 1.0);
+    assert_eq!(&obs[obs::ENERGY_HISTORY], &[0.0, 0.0, 0.0]);
     let t = run(&mut env, &[[1, 0, 0], [1, 0, 0]]);
     let c = world.model.move_cost(action_index([1, 0, 0]), [2.0, 0.0, 0.0], [2.0, 0.0, 0.0]);
     let step_r = -3.5 * c.energy_j * 1e-3 - 1.25 * c.time_s - 0.04 * -10.0;
@@ -47,8 +52,8 @@ fn success_reward_and_observation_layout() {
     assert_eq!(info.steps, 2);
     assert_eq!(info.energy_j, c.energy_j + c.energy_j);
     assert_eq!(info.path_m, 20.0);
-    assert_eq!(t[1].obs[19], (c.energy_j * 1e-3) as f32);
-    assert_eq!(t[1].obs[20], (c.energy_j * 1e-3) as f32);
+    let history = &t[1].obs[obs::ENERGY_HISTORY];
+    assert_eq!(history[..2], [(c.energy_j * 1e-3) as f32; 2], "newest first: E_t, E_t-1");
     assert!(env.step(0).is_err(), "stepping a finished episode is an error");
     assert!(env.step(27).is_err());
 }
@@ -63,10 +68,10 @@ fn every_failure_cause() {
     assert_eq!(t[0].reward, -100.0);
     assert!(t[0].terminated);
 
-    env.reset_to(0, OdPair { origin: [2, 1, 1], dest: [0, 1, 1] }).unwrap();
+    env.reset_to(0, [2, 1, 1], [0, 1, 1]).unwrap();
     let t = run(&mut env, &[[1, 0, 0]]);
     assert_eq!(t[0].info.unwrap().cause, Termination::Collision);
-    assert_eq!(t[0].obs[0], 2.0, "a failed move leaves the aircraft where it was");
+    assert_eq!(t[0].obs[obs::CELL.start], 2.0, "a failed move leaves the aircraft where it was");
 
     let short = EnvConfig { max_steps: 3, ..EnvConfig::default() };
     let mut env = FlightEnv::new(world.clone(), &short, 1);
@@ -80,7 +85,7 @@ fn every_failure_cause() {
     let mut env = FlightEnv::new(world, &cfg, 1);
     let t = run(&mut env, &[[0, 0, 1], [0, 0, 1]]);
     assert_eq!(t[1].info.unwrap().cause, Termination::BatteryDepleted);
-    assert_eq!(t[1].obs[18], 0.0);
+    assert_eq!(t[1].obs[obs::ENERGY_REMAINING], 0.0);
 }
 
 #[test]
@@ -110,12 +115,14 @@ fn same_seed_same_episodes_and_batch_matches_single() {
     let mut batch = BatchEnv::new(world.clone(), &cfg, 1, 11).unwrap();
     let mut buf = StepBuffers::new(1);
     batch.reset(Some(11), &mut buf.obs).unwrap();
-    let (o, d) = ([buf.obs[0], buf.obs[1], buf.obs[2]], [buf.obs[3], buf.obs[4], buf.obs[5]]);
-    let pair = OdPair { origin: o.map(|x| x as usize), dest: d.map(|x| x as usize) };
-    let field =
-        (0..2).find(|&f| world.scenes[f].wind_at(world.grid().index(pair.origin))[0] == buf.obs[15]).unwrap();
+    let cells =
+        |r: std::ops::Range<usize>| -> [usize; 3] { std::array::from_fn(|a| buf.obs[r.start + a] as usize) };
+    let (origin, dest) = (cells(obs::CELL), cells(obs::DEST));
+    let field = (0..2)
+        .find(|&f| world.scenes[f].wind_at(world.grid().index(origin))[0] == buf.obs[obs::WIND.start])
+        .unwrap();
     let mut single = FlightEnv::new(world.clone(), &cfg, 0);
-    let first = single.reset_to(field, pair).unwrap();
+    let first = single.reset_to(field, origin, dest).unwrap();
     assert_eq!(&first[..], &buf.obs[..OBS_DIM]);
     for t in 0..10u32 {
         let a = (t * 11 + 4) % 27;
@@ -165,8 +172,8 @@ fn evaluation_mode_records_paths_and_freezes_finished_envs() {
     let world = tiny_world(EnergyConfig::default());
     let cfg = EnvConfig::default();
     let cases = [
-        EvalEpisode { field: 0, pair: OdPair { origin: [0, 1, 1], dest: [2, 1, 1] } },
-        EvalEpisode { field: 0, pair: OdPair { origin: [0, 0, 0], dest: [0, 0, 2] } },
+        EvalEpisode { field: 0, origin: [0, 1, 1], dest: [2, 1, 1] },
+        EvalEpisode { field: 0, origin: [0, 0, 0], dest: [0, 0, 2] },
     ];
     let mut env = BatchEnv::evaluation(world.clone(), &cfg, &cases).unwrap();
     let mut buf = StepBuffers::new(2);
@@ -185,6 +192,6 @@ fn evaluation_mode_records_paths_and_freezes_finished_envs() {
     let p1 = env.path(1).unwrap();
     assert_eq!(p1.cells, vec![[0, 0, 0], [0, 0, 0], [0, 0, 1], [0, 0, 2]]);
     assert_eq!(p1.time_s[0], 10.0 / 15.0);
-    let bad = [EvalEpisode { field: 0, pair: OdPair { origin: [3, 1, 1], dest: [0, 0, 0] } }];
+    let bad = [EvalEpisode { field: 0, origin: [3, 1, 1], dest: [0, 0, 0] }];
     assert!(BatchEnv::evaluation(world, &cfg, &bad).unwrap_err().to_string().contains("solid"));
 }

@@ -5,10 +5,10 @@
 
 use std::sync::Arc;
 
+use teevtol::city::OdPair;
 use teevtol::flight::synthetic::{synthetic_world, SyntheticSpec};
 use teevtol::flight::{
-    AirspeedLimit, EnergyConfig, EnvConfig, FlightConfig, FlightEnv, OdPair, Termination, World,
-    ACTION_OFFSETS,
+    AirspeedLimit, EnergyConfig, EnvConfig, FlightConfig, FlightEnv, Termination, World, ACTION_OFFSETS,
 };
 use teevtol::plan::{
     astar, dijkstra, lexicographic_time_path, pareto_front, references, shortest_path, CellGraph, LowerBound,
@@ -30,14 +30,14 @@ fn windy(limit: AirspeedLimit) -> Arc<World> {
 }
 
 fn pairs(world: &World) -> Vec<OdPair> {
-    world.pools.stages.iter().flatten().copied().collect()
+    world.pools.stages.iter().flatten().cloned().collect()
 }
 
 /// Replays a planned path through the env: (cause, energy, capped moves).
 fn replay(world: &Arc<World>, field: usize, path: &PlannedPath) -> (Termination, f64, u32) {
     let mut env = FlightEnv::new(world.clone(), &EnvConfig { max_steps: 100_000, ..Default::default() }, 0);
     let cells = &path.record.cells;
-    env.reset_to(field, OdPair { origin: cells[0], dest: *cells.last().unwrap() }).unwrap();
+    env.reset_to(field, cells[0], *cells.last().unwrap()).unwrap();
     let mut info = None;
     for &a in &path.actions {
         info = env.step(a as i64).unwrap().info;
@@ -121,7 +121,7 @@ fn infeasible_moves_are_never_planned_and_end_the_episode() {
             let dest = pairs(&world).iter().map(|p| p.dest).find(|&d| d != c && d != to).unwrap();
             assert!(!scene.is_solid(grid.index(to)));
             let mut env = FlightEnv::new(world.clone(), &EnvConfig::default(), 0);
-            env.reset_to(field, OdPair { origin: c, dest }).unwrap();
+            env.reset_to(field, c, dest).unwrap();
             let t = env.step(a as i64).unwrap();
             let info = t.info.expect("the forbidden move ends the episode");
             assert_eq!(info.cause, Termination::AirspeedLimit);

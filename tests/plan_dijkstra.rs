@@ -6,7 +6,7 @@
 use std::sync::Arc;
 
 use teevtol::flight::synthetic::{scene_of, synthetic_field, synthetic_world, SyntheticSpec};
-use teevtol::flight::{EnergyConfig, EnergyMode, EnvConfig, FlightEnv, OdPair, OdPools, Termination, World};
+use teevtol::flight::{EnergyConfig, EnergyMode, EnvConfig, FlightEnv, OdPools, Termination, World};
 use teevtol::plan::{
     astar, dijkstra, lexicographic_time_path, lexicographic_time_path_with, pareto_front, shortest_path,
     CellGraph, LowerBound, Objective, PlannedPath, TimeToGo, Workspace, TIME_EPS_S,
@@ -152,7 +152,7 @@ fn replay(world: &Arc<World>, field: usize, path: &PlannedPath) -> (f64, f64, Te
     let cfg = EnvConfig { max_steps: 100_000, ..EnvConfig::default() };
     let mut env = FlightEnv::new(world.clone(), &cfg, 0);
     let cells = &path.record.cells;
-    env.reset_to(field, OdPair { origin: cells[0], dest: *cells.last().unwrap() }).unwrap();
+    env.reset_to(field, cells[0], *cells.last().unwrap()).unwrap();
     let mut last = None;
     for &a in &path.actions {
         let t = env.step(a as i64).unwrap();

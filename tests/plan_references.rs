@@ -3,8 +3,9 @@
 //! (reverse search) or not (A*), the time objective independent of the
 //! wind, and the Pareto fronts identical to per-pair BOA*.
 
+use teevtol::city::OdPair;
 use teevtol::flight::synthetic::{synthetic_world, SyntheticSpec};
-use teevtol::flight::{EnergyConfig, EnergyMode, OdPair};
+use teevtol::flight::{EnergyConfig, EnergyMode};
 use teevtol::plan::{
     dijkstra, lexicographic_time_path, pareto_front, references, CellGraph, Objective, RefRequest,
     REVERSE_MIN_ORIGINS,
@@ -25,13 +26,13 @@ fn spec() -> SyntheticSpec {
 /// Pool pairs plus one destination shared by enough origins to take the
 /// reverse-search route.
 fn pairs(world: &teevtol::flight::World) -> Vec<OdPair> {
-    let mut pairs: Vec<OdPair> = world.pools.stages.iter().flatten().copied().collect();
+    let mut pairs: Vec<OdPair> = world.pools.stages.iter().flatten().cloned().collect();
     let shared = pairs[0].dest;
     let extra: Vec<OdPair> = pairs
         .iter()
         .skip(1)
         .take(REVERSE_MIN_ORIGINS + 1)
-        .map(|p| OdPair { origin: p.origin, dest: shared })
+        .map(|p| OdPair { dest: shared, ..p.clone() })
         .collect();
     pairs.extend(extra);
     pairs

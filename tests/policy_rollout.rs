@@ -21,7 +21,10 @@ fn setup() -> (std::sync::Arc<teevtol::flight::World>, Vec<Case>) {
         for field in 0..2 {
             for stage in &world.pools.stages {
                 for pair in stage.iter().take(2) {
-                    cases.push(Case { policy, episode: EvalEpisode { field, pair: *pair } });
+                    cases.push(Case {
+                        policy,
+                        episode: EvalEpisode { field, origin: pair.origin, dest: pair.dest },
+                    });
                 }
             }
         }
@@ -44,7 +47,8 @@ fn batched_rollout_equals_single_env_rollout() {
     for o in &out {
         assert_ne!(o.cause, Termination::Running);
         let mut env = FlightEnv::new(world.clone(), &config, 0);
-        let mut obs = env.reset_to(o.case.episode.field, o.case.episode.pair).unwrap();
+        let e = o.case.episode;
+        let mut obs = env.reset_to(e.field, e.origin, e.dest).unwrap();
         loop {
             let a = policies[o.case.policy].act(&obs, ActionMode::Greedy, &mut rng).unwrap()[0];
             let t = env.step(a as i64).unwrap();
@@ -112,9 +116,10 @@ fn masked_rollout_takes_the_best_legal_action_and_never_an_illegal_one() {
         assert!(o.masked);
         // Replay with the mask computed here, from the scene, cell by cell.
         let mut env = FlightEnv::new(world.clone(), &config, 0);
-        let mut obs = env.reset_to(o.case.episode.field, o.case.episode.pair).unwrap();
+        let e = o.case.episode;
+        let mut obs = env.reset_to(e.field, e.origin, e.dest).unwrap();
         let scene = &world.scenes[o.case.episode.field];
-        let mut cell = o.case.episode.pair.origin;
+        let mut cell = o.case.episode.origin;
         loop {
             let logits = policies[o.case.policy].infer(&obs).unwrap().logits.unwrap();
             let bits = legal_action_mask(scene, cell);

@@ -73,8 +73,9 @@ pub use height::{
 };
 pub use mesh::{box_object, Aabb, CityMesh, MeshObject, RepairLog, MAX_EXTENT_M, MIN_EXTENT_M};
 pub use od::{
-    area_of, areas, cell_distance_m, free_components, sample_od_set, Area, DistanceBounds, EvalPair, OdClass,
-    OdConfig, OdPair, OdSet, Pools, Population, AREAS_LONG, AREAS_SHORT, OD_SCHEMA,
+    area_of, areas, cell_distance_m, free_components, pair_name, sample_od_set, Area, DistanceBounds,
+    OdClass, OdConfig, OdPair, OdSet, Pools, Population, AREAS_LONG, AREAS_SHORT, OD_SCHEMA, POOL_PREFIX,
+    POPULATION_PREFIX,
 };
 pub use osm::{read_buildings, BuildingKind, DroppedBuilding, OsmBuilding, OsmBuildings, OsmCounts};
 pub use voxel::{

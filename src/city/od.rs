@@ -41,19 +41,35 @@ pub enum OdClass {
 
 impl OdClass {
     pub const ALL: [OdClass; 3] = [OdClass::Near, OdClass::Mid, OdClass::Far];
+
+    /// The class as the OD file spells it (`near`, `mid`, `far`).
+    pub const fn name(self) -> &'static str {
+        match self {
+            OdClass::Near => "near",
+            OdClass::Mid => "mid",
+            OdClass::Far => "far",
+        }
+    }
 }
 
+/// Name prefix of the training pool pairs (`pool-near-007`).
+pub const POOL_PREFIX: &str = "pool";
+/// Name prefix of the evaluation population's pairs (`pop-far-042`).
+pub const POPULATION_PREFIX: &str = "pop";
+
+/// The name of pair `i` of `class` in a group (`pool-near-007`): the one
+/// naming rule of pool and population pairs.
+pub fn pair_name(prefix: &str, class: OdClass, i: usize) -> String {
+    format!("{prefix}-{}-{i:03}", class.name())
+}
+
+/// THE origin–destination pair of the crate: two free cells `[i, j, k]`,
+/// their distance class and a name. OD1-3 carry their names in the file;
+/// pool and population pairs are named on load by group, class and index
+/// within the class (`pool-near-007`, `pop-far-042`), the names `teevtol
+/// eval --pair` takes. The flight environment takes only the two cells.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct OdPair {
-    pub origin: [usize; 3],
-    pub dest: [usize; 3],
-    pub distance_m: f64,
-    pub origin_area: usize,
-    pub dest_area: usize,
-}
-
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct EvalPair {
     pub name: String,
     pub class: OdClass,
     pub origin: [usize; 3],
@@ -61,6 +77,64 @@ pub struct EvalPair {
     pub distance_m: f64,
     pub origin_area: usize,
     pub dest_area: usize,
+}
+
+impl OdPair {
+    /// A pair of `grid` with its distance and areas computed from the grid
+    /// (synthetic worlds and tests; OD files carry them).
+    pub fn on_grid(
+        grid: &Grid,
+        name: String,
+        class: OdClass,
+        origin: [usize; 3],
+        dest: [usize; 3],
+    ) -> OdPair {
+        let areas = areas(grid);
+        OdPair {
+            name,
+            class,
+            origin,
+            dest,
+            distance_m: cell_distance_m(grid, origin, dest),
+            origin_area: area_of(&areas, origin[0], origin[1]),
+            dest_area: area_of(&areas, dest[0], dest[1]),
+        }
+    }
+
+    /// The same two cells flown the other way (`<name>-rev`).
+    pub fn reversed(&self) -> OdPair {
+        OdPair {
+            name: format!("{}-rev", self.name),
+            origin: self.dest,
+            dest: self.origin,
+            origin_area: self.dest_area,
+            dest_area: self.origin_area,
+            ..self.clone()
+        }
+    }
+}
+
+/// A pool or population pair as the OD file stores it: the class is the
+/// list it is in and the name follows from its place there.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+struct PairRecord {
+    origin: [usize; 3],
+    dest: [usize; 3],
+    distance_m: f64,
+    origin_area: usize,
+    dest_area: usize,
+}
+
+impl From<&OdPair> for PairRecord {
+    fn from(p: &OdPair) -> Self {
+        PairRecord {
+            origin: p.origin,
+            dest: p.dest,
+            distance_m: p.distance_m,
+            origin_area: p.origin_area,
+            dest_area: p.dest_area,
+        }
+    }
 }
 
 /// Straight-line distance bounds of each class, `[lo, hi)` metres between
@@ -89,11 +163,57 @@ impl DistanceBounds {
     }
 }
 
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+/// Pairs by class. Every pair's `class` is the list it is in.
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct Pools {
     pub near: Vec<OdPair>,
     pub mid: Vec<OdPair>,
     pub far: Vec<OdPair>,
+}
+
+/// [`Pools`] as the OD file stores them.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+struct PoolsRecord {
+    near: Vec<PairRecord>,
+    mid: Vec<PairRecord>,
+    far: Vec<PairRecord>,
+}
+
+impl PoolsRecord {
+    fn of(&self, class: OdClass) -> &[PairRecord] {
+        match class {
+            OdClass::Near => &self.near,
+            OdClass::Mid => &self.mid,
+            OdClass::Far => &self.far,
+        }
+    }
+
+    fn from_pools(p: &Pools) -> Self {
+        let rec = |v: &[OdPair]| v.iter().map(PairRecord::from).collect();
+        PoolsRecord { near: rec(&p.near), mid: rec(&p.mid), far: rec(&p.far) }
+    }
+
+    /// The pools, every pair named `<prefix>-<class>-<index within the class>`.
+    fn into_pools(self, prefix: &str) -> Pools {
+        let mut pools = Pools::default();
+        for class in OdClass::ALL {
+            let pairs = self
+                .of(class)
+                .iter()
+                .map(|r| OdPair {
+                    name: String::new(),
+                    class,
+                    origin: r.origin,
+                    dest: r.dest,
+                    distance_m: r.distance_m,
+                    origin_area: r.origin_area,
+                    dest_area: r.dest_area,
+                })
+                .collect();
+            pools.set_named(prefix, class, pairs);
+        }
+        pools
+    }
 }
 
 impl Pools {
@@ -105,7 +225,12 @@ impl Pools {
         }
     }
 
-    fn set(&mut self, class: OdClass, pairs: Vec<OdPair>) {
+    /// Sets the pairs of `class`, naming them by [`pair_name`].
+    fn set_named(&mut self, prefix: &str, class: OdClass, mut pairs: Vec<OdPair>) {
+        for (i, p) in pairs.iter_mut().enumerate() {
+            p.class = class;
+            p.name = pair_name(prefix, class, i);
+        }
         match class {
             OdClass::Near => self.near = pairs,
             OdClass::Mid => self.mid = pairs,
@@ -121,15 +246,24 @@ impl Pools {
 
 /// The evaluation population: fresh pairs per class, drawn from their own
 /// seed, sharing no cell with a pool pair or OD1-3 (so no pair either).
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct Population {
     pub seed: u64,
-    #[serde(flatten)]
     pub pairs: Pools,
 }
 
-/// The shipped OD asset (`assets/od/<city>.json`).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+struct PopulationRecord {
+    seed: u64,
+    #[serde(flatten)]
+    pairs: PoolsRecord,
+}
+
+/// The shipped OD asset (`assets/od/<city>.json`). Read and written through
+/// its file form, which stores pool and population pairs without the class
+/// and name they get here.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(from = "OdSetRecord", into = "OdSetRecord")]
 pub struct OdSet {
     pub schema: String,
     pub city: String,
@@ -140,10 +274,65 @@ pub struct OdSet {
     pub altitude_m: [f64; 2],
     pub areas: Vec<Area>,
     pub pools: Pools,
-    pub eval: Vec<EvalPair>,
+    /// The paper's evaluation pairs OD1-3.
+    pub eval: Vec<OdPair>,
     /// Absent in sets written before the population existed.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub population: Option<Population>,
+}
+
+/// [`OdSet`] as the file stores it (field order = the file's key order).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+struct OdSetRecord {
+    schema: String,
+    city: String,
+    grid: Grid,
+    seed: u64,
+    bounds_m: DistanceBounds,
+    altitude_m: [f64; 2],
+    areas: Vec<Area>,
+    pools: PoolsRecord,
+    eval: Vec<OdPair>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    population: Option<PopulationRecord>,
+}
+
+impl From<OdSetRecord> for OdSet {
+    fn from(r: OdSetRecord) -> Self {
+        OdSet {
+            schema: r.schema,
+            city: r.city,
+            grid: r.grid,
+            seed: r.seed,
+            bounds_m: r.bounds_m,
+            altitude_m: r.altitude_m,
+            areas: r.areas,
+            pools: r.pools.into_pools(POOL_PREFIX),
+            eval: r.eval,
+            population: r
+                .population
+                .map(|p| Population { seed: p.seed, pairs: p.pairs.into_pools(POPULATION_PREFIX) }),
+        }
+    }
+}
+
+impl From<OdSet> for OdSetRecord {
+    fn from(s: OdSet) -> Self {
+        OdSetRecord {
+            pools: PoolsRecord::from_pools(&s.pools),
+            population: s
+                .population
+                .as_ref()
+                .map(|p| PopulationRecord { seed: p.seed, pairs: PoolsRecord::from_pools(&p.pairs) }),
+            schema: s.schema,
+            city: s.city,
+            grid: s.grid,
+            seed: s.seed,
+            bounds_m: s.bounds_m,
+            altitude_m: s.altitude_m,
+            areas: s.areas,
+            eval: s.eval,
+        }
+    }
 }
 
 /// How OD sets are drawn. Defaults: near [150, 400) m, mid [400, 800) m,
@@ -299,6 +488,7 @@ impl<'a> Band<'a> {
     fn draw(
         &self,
         rng: &mut ChaCha8Rng,
+        class: OdClass,
         [lo, hi]: [f64; 2],
         want: usize,
         excluded: &HashSet<[usize; 3]>,
@@ -336,6 +526,9 @@ impl<'a> Band<'a> {
             turn += 1;
             misses_here = 0;
             found.push(OdPair {
+                // Named once the class's list is complete (`Pools::set_named`).
+                name: String::new(),
+                class,
                 origin: oc,
                 dest: dc,
                 distance_m: dist,
@@ -383,7 +576,8 @@ pub fn sample_od_set(city: &str, grid: &Grid, solid: &[u8], cfg: &OdConfig) -> R
     let mut pools = Pools::default();
     let mut eval = Vec::new();
     for (n, class) in OdClass::ALL.into_iter().enumerate() {
-        let (mut found, tries) = band.draw(&mut rng, bounds.of(class), cfg.pool_size + 1, &HashSet::new());
+        let (mut found, tries) =
+            band.draw(&mut rng, class, bounds.of(class), cfg.pool_size + 1, &HashSet::new());
         if found.is_empty() {
             return Err(no_pair(class, "pool", tries));
         }
@@ -391,17 +585,9 @@ pub fn sample_od_set(city: &str, grid: &Grid, solid: &[u8], cfg: &OdConfig) -> R
         order.sort_by(|&a, &b| found[a].distance_m.total_cmp(&found[b].distance_m));
         let median = order[order.len() / 2];
         let e = found.remove(median);
-        eval.push(EvalPair {
-            name: format!("OD{}", n + 1),
-            class,
-            origin: e.origin,
-            dest: e.dest,
-            distance_m: e.distance_m,
-            origin_area: e.origin_area,
-            dest_area: e.dest_area,
-        });
+        eval.push(OdPair { name: format!("OD{}", n + 1), ..e });
         found.truncate(cfg.pool_size);
-        pools.set(class, found);
+        pools.set_named(POOL_PREFIX, class, found);
     }
 
     let mut set = OdSet {
@@ -421,11 +607,12 @@ pub fn sample_od_set(city: &str, grid: &Grid, solid: &[u8], cfg: &OdConfig) -> R
         let mut rng = ChaCha8Rng::seed_from_u64(cfg.population_seed);
         let mut pairs = Pools::default();
         for class in OdClass::ALL {
-            let (found, tries) = band.draw(&mut rng, set.bounds_m.of(class), cfg.population_size, &excluded);
+            let (found, tries) =
+                band.draw(&mut rng, class, set.bounds_m.of(class), cfg.population_size, &excluded);
             if found.is_empty() {
                 return Err(no_pair(class, "population", tries));
             }
-            pairs.set(class, found);
+            pairs.set_named(POPULATION_PREFIX, class, found);
         }
         set.population = Some(Population { seed: cfg.population_seed, pairs });
     }
@@ -507,7 +694,7 @@ impl OdSet {
         write_atomic(path, text.as_bytes()).map_err(|e| CityError::io(path, e))
     }
 
-    pub fn eval_pair(&self, name: &str) -> Option<&EvalPair> {
+    pub fn eval_pair(&self, name: &str) -> Option<&OdPair> {
         self.eval.iter().find(|e| e.name == name)
     }
 
@@ -587,6 +774,42 @@ mod tests {
     }
 
     #[test]
+    fn pairs_are_named_by_group_class_and_index_and_the_names_survive_a_round_trip() {
+        let cfg = OdConfig { pool_size: 8, population_size: 5, ..OdConfig::default() };
+        let (_, set) = small_set(&cfg);
+        assert_eq!(set.pools.mid[3].name, "pool-mid-003");
+        assert_eq!(set.population.as_ref().unwrap().pairs.far[4].name, "pop-far-004");
+        assert_eq!(set.eval.iter().map(|e| e.name.as_str()).collect::<Vec<_>>(), ["OD1", "OD2", "OD3"]);
+        for (class, p) in set.pools.iter().chain(set.population.as_ref().unwrap().pairs.iter()) {
+            assert_eq!(p.class, class, "{p:?}");
+        }
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("od.json");
+        set.save(&path).unwrap();
+        let text = std::fs::read_to_string(&path).unwrap();
+        // The file keeps its form: pool and population pairs carry no name or class.
+        let raw: serde_json::Value = serde_json::from_str(&text).unwrap();
+        assert!(
+            raw["pools"]["near"][0].get("name").is_none() && raw["pools"]["near"][0].get("class").is_none()
+        );
+        assert_eq!(raw["eval"][0]["name"], "OD1");
+        let back = OdSet::load(&path).unwrap();
+        let names = |s: &OdSet| s.pools.iter().map(|(_, p)| p.name.clone()).collect::<Vec<_>>();
+        assert_eq!(names(&back), names(&set));
+        let pop_names = |s: &OdSet| {
+            s.population.as_ref().unwrap().pairs.iter().map(|(_, p)| p.name.clone()).collect::<Vec<_>>()
+        };
+        assert_eq!(pop_names(&back), pop_names(&set));
+        // Saved again, the file has the same form (no name or class written into pools).
+        back.save(&path).unwrap();
+        let again: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+        let keys = |v: &serde_json::Value| v.as_object().unwrap().keys().cloned().collect::<Vec<_>>();
+        assert_eq!(keys(&again["pools"]["mid"][0]), keys(&raw["pools"]["mid"][0]));
+        assert_eq!(keys(&again["population"]["far"][0]), keys(&raw["population"]["far"][0]));
+    }
+
+    #[test]
     fn load_refuses_same_cell_pairs_and_a_population_pair_that_is_a_pool_pair() {
         let cfg = OdConfig { pool_size: 8, population_size: 5, ..OdConfig::default() };
         let (_, set) = small_set(&cfg);
@@ -604,8 +827,7 @@ mod tests {
         let mut overlap = set.clone();
         let pool = overlap.pools.mid[3].clone();
         // Reversed: the same two cells flown the other way is the same pair.
-        overlap.population.as_mut().unwrap().pairs.mid[0] =
-            OdPair { origin: pool.dest, dest: pool.origin, ..pool };
+        overlap.population.as_mut().unwrap().pairs.mid[0] = pool.reversed();
         overlap.save(&path).unwrap();
         let e = OdSet::load(&path).unwrap_err().to_string();
         assert!(e.contains("population Mid pair") && e.contains("disjoint"), "{e}");

@@ -20,7 +20,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 use serde_json::json;
 use teevtol::city::OdSet;
-use teevtol::flight::{pools_of, OdPair, Scene, World};
+use teevtol::flight::{pools_of, Scene, World};
 use teevtol::plan::{
     lexicographic_time_path, pareto_front, path_json, shortest_path, CellGraph, Objective, PlannedPath,
 };
@@ -137,11 +137,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 .with_context(|| format!("building the world of {}", path.display()))?;
             // A pair cell inside a building is named as solid, not as unreachable.
             for p in &pairs {
-                world
-                    .check_pair(&OdPair { origin: p.origin, dest: p.dest }, &format!("eval pair {}", p.name))
-                    .with_context(|| {
-                        format!("{} of the OD set {} in {}", p.name, args.od.display(), path.display())
-                    })?;
+                world.check_pair(p.origin, p.dest, &format!("eval pair {}", p.name)).with_context(|| {
+                    format!("{} of the OD set {} in {}", p.name, args.od.display(), path.display())
+                })?;
             }
             let sha = sha256_file(path).with_context(|| format!("hashing {}", path.display()))?;
             Ok((name, world, path.display().to_string(), sha))
@@ -207,7 +205,7 @@ fn plan_case(
     world: &World,
     graph: &CellGraph<'_>,
     field: &str,
-    p: &teevtol::city::EvalPair,
+    p: &teevtol::city::OdPair,
     pareto: bool,
 ) -> anyhow::Result<CaseResult> {
     let t0 = Instant::now();

@@ -12,8 +12,8 @@ use std::time::Instant;
 
 use anyhow::{bail, Context};
 use indicatif::{ProgressBar, ProgressStyle};
-use teevtol::city::EvalPair;
-use teevtol::flight::{action_offset, load_world_with, obs, EvalEpisode, FlightConfig, LoadOptions, OdPair};
+use teevtol::city::OdPair;
+use teevtol::flight::{action_offset, load_world_with, obs, EvalEpisode, FlightConfig, LoadOptions};
 use teevtol::policy::{rollout, ActionMode, Case, OnnxPolicy, Outcome, RolloutConfig};
 use teevtol::report::{Crash, EvalRow, EvalRun, Reference, EVAL_SCHEMA};
 
@@ -188,7 +188,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         &LoadOptions { allow_unconverged: args.allow_unconverged },
     )
     .context("loading the wind assets and the OD set")?;
-    let pairs: Vec<EvalPair> =
+    let pairs: Vec<OdPair> =
         world_io::select_pairs(&aw.od, &args.od, args.pair_set, &args.pairs, args.sample_pairs, args.seed)?;
     let world = aw.world.clone();
     let field_names: Vec<String> = world.scenes.iter().map(|s| s.name.clone()).collect();
@@ -204,7 +204,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 case_pair.push(k);
                 cases.push(Case {
                     policy: p,
-                    episode: EvalEpisode { field: f, pair: OdPair { origin: pair.origin, dest: pair.dest } },
+                    episode: EvalEpisode { field: f, origin: pair.origin, dest: pair.dest },
                 });
             }
         }

@@ -8,8 +8,8 @@ use std::path::{Path, PathBuf};
 use anyhow::{bail, Context};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use teevtol::city::{EvalPair, OdClass, OdPair, OdSet};
-use teevtol::flight::{OdPair as FlightPair, World};
+use teevtol::city::{OdPair, OdSet};
+use teevtol::flight::World;
 use teevtol::foam::Condition;
 use teevtol::plan::{self, PlannedPath, RefRequest};
 use teevtol::report::Reference;
@@ -36,27 +36,7 @@ impl PairSet {
     }
 }
 
-fn class_name(c: OdClass) -> &'static str {
-    match c {
-        OdClass::Near => "near",
-        OdClass::Mid => "mid",
-        OdClass::Far => "far",
-    }
-}
-
-fn named(prefix: &str, class: OdClass, i: usize, p: &OdPair) -> EvalPair {
-    EvalPair {
-        name: format!("{prefix}-{}-{i:03}", class_name(class)),
-        class,
-        origin: p.origin,
-        dest: p.dest,
-        distance_m: p.distance_m,
-        origin_area: p.origin_area,
-        dest_area: p.dest_area,
-    }
-}
-
-/// The pairs of `set`, named (`OD1`, `pool-near-007`, `pop-far-042`),
+/// The pairs of `set` (named by the OD set: `OD1`, `pool-near-007`, `pop-far-042`),
 /// restricted to `names` when given, then (`sample = Some(n)`) n of them
 /// drawn without replacement with `seed`, in their original order.
 ///
@@ -69,15 +49,10 @@ pub fn select_pairs(
     names: &[String],
     sample: Option<usize>,
     seed: u64,
-) -> anyhow::Result<Vec<EvalPair>> {
-    let all: Vec<EvalPair> = match set {
+) -> anyhow::Result<Vec<OdPair>> {
+    let all: Vec<OdPair> = match set {
         PairSet::Eval => od.eval.clone(),
-        PairSet::Pools => od
-            .pools
-            .iter()
-            .enumerate()
-            .map(|(i, (c, p))| named("pool", c, i - first_of(&od.pools, c), p))
-            .collect(),
+        PairSet::Pools => od.pools.iter().map(|(_, p)| p.clone()).collect(),
         PairSet::Population => {
             let Some(pop) = &od.population else {
                 bail!(
@@ -86,11 +61,7 @@ pub fn select_pairs(
                     od_path.display()
                 );
             };
-            pop.pairs
-                .iter()
-                .enumerate()
-                .map(|(i, (c, p))| named("pop", c, i - first_of(&pop.pairs, c), p))
-                .collect()
+            pop.pairs.iter().map(|(_, p)| p.clone()).collect()
         }
     };
     let mut chosen = if names.is_empty() {
@@ -125,11 +96,6 @@ pub fn select_pairs(
         bail!("{}: no {} pairs", od_path.display(), set.name());
     }
     Ok(chosen)
-}
-
-/// Flat index of the first pair of `class` in [`teevtol::city::Pools::iter`] order.
-fn first_of(p: &teevtol::city::Pools, class: OdClass) -> usize {
-    OdClass::ALL.iter().take_while(|&&c| c != class).map(|&c| p.of(c).len()).sum()
 }
 
 /// Whether a field's condition is one of the paper's 20 (4-20 m/s by 4,
@@ -171,7 +137,7 @@ pub fn resolve_winds(args: &[String], dir: &Path) -> anyhow::Result<Vec<PathBuf>
 /// lexicographic time optimum (least energy among the time-optimal paths)
 /// and, for the pairs where `pareto(k)`, the exact Pareto front. Indexed
 /// `[field][pair]`.
-pub fn references(world: &World, pairs: &[EvalPair], pareto: &dyn Fn(usize) -> bool) -> Vec<Vec<Reference>> {
+pub fn references(world: &World, pairs: &[OdPair], pareto: &dyn Fn(usize) -> bool) -> Vec<Vec<Reference>> {
     let fields: Vec<usize> = (0..world.scenes.len()).collect();
     let mut out = vec![vec![Reference::default(); pairs.len()]; fields.len()];
     for with_front in [false, true] {
@@ -179,8 +145,7 @@ pub fn references(world: &World, pairs: &[EvalPair], pareto: &dyn Fn(usize) -> b
         if ks.is_empty() {
             continue;
         }
-        let od: Vec<FlightPair> =
-            ks.iter().map(|&k| FlightPair { origin: pairs[k].origin, dest: pairs[k].dest }).collect();
+        let od: Vec<OdPair> = ks.iter().map(|&k| pairs[k].clone()).collect();
         let request = RefRequest { energy: true, time: true, pareto: with_front };
         let found = plan::references(world, &fields, &od, request);
         for (f, row) in found.into_iter().enumerate() {

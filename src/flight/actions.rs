@@ -96,8 +96,7 @@ mod tests {
 
     use crate::flight::synthetic::{synthetic_world, SyntheticSpec};
     use crate::flight::{
-        BatchEnv, EnergyConfig, EnvConfig, EvalEpisode, FlightEnv, OdPair, OdPools, StepBuffers, Termination,
-        World,
+        BatchEnv, EnergyConfig, EnvConfig, EvalEpisode, FlightEnv, OdPools, StepBuffers, Termination, World,
     };
 
     /// Ground truth by stepping: for every cell and action, does the env
@@ -108,7 +107,7 @@ mod tests {
         let scene = &world.scenes[field];
         let dest = cells[0];
         let episodes: Vec<EvalEpisode> =
-            cells.iter().map(|&c| EvalEpisode { field, pair: OdPair { origin: c, dest } }).collect();
+            cells.iter().map(|&c| EvalEpisode { field, origin: c, dest }).collect();
         let cfg = EnvConfig::default();
         let mut masks = vec![0u8; cells.len() * N_ACTIONS];
         BatchEnv::evaluation(world.clone(), &cfg, &episodes).unwrap().action_masks_into(&mut masks).unwrap();
@@ -152,8 +151,8 @@ mod tests {
         let mut env = FlightEnv::new(world.clone(), &EnvConfig::default(), 3);
         for _ in 0..20 {
             env.reset(None);
-            let (field, pair) = env.current();
-            assert_eq!(env.action_mask(), legal_action_mask(&world.scenes[field], pair.origin));
+            let (field, origin, _) = env.current();
+            assert_eq!(env.action_mask(), legal_action_mask(&world.scenes[field], origin));
             // Fly legal moves only: never a collision or out-of-bounds end.
             for step in 0..30usize {
                 let mask = env.action_mask();

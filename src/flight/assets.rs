@@ -9,7 +9,7 @@ use std::sync::Arc;
 use crate::city::{ObstacleDistances, OdSet};
 use crate::wind::{read_asset, WindField, WindMeta};
 
-use super::curriculum::{OdPair, OdPools};
+use super::curriculum::OdPools;
 use super::energy::EnergyConfig;
 use super::error::FlightError;
 use super::scene::{Scene, World};
@@ -44,9 +44,7 @@ impl Scene {
 
 /// Training pools of an OD set, by class.
 pub fn pools_of(od: &OdSet) -> OdPools {
-    let conv =
-        |v: &[crate::city::OdPair]| v.iter().map(|p| OdPair { origin: p.origin, dest: p.dest }).collect();
-    OdPools { stages: [conv(&od.pools.near), conv(&od.pools.mid), conv(&od.pools.far)] }
+    OdPools { stages: [od.pools.near.clone(), od.pools.mid.clone(), od.pools.far.clone()] }
 }
 
 /// [`load_world_with`] with the default options (converged assets only).
@@ -111,14 +109,11 @@ pub fn load_world_with(
     }
     let world = World::new(scenes, energy, pools_of(&od))?;
     for e in &od.eval {
-        world.check_pair(&OdPair { origin: e.origin, dest: e.dest }, &format!("eval pair {}", e.name))?;
+        world.check_pair(e.origin, e.dest, &format!("eval pair {}", e.name))?;
     }
     if let Some(pop) = &od.population {
         for (class, p) in pop.pairs.iter() {
-            world.check_pair(
-                &OdPair { origin: p.origin, dest: p.dest },
-                &format!("population {class:?} pair"),
-            )?;
+            world.check_pair(p.origin, p.dest, &format!("population {class:?} pair"))?;
         }
     }
     Ok(AssetWorld { world, od, wind_paths: wind_paths.to_vec(), fields })

@@ -11,7 +11,7 @@ use rayon::prelude::*;
 
 use super::actions::{legal_action_mask, write_mask_bytes, N_ACTIONS};
 use super::config::EnvConfig;
-use super::curriculum::{Curriculum, OdDraw, OdPair, ShapingTable};
+use super::curriculum::{Curriculum, OdDraw, ShapingTable};
 use super::episode::{Episode, EpisodeInfo, Rules, Termination};
 use super::error::FlightError;
 use super::obs::OBS_DIM;
@@ -19,11 +19,12 @@ use super::path::PathRecord;
 use super::rng::EnvRng;
 use super::scene::World;
 
-/// One evaluation episode: a field index and an explicit pair.
+/// One evaluation episode: a field index and an explicit pair of cells.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct EvalEpisode {
     pub field: usize,
-    pub pair: OdPair,
+    pub origin: [usize; 3],
+    pub dest: [usize; 3],
 }
 
 /// Output buffers of a batched step, owned (for Rust callers; the Python
@@ -143,13 +144,12 @@ impl BatchEnv {
             if e.field >= world.scenes.len() {
                 return Err(FlightError::FieldIndex { found: e.field, n: world.scenes.len() });
             }
-            world.check_pair(&e.pair, &format!("evaluation episode {i}"))?;
+            world.check_pair(e.origin, e.dest, &format!("evaluation episode {i}"))?;
         }
         let mut env = Self::empty(world, config, episodes.len(), 0, true);
         for (slot, e) in env.slots.iter_mut().zip(episodes) {
-            let draw = OdDraw { stage: 0, pair_id: u32::MAX, pair: e.pair };
-            slot.episode = Episode::start(&env.world, e.field as u32, draw);
-            slot.cold.path = Some(PathRecord::starting_at(e.pair.origin));
+            slot.episode = Episode::start(&env.world, e.field as u32, OdDraw::explicit(e.origin, e.dest));
+            slot.cold.path = Some(PathRecord::starting_at(e.origin));
         }
         Ok(env)
     }
@@ -157,8 +157,7 @@ impl BatchEnv {
     fn empty(world: Arc<World>, config: &EnvConfig, n: usize, seed: u64, evaluation: bool) -> Self {
         let rules = Rules::new(config, world.model.config().battery_j);
         let c = [0usize; 3];
-        let draw = OdDraw { stage: 0, pair_id: u32::MAX, pair: OdPair { origin: c, dest: c } };
-        let proto = Episode::start(&world, 0, draw);
+        let proto = Episode::start(&world, 0, OdDraw::explicit(c, c));
         let slots = (0..n)
             .map(|i| Slot {
                 episode: proto.clone(),
@@ -237,7 +236,7 @@ impl BatchEnv {
             if evaluation {
                 let draw = slot.episode.draw;
                 slot.episode = Episode::start(world, slot.episode.field, draw);
-                slot.cold.path = Some(PathRecord::starting_at(draw.pair.origin));
+                slot.cold.path = Some(PathRecord::starting_at(draw.origin));
                 slot.finished = false;
             } else {
                 redraw(world, curriculum, slot);

@@ -7,18 +7,13 @@ use std::collections::VecDeque;
 use rand::Rng;
 
 use super::config::CurriculumConfig;
+use crate::city::{OdClass, OdPair};
 
-/// Stage names in order.
-pub const STAGE_NAMES: [&str; 3] = ["near", "mid", "far"];
+/// Stage names in order: the OD classes (`city::OdClass`), stage i = class i.
+pub const STAGE_NAMES: [&str; 3] = [OdClass::Near.name(), OdClass::Mid.name(), OdClass::Far.name()];
 
-/// An origin–destination pair of free cells `[i, j, k]`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub struct OdPair {
-    pub origin: [usize; 3],
-    pub dest: [usize; 3],
-}
-
-/// Training OD pairs by distance class; `city::OdSet`'s pools converted.
+/// Training OD pairs by distance class (stage i = `OdClass::ALL[i]`):
+/// `city::OdSet`'s pools.
 #[derive(Clone, Debug, Default)]
 pub struct OdPools {
     pub stages: [Vec<OdPair>; 3],
@@ -40,13 +35,21 @@ impl OdPools {
     }
 }
 
-/// Where an episode's pair came from.
+/// An episode's two cells and where they came from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct OdDraw {
     pub stage: u8,
     /// Flat pair id ([`OdPools::flat_id`]), or `u32::MAX` for explicit pairs.
     pub pair_id: u32,
-    pub pair: OdPair,
+    pub origin: [usize; 3],
+    pub dest: [usize; 3],
+}
+
+impl OdDraw {
+    /// An explicit pair of cells (not from the pools: no shaping).
+    pub fn explicit(origin: [usize; 3], dest: [usize; 3]) -> Self {
+        OdDraw { stage: 0, pair_id: u32::MAX, origin, dest }
+    }
 }
 
 /// Stage-training state: the current stage and the rolling success window
@@ -149,10 +152,12 @@ impl Curriculum {
             }
             (s, i)
         };
+        let pair = &pools.stages[stage][i];
         Some(OdDraw {
             stage: stage as u8,
             pair_id: pools.flat_id(stage, i) as u32,
-            pair: pools.stages[stage][i],
+            origin: pair.origin,
+            dest: pair.dest,
         })
     }
 }
@@ -196,8 +201,10 @@ mod tests {
     use rand::SeedableRng;
 
     fn pools() -> OdPools {
-        let p = |a: usize| OdPair { origin: [a, 0, 0], dest: [a, 1, 0] };
-        OdPools { stages: [vec![p(0), p(1)], vec![p(2)], vec![p(3), p(4), p(5)]] }
+        let g = crate::Grid { origin: [0.0; 3], spacing: [1.0; 3], shape: [8, 2, 1] };
+        let p = |c: OdClass, a: usize| OdPair::on_grid(&g, format!("p{a}"), c, [a, 0, 0], [a, 1, 0]);
+        let (n, m, f) = (OdClass::Near, OdClass::Mid, OdClass::Far);
+        OdPools { stages: [vec![p(n, 0), p(n, 1)], vec![p(m, 2)], vec![p(f, 3), p(f, 4), p(f, 5)]] }
     }
 
     #[test]
@@ -214,7 +221,7 @@ mod tests {
         assert!(!c.record(0, true, &pools), "late episodes of the old stage are ignored");
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
         for _ in 0..10 {
-            assert_eq!(c.draw(&pools, &mut rng).unwrap().pair.origin[0], 2);
+            assert_eq!(c.draw(&pools, &mut rng).unwrap().origin[0], 2);
         }
     }
 

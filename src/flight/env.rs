@@ -7,7 +7,7 @@ use rand::Rng;
 
 use super::actions::{legal_action_mask, N_ACTIONS};
 use super::config::EnvConfig;
-use super::curriculum::{Curriculum, OdDraw, OdPair, ShapingTable};
+use super::curriculum::{Curriculum, OdDraw, ShapingTable};
 use super::energy::MoveCost;
 use super::episode::{Episode, EpisodeInfo, Rules, Termination};
 use super::error::FlightError;
@@ -53,7 +53,7 @@ impl FlightEnv {
         let shaping = ShapingTable::new(world.scenes.len(), world.pools.len());
         let first_free = (0..world.grid().n_cells()).find(|&i| !world.scenes[0].is_solid(i)).unwrap_or(0);
         let c = world.grid().cell(first_free);
-        let draw = OdDraw { stage: 0, pair_id: u32::MAX, pair: OdPair { origin: c, dest: c } };
+        let draw = OdDraw::explicit(c, c);
         let episode = Episode::start(&world, 0, draw);
         let mut env = FlightEnv {
             world,
@@ -95,18 +95,23 @@ impl FlightEnv {
     ///
     /// # Errors
     /// Field out of range, or a cell outside the grid or solid.
-    pub fn reset_to(&mut self, field: usize, pair: OdPair) -> Result<[f32; OBS_DIM], FlightError> {
+    pub fn reset_to(
+        &mut self,
+        field: usize,
+        origin: [usize; 3],
+        dest: [usize; 3],
+    ) -> Result<[f32; OBS_DIM], FlightError> {
         if field >= self.world.scenes.len() {
             return Err(FlightError::FieldIndex { found: field, n: self.world.scenes.len() });
         }
-        self.world.check_pair(&pair, "explicit pair")?;
-        Ok(self.start(field as u32, OdDraw { stage: 0, pair_id: u32::MAX, pair }))
+        self.world.check_pair(origin, dest, "explicit pair")?;
+        Ok(self.start(field as u32, OdDraw::explicit(origin, dest)))
     }
 
     fn start(&mut self, field: u32, draw: OdDraw) -> [f32; OBS_DIM] {
         self.episode = Episode::start(&self.world, field, draw);
         self.running = true;
-        self.path = PathRecord::starting_at(draw.pair.origin);
+        self.path = PathRecord::starting_at(draw.origin);
         self.observation()
     }
 
@@ -116,14 +121,15 @@ impl FlightEnv {
         obs
     }
 
-    /// The current episode's pair and field.
-    pub fn current(&self) -> (usize, OdPair) {
-        (self.episode.field as usize, self.episode.draw.pair)
+    /// The current episode's field, origin and destination.
+    pub fn current(&self) -> (usize, [usize; 3], [usize; 3]) {
+        let d = &self.episode.draw;
+        (self.episode.field as usize, d.origin, d.dest)
     }
 
     /// Legal actions from the current cell ([`legal_action_mask`], bit a = action a).
     pub fn action_mask(&self) -> u32 {
-        let (field, _) = self.current();
+        let (field, ..) = self.current();
         legal_action_mask(&self.world.scenes[field], self.episode.cell.map(|c| c as usize))
     }
 

@@ -155,19 +155,19 @@ fn dist_m(a: [i32; 3], b: [usize; 3], spacing: &[f64; 3]) -> f64 {
 impl Episode {
     pub fn start(world: &World, field: u32, draw: OdDraw) -> Self {
         let grid = world.grid();
-        let o = draw.pair.origin;
+        let o = draw.origin;
         Episode {
             field,
             draw,
             cell: o.map(|c| c as i32),
             cell_idx: grid.index(o) as u32,
-            dest_idx: grid.index(draw.pair.dest) as u32,
+            dest_idx: grid.index(draw.dest) as u32,
             steps: 0,
             energy_j: 0.0,
             time_s: 0.0,
             path_m: 0.0,
             ret: 0.0,
-            dist_m: dist_m(o.map(|c| c as i32), draw.pair.dest, &grid.spacing),
+            dist_m: dist_m(o.map(|c| c as i32), draw.dest, &grid.spacing),
             last_e_kj: [0.0; 3],
             capped_moves: 0,
         }
@@ -224,7 +224,7 @@ impl Episode {
         self.energy_j += cost.energy_j;
         self.time_s += cost.time_s;
         self.path_m += cost.length_m;
-        let new_dist = dist_m(nc, self.draw.pair.dest, &grid.spacing);
+        let new_dist = dist_m(nc, self.draw.dest, &grid.spacing);
         let w = &rules.weights;
         let mut reward = w[0] * cost.energy_j * 1e-3 + w[1] * cost.time_s + w[2] * (new_dist - self.dist_m);
         self.dist_m = new_dist;
@@ -253,7 +253,7 @@ impl Episode {
         let scene = &world.scenes[self.field as usize];
         let g = &scene.grid;
         let rec = &scene.cells[self.cell_idx as usize];
-        let dest = self.draw.pair.dest;
+        let dest = self.draw.dest;
         let (o, w) = (rec.obstacle_m, rec.wind);
         let out: &mut [f32; OBS_DIM] = (&mut out[..OBS_DIM]).try_into().expect("obs slot of OBS_DIM floats");
         for a in 0..3 {
@@ -272,8 +272,8 @@ impl Episode {
             field: self.field,
             stage: self.draw.stage,
             pair_id: self.draw.pair_id,
-            origin: self.draw.pair.origin,
-            dest: self.draw.pair.dest,
+            origin: self.draw.origin,
+            dest: self.draw.dest,
             energy_j: self.energy_j,
             time_s: self.time_s,
             path_m: self.path_m,

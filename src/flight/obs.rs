@@ -26,6 +26,18 @@ pub const ENERGY_HISTORY: Range<usize> = 19..22;
 /// Observation length.
 pub const OBS_DIM: usize = ENERGY_HISTORY.end;
 
+/// Every named range in order, as the bindings publish them
+/// (`teevtol.OBS_SLICES`); `energy_remaining` is the one-entry range.
+pub const OBS_RANGES: [(&str, Range<usize>); 7] = [
+    ("cell", CELL),
+    ("dest", DEST),
+    ("obstacle", OBSTACLE),
+    ("position", POSITION),
+    ("wind", WIND),
+    ("energy_remaining", ENERGY_REMAINING..ENERGY_REMAINING + 1),
+    ("energy_history", ENERGY_HISTORY),
+];
+
 /// Observation entries in order; `teevtol.obs_version` 1 in ONNX metadata.
 pub const OBS_NAMES: [&str; OBS_DIM] = [
     "cx", "cy", "cz", "dx_", "dy_", "dz_", "d_front", "d_back", "d_left", "d_right", "d_up", "d_down", "px",
@@ -89,6 +101,18 @@ mod tests {
         }
         covered[ENERGY_REMAINING] += 1;
         assert!(covered.iter().all(|&c| c == 1), "{covered:?}");
+        // The published list is the same ranges, in order, end to end.
+        let mut next = 0;
+        for (_, r) in OBS_RANGES {
+            assert_eq!(r.start, next);
+            next = r.end;
+        }
+        assert_eq!(next, OBS_DIM);
+        // The DESIGN.md offsets, pinned here and nowhere else: the ONNX
+        // contract (obs_version 1) of every shipped policy depends on them.
+        let pinned = [0..3, 3..6, 6..12, 12..15, 15..18, 18..19, 19..22];
+        assert_eq!(OBS_RANGES.map(|(_, r)| r), pinned);
+        assert_eq!(OBS_VERSION, 1);
         assert_eq!(OBS_NAMES[obstacle_index(0, 1)], "d_front");
         assert_eq!(OBS_NAMES[obstacle_index(0, -1)], "d_back");
         assert_eq!(OBS_NAMES[obstacle_index(1, 1)], "d_left");

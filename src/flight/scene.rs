@@ -7,7 +7,7 @@ use std::sync::Arc;
 use crate::wind::WindField;
 use crate::Grid;
 
-use super::curriculum::{OdPair, OdPools};
+use super::curriculum::OdPools;
 use super::energy::{EnergyConfig, EnergyModel};
 use super::error::FlightError;
 
@@ -158,13 +158,13 @@ impl World {
         &self.scenes[0].grid
     }
 
-    /// Checks an explicit (evaluation) OD pair against every scene.
+    /// Checks an explicit (evaluation) pair of cells against every scene.
     ///
     /// # Errors
     /// A cell outside the grid or solid in some scene.
-    pub fn check_pair(&self, p: &OdPair, what: &str) -> Result<(), FlightError> {
-        check_free(&self.scenes, self.grid(), p.origin, &format!("{what} origin"))?;
-        check_free(&self.scenes, self.grid(), p.dest, &format!("{what} dest"))
+    pub fn check_pair(&self, origin: [usize; 3], dest: [usize; 3], what: &str) -> Result<(), FlightError> {
+        check_free(&self.scenes, self.grid(), origin, &format!("{what} origin"))?;
+        check_free(&self.scenes, self.grid(), dest, &format!("{what} dest"))
     }
 }
 

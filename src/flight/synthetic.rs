@@ -9,9 +9,10 @@ use rand_chacha::ChaCha8Rng;
 use crate::wind::{WindField, WindMeta};
 use crate::Grid;
 
-use super::curriculum::{OdPair, OdPools};
+use super::curriculum::OdPools;
 use super::energy::EnergyConfig;
 use super::scene::{Scene, World};
+use crate::city::{pair_name, OdClass, OdPair, POOL_PREFIX};
 
 /// Shape of a synthetic world.
 #[derive(Clone, Debug)]
@@ -125,8 +126,10 @@ pub fn synthetic_pools(grid: &Grid, solid: &[u8], n: usize, seed: u64) -> OdPool
         let dist =
             (0..3).map(|a| ((o[a] as f64 - d[a] as f64) * grid.spacing[a]).powi(2)).sum::<f64>().sqrt();
         let stage = ((dist / diag * 3.0) as usize).min(2);
-        if pools.stages[stage].len() < n {
-            pools.stages[stage].push(OdPair { origin: o, dest: d });
+        let pool = &mut pools.stages[stage];
+        if pool.len() < n {
+            let class = OdClass::ALL[stage];
+            pool.push(OdPair::on_grid(grid, pair_name(POOL_PREFIX, class, pool.len()), class, o, d));
         }
     }
     pools

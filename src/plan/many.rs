@@ -38,7 +38,8 @@ use std::cell::RefCell;
 
 use rayon::prelude::*;
 
-use crate::flight::{OdPair, Scene, World};
+use crate::city::OdPair;
+use crate::flight::{Scene, World};
 
 use super::astar::{astar, LowerBound, Workspace};
 use super::dijkstra::dijkstra_until;

@@ -16,7 +16,7 @@
 //! use teevtol::plan::{pareto_front, shortest_path, CellGraph, Objective};
 //! let world = synthetic_world(&SyntheticSpec::default(), &EnergyConfig::default());
 //! let g = CellGraph::new(&world.scenes[0], &world.model);
-//! let p = world.pools.stages[2][0];
+//! let p = &world.pools.stages[2][0];
 //! let (o, d) = (world.grid().index(p.origin), world.grid().index(p.dest));
 //! let e = shortest_path(&g, Objective::Energy, o, d).unwrap();
 //! let t = shortest_path(&g, Objective::Time, o, d).unwrap();

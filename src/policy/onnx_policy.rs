@@ -253,7 +253,7 @@ impl OnnxPolicy {
                 }
                 for a in raw.into_iter().take(keep) {
                     if !(0..N_ACTIONS as i64).contains(&a) {
-                        return Err(bad(aname, "action index in 0..27".into(), a.to_string()));
+                        return Err(bad(aname, format!("action index in 0..{N_ACTIONS}"), a.to_string()));
                     }
                     out.greedy.push(a as usize);
                 }

@@ -8,12 +8,14 @@ use std::sync::Arc;
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyIndexError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList, PyTuple};
+use pyo3::types::{PyDict, PyList, PySlice, PyTuple};
 
+use teevtol::city::OdPair;
 use teevtol::flight::synthetic::{synthetic_world, SyntheticSpec};
 use teevtol::flight::{
-    Autoreset, BatchEnv, EpisodeInfo, EvalEpisode, FlightConfig, FlightEnv, OdPair, PathRecord, Strategy,
-    Termination, World, ACTION_OFFSETS, N_ACTIONS, OBS_DIM, OBS_NAMES, OBS_VERSION, STAGE_NAMES, STAY_ACTION,
+    obs, obs_bounds, Autoreset, BatchEnv, EpisodeInfo, EvalEpisode, FlightConfig, FlightEnv, PathRecord,
+    Strategy, Termination, World, ACTION_OFFSETS, N_ACTIONS, OBS_DIM, OBS_NAMES, OBS_VERSION, STAGE_NAMES,
+    STAY_ACTION,
 };
 
 mod assets;
@@ -70,15 +72,6 @@ pub(crate) fn config_from_py(
     }
 }
 
-/// An evaluation OD pair of a world (from the OD set, or synthetic).
-#[derive(Clone, Debug)]
-pub(crate) struct NamedPair {
-    pub name: String,
-    pub class: String,
-    pub pair: OdPair,
-    pub distance_m: f64,
-}
-
 /// How a world was built, so that pickling sends the recipe (a few paths or
 /// numbers) and the receiving process rebuilds it, instead of shipping
 /// hundreds of MB of fields through a pipe.
@@ -98,7 +91,8 @@ pub(crate) enum Recipe {
 pub struct PyWorld {
     pub(crate) world: Arc<World>,
     pub(crate) config: FlightConfig,
-    pub(crate) eval_pairs: Vec<NamedPair>,
+    /// OD1-3 of the OD set (synthetic worlds: the first pair of each stage).
+    pub(crate) eval_pairs: Vec<OdPair>,
     pub(crate) recipe: Recipe,
 }
 
@@ -151,15 +145,9 @@ impl PyWorld {
             .pools
             .stages
             .iter()
+            .filter_map(|pool| pool.first())
             .enumerate()
-            .filter_map(|(s, pool)| pool.first().map(|p| (s, *p)))
-            .enumerate()
-            .map(|(i, (s, p))| NamedPair {
-                name: format!("OD{}", i + 1),
-                class: STAGE_NAMES[s].to_owned(),
-                distance_m: distance_m(&world, &p),
-                pair: p,
-            })
+            .map(|(i, p)| OdPair { name: format!("OD{}", i + 1), ..p.clone() })
             .collect();
         Ok(PyWorld { world, config, eval_pairs, recipe: Recipe::Synthetic(spec) })
     }
@@ -263,25 +251,25 @@ impl PyWorld {
         for p in &self.eval_pairs {
             let d = PyDict::new(py);
             d.set_item("name", &p.name)?;
-            d.set_item("class", &p.class)?;
-            d.set_item("origin", (p.pair.origin[0], p.pair.origin[1], p.pair.origin[2]))?;
-            d.set_item("dest", (p.pair.dest[0], p.pair.dest[1], p.pair.dest[2]))?;
+            d.set_item("class", p.class.name())?;
+            d.set_item("origin", (p.origin[0], p.origin[1], p.origin[2]))?;
+            d.set_item("dest", (p.dest[0], p.dest[1], p.dest[2]))?;
             d.set_item("distance_m", p.distance_m)?;
             out.append(d)?;
         }
         Ok(out)
     }
 
-    /// Lower bounds of the 22 observation entries.
+    /// Lower bounds of the observation entries (`flight::obs_bounds`).
     #[getter]
     fn obs_low<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f32>> {
-        PyArray1::from_vec(py, obs_bounds(&self.world).0)
+        PyArray1::from_slice(py, &obs_bounds(&self.world).0)
     }
 
-    /// Upper bounds of the 22 observation entries.
+    /// Upper bounds of the observation entries (`flight::obs_bounds`).
     #[getter]
     fn obs_high<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f32>> {
-        PyArray1::from_vec(py, obs_bounds(&self.world).1)
+        PyArray1::from_slice(py, &obs_bounds(&self.world).1)
     }
 
     /// THE Rust move cost of `action` from `cell` on `field` (None when the
@@ -295,7 +283,7 @@ impl PyWorld {
     ) -> PyResult<Option<Bound<'py, PyDict>>> {
         self.check_field(field)?;
         if action >= N_ACTIONS {
-            return Err(value_err(format!("action {action} out of range, expected 0..27")));
+            return Err(value_err(format!("action {action} out of range, expected 0..{N_ACTIONS}")));
         }
         let g = self.world.grid();
         let c = [cell.0, cell.1, cell.2];
@@ -367,46 +355,6 @@ impl PyWorld {
         self.check_field(field)?;
         plan::pareto(py, &self.world, field, origin, dest)
     }
-}
-
-fn distance_m(world: &World, p: &OdPair) -> f64 {
-    let s = world.grid().spacing;
-    (0..3).map(|a| ((p.origin[a] as f64 - p.dest[a] as f64) * s[a]).powi(2)).sum::<f64>().sqrt()
-}
-
-fn obs_bounds(world: &World) -> (Vec<f32>, Vec<f32>) {
-    let g = world.grid();
-    let up = g.upper();
-    let extent = (0..3).map(|a| up[a] - g.origin[a]).fold(0.0, f64::max) as f32;
-    let mut lo = vec![0f32; OBS_DIM];
-    let mut hi = vec![f32::INFINITY; OBS_DIM];
-    for a in 0..3 {
-        hi[a] = (g.shape[a] - 1) as f32;
-        hi[3 + a] = (g.shape[a] - 1) as f32;
-        lo[12 + a] = g.origin[a] as f32;
-        hi[12 + a] = up[a] as f32;
-        lo[15 + a] = f32::NEG_INFINITY;
-    }
-    for h in &mut hi[6..12] {
-        *h = extent;
-    }
-    // Wind bounds from the fields themselves (the observation shows the
-    // steady field, never the gusts).
-    for s in &world.scenes {
-        for i in 0..g.n_cells() {
-            let w = s.wind_at(i);
-            for a in 0..3 {
-                lo[15 + a] = if lo[15 + a] == f32::NEG_INFINITY { w[a] } else { lo[15 + a].min(w[a]) };
-                hi[15 + a] = if hi[15 + a] == f32::INFINITY { w[a] } else { hi[15 + a].max(w[a]) };
-            }
-        }
-    }
-    hi[18] = 1.0;
-    let e_max = (world.model.max_move_energy_j() * 1e-3) as f32;
-    for h in &mut hi[19..22] {
-        *h = e_max;
-    }
-    (lo, hi)
 }
 
 fn config_of(
@@ -502,10 +450,7 @@ impl PyFlightEnv {
         origin: (usize, usize, usize),
         dest: (usize, usize, usize),
     ) -> PyResult<Bound<'py, PyArray1<f32>>> {
-        let obs = self
-            .env
-            .reset_to(field, OdPair { origin: cell3(origin), dest: cell3(dest) })
-            .map_err(value_err)?;
+        let obs = self.env.reset_to(field, cell3(origin), cell3(dest)).map_err(value_err)?;
         Ok(PyArray1::from_slice(py, &obs))
     }
 
@@ -731,7 +676,7 @@ impl PyBatchEnv {
         let cfg = config_of(world, config, strategy)?;
         let episodes: Vec<EvalEpisode> = cases
             .iter()
-            .map(|&(field, o, d)| EvalEpisode { field, pair: OdPair { origin: cell3(o), dest: cell3(d) } })
+            .map(|&(field, o, d)| EvalEpisode { field, origin: cell3(o), dest: cell3(d) })
             .collect();
         let env = BatchEnv::evaluation(world.world.clone(), &cfg.env, &episodes).map_err(value_err)?;
         Self::wrap(py, env)
@@ -972,6 +917,13 @@ fn _teevtol(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("OBS_VERSION", OBS_VERSION)?;
     m.add("STAY_ACTION", STAY_ACTION)?;
     m.add("OBS_NAMES", OBS_NAMES.to_vec())?;
+    // The layout's named ranges (flight::obs::OBS_RANGES) as Python slices:
+    // Python reads columns through these, never by number.
+    let slices = PyDict::new(py);
+    for (name, r) in obs::OBS_RANGES {
+        slices.set_item(name, PySlice::new(py, r.start as isize, r.end as isize, 1))?;
+    }
+    m.add("OBS_SLICES", slices)?;
     m.add("STRATEGIES", Strategy::ALL.iter().map(|s| s.name()).collect::<Vec<_>>())?;
     m.add("STAGE_NAMES", STAGE_NAMES.to_vec())?;
     m.add("TERMINATION_NAMES", Termination::NAMES.to_vec())?;

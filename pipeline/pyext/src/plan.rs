@@ -58,12 +58,21 @@ pub(crate) fn expert_actions<'py>(
         }
         idx.push(g.index([c[0] as usize, c[1] as usize, c[2] as usize]));
     }
-    let actions: Vec<i64> = py.detach(|| {
-        let graph = CellGraph::new(&world.scenes[field], &world.model);
-        let ctg = CostToGo::new(&graph, obj, d);
-        idx.iter().map(|&i| ctg.best_move(&graph, i).map_or(-1, |a| a as i64)).collect()
+    let actions: Vec<i64> = with_graph(py, world, field, |graph| {
+        let ctg = CostToGo::new(graph, obj, d);
+        idx.iter().map(|&i| ctg.best_move(graph, i).map_or(-1, |a| a as i64)).collect()
     });
     Ok(PyArray1::from_vec(py, actions))
+}
+
+/// `f` on the move graph of field `field`, with the GIL released.
+fn with_graph<R: Send>(
+    py: Python<'_>,
+    world: &World,
+    field: usize,
+    f: impl FnOnce(&CellGraph<'_>) -> R + Send,
+) -> R {
+    py.detach(|| f(&CellGraph::new(&world.scenes[field], &world.model)))
 }
 
 pub(crate) fn dijkstra<'py>(
@@ -77,10 +86,7 @@ pub(crate) fn dijkstra<'py>(
 ) -> PyResult<Option<Bound<'py, PyDict>>> {
     let obj = objective_of(objective, weight)?;
     let (o, d) = endpoints(world, origin, dest)?;
-    let path = py.detach(|| {
-        let g = CellGraph::new(&world.scenes[field], &world.model);
-        shortest_path(&g, obj, o, d)
-    });
+    let path = with_graph(py, world, field, |g| shortest_path(g, obj, o, d));
     path.map(|p| path_dict(py, &p.record)).transpose()
 }
 
@@ -92,10 +98,7 @@ pub(crate) fn pareto<'py>(
     dest: (usize, usize, usize),
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let (o, d) = endpoints(world, origin, dest)?;
-    let front = py.detach(|| {
-        let g = CellGraph::new(&world.scenes[field], &world.model);
-        pareto_front(&g, o, d)
-    });
+    let front = with_graph(py, world, field, |g| pareto_front(g, o, d));
     let flat: Vec<f64> = front.points.iter().flat_map(|p| [p.energy_j, p.time_s]).collect();
     PyArray1::from_vec(py, flat).reshape([front.points.len(), 2])
 }
