@@ -129,13 +129,13 @@ def mask_logits(logits: torch.Tensor, mask: torch.Tensor | None) -> torch.Tensor
     return logits if mask is None else logits.masked_fill(~mask, MASKED_LOGIT)
 
 
-def obs_columns(names) -> tuple[slice, slice]:
-    """Slices of the current cell and the destination cell in the raw observation, looked up by
-    name in the layout the bindings publish (``teevtol.OBS_NAMES``), so no offset is spelled here."""
-    names = list(names)
-    cell, dest = names.index("cx"), names.index("dx_")
-    assert names[cell:cell + 3] == ["cx", "cy", "cz"] and names[dest:dest + 3] == ["dx_", "dy_", "dz_"], names
-    return slice(cell, cell + 3), slice(dest, dest + 3)
+def obs_columns() -> tuple[slice, slice]:
+    """Slices of the current cell and the destination cell in the raw observation: the named
+    ranges the bindings publish from ``flight::obs`` (``teevtol.OBS_SLICES``), so no offset is
+    spelled here."""
+    import teevtol
+
+    return teevtol.OBS_SLICES["cell"], teevtol.OBS_SLICES["dest"]
 
 
 class RelFeatures(nn.Module):

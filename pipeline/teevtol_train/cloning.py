@@ -12,6 +12,7 @@ from pathlib import Path
 from typing import Callable
 
 import numpy as np
+import teevtol
 import torch
 from torch import nn, optim
 
@@ -24,15 +25,15 @@ Demos = tuple[torch.Tensor, torch.Tensor, torch.Tensor]
 def as_demos(obs: np.ndarray, act: np.ndarray, mask: np.ndarray | None = None) -> Demos:
     o = torch.as_tensor(np.asarray(obs, np.float32))
     a = torch.as_tensor(np.asarray(act, np.int64))
-    m = torch.ones(o.shape[0], 27, dtype=torch.bool) if mask is None else torch.as_tensor(np.asarray(mask, bool))
+    m = torch.ones(o.shape[0], teevtol.N_ACTIONS, dtype=torch.bool) if mask is None else torch.as_tensor(np.asarray(mask, bool))
     return o, a, m
 
 
 def load_expert(path: str) -> Demos:
     d = np.load(path)
     obs, act = d["obs"], d["action"]
-    if obs.ndim != 2 or obs.shape[0] != act.shape[0] or obs.shape[0] == 0:
-        raise SystemExit(f"--expert {path}: expected obs [N, 22] and action [N] with N > 0, "
+    if obs.ndim != 2 or obs.shape[1] != teevtol.OBS_DIM or obs.shape[0] != act.shape[0] or obs.shape[0] == 0:
+        raise SystemExit(f"--expert {path}: expected obs [N, {teevtol.OBS_DIM}] and action [N] with N > 0, "
                          f"found {tuple(obs.shape)} and {tuple(act.shape)}")
     return as_demos(obs, act, d["mask"] if "mask" in d.files else None)
 

@@ -14,10 +14,11 @@ from pathlib import Path
 
 import numpy as np
 import onnx
+import teevtol
 from onnx import TensorProto, helper, numpy_helper
 
-OBS = 22
-ACTIONS = 27
+OBS = teevtol.OBS_DIM
+ACTIONS = teevtol.N_ACTIONS
 
 
 def _linear(name_in: str, width_in: int, width_out: int, seed: int, out: str, elem=TensorProto.FLOAT):

@@ -153,9 +153,19 @@ def make_world(winds: list[str], od: str, cfg: dict, synthetic: str, heldout: bo
 
 
 class TrainEnv:
-    """The batched Rust env in training mode (auto-reset, curriculum, shaping)."""
+    """The batched Rust env in training mode (auto-reset, curriculum, shaping).
+
+    The PPO loop is CleanRL's, which reads a step as SAME_STEP auto-reset: the
+    step that ends an episode already returns the next episode's first
+    observation (its ``done`` marks the boundary) and ``info["final_obs"]``
+    holds the last one. NEXT_STEP (the vector env's default) would put a
+    transition whose action the env ignores into every rollout, so the mode is
+    asked for here explicitly.
+    """
 
     def __init__(self, args):
+        from gymnasium.vector import AutoresetMode
+
         cfg = env_config(args)
         if args.synthetic:
             od = ""
@@ -166,7 +176,8 @@ class TrainEnv:
         self.od_path = od
         self.world = make_world(args.winds, od, cfg, args.synthetic, allow_unconverged=args.allow_unconverged)
         self.venv = teevtol.UrbanWindVectorEnv(
-            self.world, num_envs=args.num_envs, strategy=args.strategy, seed=args.seed, config=cfg
+            self.world, num_envs=args.num_envs, strategy=args.strategy, seed=args.seed, config=cfg,
+            autoreset_mode=AutoresetMode.SAME_STEP,
         )
         self.obs_dim, self.n_actions = teevtol.OBS_DIM, teevtol.N_ACTIONS
         self.spacing = np.asarray(self.world.spacing, np.float32)
@@ -174,23 +185,29 @@ class TrainEnv:
         self.success_code = teevtol.TERMINATION_NAMES.index("success")
 
     def _dist_m(self, obs: np.ndarray) -> np.ndarray:
-        # Observation columns 0-2: current cell, 3-5: destination cell (DESIGN.md).
-        return np.linalg.norm((obs[:, 0:3] - obs[:, 3:6]) * self.spacing, axis=1)
+        # Straight-line distance to the destination, by the layout's named ranges (flight::obs).
+        cell, dest = teevtol.OBS_SLICES["cell"], teevtol.OBS_SLICES["dest"]
+        return np.linalg.norm((obs[:, cell] - obs[:, dest]) * self.spacing, axis=1)
 
     def reset(self, seed: int) -> np.ndarray:
         obs, _ = self.venv.reset(seed=seed)
         self.start_dist = np.maximum(self._dist_m(obs), 1e-6)
-        return np.ascontiguousarray(obs, np.float32)
+        # The env's arrays are reused by its later steps: the trainer keeps copies.
+        return np.array(obs, np.float32)
 
     def step(self, actions: np.ndarray):
+        """(obs, reward, terminated, truncated, finished): copies of the env's reused arrays, and
+        one dict per episode that ended (return and success from the env's own episode record,
+        ``info["flight"]``; ``remaining_frac``: the distance left at the end over the start's)."""
         obs, rew, term, trunc, info = self.venv.step(actions)
+        obs, rew = np.array(obs, np.float32), np.array(rew, np.float64)
+        term, trunc = np.array(term, bool), np.array(trunc, bool)
         finished = []
-        if "episode" in info:
-            mask = info["_episode"]
-            ep = info["episode"]
-            final = info["final_obs"]
-            idx = np.nonzero(mask)[0]
-            remaining = self._dist_m(final[idx]) / self.start_dist[idx]
+        key = teevtol.INFO_KEY
+        if key in info:
+            idx = np.nonzero(info["_" + key])[0]
+            ep = info[key]
+            remaining = self._dist_m(info["final_obs"][idx]) / self.start_dist[idx]
             for k, i in enumerate(idx):
                 finished.append(
                     {
@@ -200,10 +217,10 @@ class TrainEnv:
                     }
                 )
             self.start_dist[idx] = np.maximum(self._dist_m(obs[idx]), 1e-6)
-        return np.ascontiguousarray(obs, np.float32), np.asarray(rew, np.float64), term, trunc, finished
+        return obs, rew, term, trunc, finished
 
     def action_masks(self) -> np.ndarray:
-        """bool [N, 27]: the legal actions of every env's current cell."""
+        """bool [N, N_ACTIONS]: the legal actions of every env's current cell."""
         return self.venv.action_masks()
 
     def stage(self) -> int:
@@ -250,7 +267,7 @@ class EvalSet:
         return ref
 
     def rollout(self, act: Callable[[np.ndarray, np.ndarray], np.ndarray]) -> list[dict]:
-        """Flies ``act(obs, mask) -> actions`` over every case (mask: bool [N, 27] legal actions)."""
+        """Flies ``act(obs, mask) -> actions`` over every case (mask: bool [N, N_ACTIONS] legal actions)."""
         rows = []
         for world, cases, meta in self.groups:
             ev = teevtol.UrbanWindVectorEnv.evaluation(world, cases, strategy=self.strategy)
@@ -260,12 +277,14 @@ class EvalSet:
             for m, p in zip(meta, ev.paths()):
                 e_kj, t_s = p["total_energy_j"] / 1e3, p["total_time_s"]
                 de, dt = m["ref"]["energy"][0] / 1e3, m["ref"]["time"][1]
-                gap_e = 100 * (e_kj - de) / de if de > 0 else math.nan
-                gap_t = 100 * (t_s - dt) / dt if dt > 0 else math.nan
-                gap = {"energy": gap_e, "time": gap_t}.get(self.strategy, (gap_e + gap_t) / 2)
+                success = p["cause"] == "success"
+                # The gap rule of `teevtol eval`'s tables (report::eval_table), not restated here:
+                # None (logged as NaN) for a failed episode or a missing reference.
+                ref = {k: None if math.isnan(v[0]) else (v[0] / 1e3, v[1]) for k, v in m["ref"].items()}
+                gap = teevtol.gap_pct(self.strategy, success, e_kj, t_s, ref["energy"], ref["time"])["own"]
                 rows.append({
-                    "split": m["split"], "field": m["field"], "od": m["od"], "success": p["cause"] == "success",
+                    "split": m["split"], "field": m["field"], "od": m["od"], "success": success,
                     "cause": p["cause"], "energy_kj": e_kj, "time_s": t_s, "dijkstra_energy_kj": de,
-                    "dijkstra_time_s": dt, "gap_pct": gap,
+                    "dijkstra_time_s": dt, "gap_pct": math.nan if gap is None else gap,
                 })
         return rows

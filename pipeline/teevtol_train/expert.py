@@ -106,13 +106,13 @@ def collect(world, pairs: list[tuple[int, tuple, tuple]], strategy: str, seed: i
 def relabel(world, fields: np.ndarray, obs: np.ndarray, strategy: str) -> np.ndarray:
     """The expert's action (int64, -1 for none) at each observation's cell towards its destination.
 
-    Observation columns 0-2 are the current cell and 3-5 the destination
-    (DESIGN.md); one reverse Dijkstra per (field, destination) labels all
-    its states (``World.expert_actions``).
+    The current cell and the destination are read through the layout's named
+    ranges (``teevtol.OBS_SLICES``); one reverse Dijkstra per (field,
+    destination) labels all its states (``World.expert_actions``).
     """
     objective, weight = objective_of(strategy)
-    cells = np.rint(obs[:, 0:3]).astype(np.int64)
-    dests = np.rint(obs[:, 3:6]).astype(np.int64)
+    cells = np.rint(obs[:, teevtol.OBS_SLICES["cell"]]).astype(np.int64)
+    dests = np.rint(obs[:, teevtol.OBS_SLICES["dest"]]).astype(np.int64)
     labels = np.full(len(obs), -1, np.int64)
     keys = np.concatenate([fields[:, None], dests], axis=1)
     uniq, inverse = np.unique(keys, axis=0, return_inverse=True)
@@ -206,11 +206,9 @@ def fly(world, pairs, strategy: str, tables: dict, act=None, detour_prob: float 
     At most ``max_states`` states are kept per episode (a looping policy would otherwise fill the
     data with one loop), and flying stops once every live episode is past that.
     """
-    from .agent import obs_columns
-
     ev = teevtol.UrbanWindVectorEnv.evaluation(world, pairs, strategy=strategy)
     nx, ny, _ = world.grid_shape
-    cell_cols, _ = obs_columns(teevtol.OBS_NAMES)
+    cell_cols = teevtol.OBS_SLICES["cell"]
     keys = list(tables)
     tab = np.stack([tables[k] for k in keys])
     index = {k: i for i, k in enumerate(keys)}

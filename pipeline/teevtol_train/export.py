@@ -13,17 +13,17 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+import teevtol
 import torch
 from teevtol.onnx_file import write_policy_model
 
 from .agent import Agent, ExportedPolicy
 from .checkpoint import load_agent_from_checkpoint
 
-OBS_VERSION = "1"
 OPSET = 18
 
 
-def export_agent(agent: Agent, path: str | Path, metadata: dict[str, str], obs_dim: int = 22) -> Path:
+def export_agent(agent: Agent, path: str | Path, metadata: dict[str, str], obs_dim: int = teevtol.OBS_DIM) -> Path:
     """Writes ``path`` atomically and returns it; the agent is left in eval mode."""
     path = Path(path)
     agent.eval()
@@ -42,7 +42,7 @@ def export_agent(agent: Agent, path: str | Path, metadata: dict[str, str], obs_d
         verbose=False,
     )
     model = program.model_proto
-    meta = {"teevtol.obs_version": OBS_VERSION, **metadata}
+    meta = {"teevtol.obs_version": str(teevtol.OBS_VERSION), **metadata}
     return write_policy_model(model, path, meta)
 
 

@@ -19,15 +19,15 @@ from pathlib import Path
 
 import numpy as np
 
-WIND = slice(15, 18)  # u, v, w in the DESIGN.md observation
-
-
 def fly(env, sess, field: int, pair: dict, scale: float, max_steps: int = 2000) -> tuple[str, int]:
     """(termination cause, moves) of one greedy episode with the observed wind times ``scale``."""
+    import teevtol
+
+    wind = teevtol.OBS_SLICES["wind"]  # u, v, w: the layout's named range (flight::obs)
     obs = env.reset_to(field, tuple(pair["origin"]), tuple(pair["dest"]))
     for step in range(1, max_steps + 1):
         x = np.asarray(obs, np.float32).copy()
-        x[WIND] *= scale
+        x[wind] *= scale
         action = int(np.argmax(sess.run(None, {"obs": x[None]})[0][0]))
         obs, _, terminated, truncated, info = env.step(action)
         if terminated or truncated:

@@ -92,3 +92,19 @@ def decisive_policy(world, seed: int, onnx_path: Path):
         agent.actor[-1].weight.mul_(300.0)
     agent.eval()
     return agent, export_agent(agent, onnx_path, {"teevtol.strategy": "energy"})
+
+
+def random_observations(world, n_steps: int, num_envs: int = 32):
+    """Observations (float32 [(n_steps + 1) * num_envs, OBS_DIM]) that random actions visit in the
+    Rust vector env, seeded: real inputs for the policy tests."""
+    import numpy as np
+    import teevtol
+
+    venv = teevtol.UrbanWindVectorEnv(world, num_envs=num_envs, strategy="all", seed=0)
+    obs, _ = venv.reset(seed=0)
+    rng = np.random.default_rng(0)
+    seen = [obs.copy()]  # the env reuses its arrays: keep copies
+    for _ in range(n_steps):
+        obs, *_ = venv.step(rng.integers(0, teevtol.N_ACTIONS, num_envs))
+        seen.append(obs.copy())
+    return np.concatenate(seen).astype(np.float32)

@@ -27,6 +27,16 @@ def test_constants_come_from_rust():
         assert teevtol.action_index(int(ax), int(ay), int(az)) == a == (ax + 1) * 9 + (ay + 1) * 3 + (az + 1)
     assert teevtol.STRATEGIES == ("energy", "time", "all")
     assert teevtol.OBS_NAMES[18] == "E_rem"
+    # The named ranges tile the observation in order and agree with the names.
+    slices = list(teevtol.OBS_SLICES.items())
+    assert [s.start for _, s in slices] == [0] + [s.stop for _, s in slices[:-1]]
+    assert slices[-1][1].stop == teevtol.OBS_DIM
+    names = teevtol.OBS_NAMES
+    assert names[teevtol.OBS_SLICES["cell"]] == ("cx", "cy", "cz")
+    assert names[teevtol.OBS_SLICES["dest"]] == ("dx_", "dy_", "dz_")
+    assert names[teevtol.OBS_SLICES["wind"]] == ("u", "v", "w")
+    assert names[teevtol.OBS_SLICES["energy_remaining"]] == ("E_rem",)
+    assert names[teevtol.OBS_SLICES["energy_history"]] == ("E_t", "E_t-1", "E_t-2")
     cfg = teevtol.default_config()
     assert cfg["env"]["reward"]["alpha_energy"] == -3.5
     with pytest.raises(ValueError):

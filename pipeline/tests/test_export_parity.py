@@ -16,22 +16,11 @@ teevtol = pytest.importorskip("teevtol")
 
 from teevtol_train.agent import Agent, RunningMeanStd  # noqa: E402
 from teevtol_train.export import export_agent  # noqa: E402
-
-
-def real_observations(world, n_steps: int = 30) -> np.ndarray:
-    """Observations visited by random actions in the Rust vector env."""
-    venv = teevtol.UrbanWindVectorEnv(world, num_envs=32, strategy="all", seed=0)
-    obs, _ = venv.reset(seed=0)
-    rng = np.random.default_rng(0)
-    seen = [obs.copy()]
-    for _ in range(n_steps):
-        obs, *_ = venv.step(rng.integers(0, teevtol.N_ACTIONS, 32))
-        seen.append(obs.copy())
-    return np.concatenate(seen).astype(np.float32)
+from teevtol_train.testing import random_observations  # noqa: E402
 
 
 def test_onnx_matches_pytorch_on_real_observations(tmp_path, world):
-    obs = real_observations(world)
+    obs = random_observations(world, 30)
     torch.manual_seed(0)
     agent = Agent(teevtol.OBS_DIM, teevtol.N_ACTIONS, 64, layer_norm=True, batch_norm=True, dropout=0.02)
     rms = RunningMeanStd((teevtol.OBS_DIM,))

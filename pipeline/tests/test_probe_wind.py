@@ -24,7 +24,7 @@ def torch_outcomes(world, agent, factor: float) -> list[tuple[str, str, str, int
         while not ev.all_finished:
             steps += ~np.asarray(ev.finished, bool)
             x = np.asarray(obs, np.float32).copy()
-            x[:, 15:18] *= factor
+            x[:, teevtol.OBS_SLICES["wind"]] *= factor
             obs, *_ = ev.step(agent.logits(torch.as_tensor(x)).argmax(1).numpy())
     return [("D000-S08", p["name"], path["cause"], int(n))
             for p, path, n in zip(world.eval_pairs, ev.paths(), steps)]

@@ -97,3 +97,32 @@ def test_exporter_does_not_import_the_training_loop():
 
     code = "import sys, teevtol_train.export; assert 'teevtol_train.ppo' not in sys.modules, sorted(sys.modules)"
     subprocess.run([sys.executable, "-c", code], cwd=Path(__file__).resolve().parents[1], check=True)
+
+
+def test_train_env_reports_every_ended_episode_from_the_env_record(inputs, tmp_path):
+    # SAME_STEP auto-reset, as the PPO loop reads a step: one finished record per ended episode,
+    # its return the env's own (the sum of the episode's float32 step rewards); the arrays returned
+    # are the trainer's copies, which later steps of the Rust env do not overwrite.
+    import numpy as np
+
+    from teevtol_train.envs import TrainEnv
+
+    n = 8
+    env = TrainEnv(small_args(inputs, tmp_path / "t", num_envs=n))
+    assert env.venv.metadata["autoreset_mode"].name == "SAME_STEP"
+    obs = env.reset(seed=0)
+    rng = np.random.default_rng(0)
+    ret, ended, kept = np.zeros(n), 0, []
+    for t in range(400):
+        obs, rew, term, trunc, finished = env.step(rng.integers(0, teevtol.N_ACTIONS, n))
+        ret += rew
+        done = np.nonzero(term | trunc)[0]
+        assert len(finished) == len(done)
+        for ep, i in zip(finished, done):
+            assert ep["return"] == pytest.approx(ret[i], rel=1e-5, abs=1e-4)  # step rewards are float32
+            assert ep["remaining_frac"] >= 0
+        ret[done] = 0
+        ended += len(done)
+        kept.append((obs, obs.copy()))
+    assert ended > 0, "random actions end some episodes in 400 steps"
+    assert all(np.array_equal(a, b) for a, b in kept)

@@ -20,6 +20,7 @@ teevtol = pytest.importorskip("teevtol")
 from teevtol_train import expert  # noqa: E402
 from teevtol_train.agent import MASKED_LOGIT, Agent, RunningMeanStd, obs_columns  # noqa: E402
 from teevtol_train.export import export_agent  # noqa: E402
+from teevtol_train.testing import random_observations  # noqa: E402
 
 
 def _keys(pairs: dict) -> set:
@@ -80,24 +81,13 @@ def _trained_like(agent: Agent, obs: np.ndarray) -> Agent:
     return agent.eval()
 
 
-def _observations(world) -> np.ndarray:
-    venv = teevtol.UrbanWindVectorEnv(world, num_envs=32, seed=0)
-    obs, _ = venv.reset(seed=0)
-    rng = np.random.default_rng(0)
-    seen = [obs.copy()]
-    for _ in range(20):
-        obs, *_ = venv.step(rng.integers(0, teevtol.N_ACTIONS, 32))
-        seen.append(obs.copy())
-    return np.concatenate(seen).astype(np.float32)
-
-
 def test_relative_features_are_in_the_exported_graph(world, tmp_path):
-    obs = _observations(world)
+    obs = random_observations(world, 20)
     torch.manual_seed(1)
     agent = _trained_like(Agent(teevtol.OBS_DIM, teevtol.N_ACTIONS, 32, dropout=0.02,
-                                rel_columns=obs_columns(teevtol.OBS_NAMES)), obs)
+                                rel_columns=obs_columns()), obs)
     feats = agent.featurize(obs)
-    cell, dest = obs_columns(teevtol.OBS_NAMES)
+    cell, dest = obs_columns()
     rel = obs[:, dest] - obs[:, cell]
     np.testing.assert_allclose(feats[:, teevtol.OBS_DIM:teevtol.OBS_DIM + 3], rel)
     np.testing.assert_allclose(feats[:, teevtol.OBS_DIM + 3], np.linalg.norm(rel, axis=1), rtol=1e-6)
@@ -115,7 +105,7 @@ def test_relative_features_are_in_the_exported_graph(world, tmp_path):
 def test_dynamo_export_matches_the_torchscript_export(world, tmp_path):
     """Re-exporting a policy through the current exporter changes no output (the previous
     exporter, TorchScript, is the reference)."""
-    obs = _observations(world)
+    obs = random_observations(world, 20)
     torch.manual_seed(2)
     agent = _trained_like(Agent(teevtol.OBS_DIM, teevtol.N_ACTIONS, 64, dropout=0.02), obs)
     new = export_agent(agent, tmp_path / "dynamo.onnx", {"teevtol.strategy": "time"})

@@ -6,6 +6,7 @@ the crate for the full API.
 """
 
 import json as _json
+from types import MappingProxyType as _MappingProxyType
 
 import gymnasium as _gym
 
@@ -14,6 +15,7 @@ from ._teevtol import (
     N_ACTIONS,
     OBS_DIM,
     OBS_NAMES,
+    OBS_SLICES,
     OBS_VERSION,
     PAPER_FIELDS,
     STAGE_NAMES,
@@ -33,6 +35,9 @@ from .envs import INFO_KEY, UrbanWindEnv, UrbanWindVectorEnv
 from .worlds import assets_dir, load_config, load_world
 
 OBS_NAMES = tuple(OBS_NAMES)
+# The observation's named ranges (flight::obs): cell, dest, obstacle, position,
+# wind, energy_remaining, energy_history -> slice. Read columns through these.
+OBS_SLICES = _MappingProxyType(dict(OBS_SLICES))
 STRATEGIES = tuple(STRATEGIES)
 STAGE_NAMES = tuple(STAGE_NAMES)
 TERMINATION_NAMES = tuple(TERMINATION_NAMES)
@@ -57,6 +62,7 @@ __all__ = [
     "N_ACTIONS",
     "OBS_DIM",
     "OBS_NAMES",
+    "OBS_SLICES",
     "OBS_VERSION",
     "PAPER_FIELDS",
     "STAGE_NAMES",

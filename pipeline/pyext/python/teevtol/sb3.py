@@ -22,13 +22,13 @@ from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 
 from . import _teevtol
-from .envs import _spaces, _with_max_steps, _world
+from .envs import _CurriculumView, _spaces, _with_max_steps, _world
 from .onnx_file import write_policy_model
 
 _SUCCESS = _teevtol.TERMINATION_NAMES.index("success")
 
 
-class UrbanWindSB3VecEnv(VecEnv):
+class UrbanWindSB3VecEnv(_CurriculumView, VecEnv):
     """``num_envs`` Rust envs as one SB3 ``VecEnv`` (stepped in Rust, GIL released).
 
     Arguments as ``teevtol.UrbanWindVectorEnv`` (``world=`` or ``wind=``/``od=``).
@@ -98,20 +98,6 @@ class UrbanWindSB3VecEnv(VecEnv):
     def env_is_wrapped(self, wrapper_class, indices=None):
         return [False for _ in self._get_indices(indices)]
 
-    @property
-    def stage(self):
-        return self._env.stage
-
-    @stage.setter
-    def stage(self, value):
-        self._env.stage = int(value)
-
-
-def _cols(first, last):
-    # Observation columns by name, from the Rust layout (never by number).
-    names = _teevtol.OBS_NAMES
-    return list(range(names.index(first), names.index(last) + 1))
-
 
 class UrbanWindFeatures(BaseFeaturesExtractor):
     """Features for the raw observation: every entry scaled to [0, 1] by the
@@ -123,8 +109,9 @@ class UrbanWindFeatures(BaseFeaturesExtractor):
     def __init__(self, observation_space):
         import torch
 
-        cell, dest = _cols("cx", "cz"), _cols("dx_", "dz_")
-        super().__init__(observation_space, features_dim=observation_space.shape[0] + 2 * len(cell))
+        # The layout's named ranges (flight::obs), never offsets spelled here.
+        cell, dest = _teevtol.OBS_SLICES["cell"], _teevtol.OBS_SLICES["dest"]
+        super().__init__(observation_space, features_dim=observation_space.shape[0] + 2 * (cell.stop - cell.start))
         low, high = observation_space.low.astype(np.float64), observation_space.high.astype(np.float64)
         finite = np.isfinite(low) & np.isfinite(high) & (high > low)
         self.register_buffer("low", torch.as_tensor(np.where(finite, low, 0.0), dtype=torch.float32))
