@@ -108,3 +108,22 @@ def random_observations(world, n_steps: int, num_envs: int = 32):
         obs, *_ = venv.step(rng.integers(0, teevtol.N_ACTIONS, num_envs))
         seen.append(obs.copy())
     return np.concatenate(seen).astype(np.float32)
+
+
+def trained_like(agent, obs, passes: int = 3):
+    """``agent`` with the statistics training would give it on ``obs``: the observation
+    normaliser's (over what it sees, ``agent.featurize``) and BatchNorm's running ones
+    (``passes`` forward passes in train mode); returned in eval mode."""
+    import torch
+
+    from .agent import RunningMeanStd
+
+    rms = RunningMeanStd(agent.obs_norm.mean.shape)
+    rms.update(agent.featurize(obs))
+    agent.obs_norm.set_stats(rms)
+    agent.train()
+    with torch.no_grad():
+        for _ in range(passes):
+            agent.logits(torch.as_tensor(obs))
+            agent.get_value(torch.as_tensor(obs))
+    return agent.eval()

@@ -14,24 +14,17 @@ import torch
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 teevtol = pytest.importorskip("teevtol")
 
-from teevtol_train.agent import Agent, RunningMeanStd  # noqa: E402
+from teevtol_train.agent import Agent  # noqa: E402
 from teevtol_train.export import export_agent  # noqa: E402
-from teevtol_train.testing import random_observations  # noqa: E402
+from teevtol_train.testing import random_observations, trained_like  # noqa: E402
 
 
 def test_onnx_matches_pytorch_on_real_observations(tmp_path, world):
     obs = random_observations(world, 30)
     torch.manual_seed(0)
     agent = Agent(teevtol.OBS_DIM, teevtol.N_ACTIONS, 64, layer_norm=True, batch_norm=True, dropout=0.02)
-    rms = RunningMeanStd((teevtol.OBS_DIM,))
-    rms.update(obs)
-    agent.obs_norm.set_stats(rms)
-    # Give BatchNorm non-trivial running statistics, as after training.
-    agent.train()
-    with torch.no_grad():
-        for _ in range(5):
-            agent.logits(torch.as_tensor(obs))
-            agent.get_value(torch.as_tensor(obs))
+    # Non-trivial normaliser and BatchNorm running statistics, as after training.
+    agent = trained_like(agent, obs, passes=5)
     path = export_agent(agent, tmp_path / "p.onnx", {"teevtol.strategy": "all", "teevtol.wind_fields": "D000-S08"})
     with torch.no_grad():
         want_logits = agent.logits(torch.as_tensor(obs)).numpy()

@@ -18,9 +18,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 teevtol = pytest.importorskip("teevtol")
 
 from teevtol_train import expert  # noqa: E402
-from teevtol_train.agent import MASKED_LOGIT, Agent, RunningMeanStd, obs_columns  # noqa: E402
+from teevtol_train.agent import MASKED_LOGIT, Agent, obs_columns  # noqa: E402
 from teevtol_train.export import export_agent  # noqa: E402
-from teevtol_train.testing import random_observations  # noqa: E402
+from teevtol_train.testing import random_observations, trained_like  # noqa: E402
 
 
 def _keys(pairs: dict) -> set:
@@ -69,22 +69,10 @@ def test_masked_distribution_samples_only_legal_actions_with_finite_entropy():
     assert (agent.logits(obs, mask)[~mask] == MASKED_LOGIT).all()
 
 
-def _trained_like(agent: Agent, obs: np.ndarray) -> Agent:
-    rms = RunningMeanStd(agent.obs_norm.mean.shape)
-    rms.update(agent.featurize(obs))
-    agent.obs_norm.set_stats(rms)
-    agent.train()
-    with torch.no_grad():
-        for _ in range(3):
-            agent.logits(torch.as_tensor(obs))
-            agent.get_value(torch.as_tensor(obs))
-    return agent.eval()
-
-
 def test_relative_features_are_in_the_exported_graph(world, tmp_path):
     obs = random_observations(world, 20)
     torch.manual_seed(1)
-    agent = _trained_like(Agent(teevtol.OBS_DIM, teevtol.N_ACTIONS, 32, dropout=0.02,
+    agent = trained_like(Agent(teevtol.OBS_DIM, teevtol.N_ACTIONS, 32, dropout=0.02,
                                 rel_columns=obs_columns()), obs)
     feats = agent.featurize(obs)
     cell, dest = obs_columns()
@@ -107,7 +95,7 @@ def test_dynamo_export_matches_the_torchscript_export(world, tmp_path):
     exporter, TorchScript, is the reference)."""
     obs = random_observations(world, 20)
     torch.manual_seed(2)
-    agent = _trained_like(Agent(teevtol.OBS_DIM, teevtol.N_ACTIONS, 64, dropout=0.02), obs)
+    agent = trained_like(Agent(teevtol.OBS_DIM, teevtol.N_ACTIONS, 64, dropout=0.02), obs)
     new = export_agent(agent, tmp_path / "dynamo.onnx", {"teevtol.strategy": "time"})
     assert onnx.load(new).opset_import[0].version >= 18
     from teevtol_train.agent import ExportedPolicy
