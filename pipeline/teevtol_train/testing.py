@@ -92,3 +92,38 @@ def decisive_policy(world, seed: int, onnx_path: Path):
         agent.actor[-1].weight.mul_(300.0)
     agent.eval()
     return agent, export_agent(agent, onnx_path, {"teevtol.strategy": "energy"})
+
+
+def random_observations(world, n_steps: int, num_envs: int = 32):
+    """Observations (float32 [(n_steps + 1) * num_envs, OBS_DIM]) that random actions visit in the
+    Rust vector env, seeded: real inputs for the policy tests."""
+    import numpy as np
+    import teevtol
+
+    venv = teevtol.UrbanWindVectorEnv(world, num_envs=num_envs, strategy="all", seed=0)
+    obs, _ = venv.reset(seed=0)
+    rng = np.random.default_rng(0)
+    seen = [obs.copy()]  # the env reuses its arrays: keep copies
+    for _ in range(n_steps):
+        obs, *_ = venv.step(rng.integers(0, teevtol.N_ACTIONS, num_envs))
+        seen.append(obs.copy())
+    return np.concatenate(seen).astype(np.float32)
+
+
+def trained_like(agent, obs, passes: int = 3):
+    """``agent`` with the statistics training would give it on ``obs``: the observation
+    normaliser's (over what it sees, ``agent.featurize``) and BatchNorm's running ones
+    (``passes`` forward passes in train mode); returned in eval mode."""
+    import torch
+
+    from .agent import RunningMeanStd
+
+    rms = RunningMeanStd(agent.obs_norm.mean.shape)
+    rms.update(agent.featurize(obs))
+    agent.obs_norm.set_stats(rms)
+    agent.train()
+    with torch.no_grad():
+        for _ in range(passes):
+            agent.logits(torch.as_tensor(obs))
+            agent.get_value(torch.as_tensor(obs))
+    return agent.eval()

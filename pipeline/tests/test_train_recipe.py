@@ -18,8 +18,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 teevtol = pytest.importorskip("teevtol")
 
 from teevtol_train import expert  # noqa: E402
-from teevtol_train.agent import MASKED_LOGIT, Agent, RunningMeanStd, obs_columns  # noqa: E402
+from teevtol_train.agent import MASKED_LOGIT, Agent, obs_columns  # noqa: E402
 from teevtol_train.export import export_agent  # noqa: E402
+from teevtol_train.testing import random_observations, trained_like  # noqa: E402
 
 
 def _keys(pairs: dict) -> set:
@@ -68,36 +69,13 @@ def test_masked_distribution_samples_only_legal_actions_with_finite_entropy():
     assert (agent.logits(obs, mask)[~mask] == MASKED_LOGIT).all()
 
 
-def _trained_like(agent: Agent, obs: np.ndarray) -> Agent:
-    rms = RunningMeanStd(agent.obs_norm.mean.shape)
-    rms.update(agent.featurize(obs))
-    agent.obs_norm.set_stats(rms)
-    agent.train()
-    with torch.no_grad():
-        for _ in range(3):
-            agent.logits(torch.as_tensor(obs))
-            agent.get_value(torch.as_tensor(obs))
-    return agent.eval()
-
-
-def _observations(world) -> np.ndarray:
-    venv = teevtol.UrbanWindVectorEnv(world, num_envs=32, seed=0)
-    obs, _ = venv.reset(seed=0)
-    rng = np.random.default_rng(0)
-    seen = [obs.copy()]
-    for _ in range(20):
-        obs, *_ = venv.step(rng.integers(0, teevtol.N_ACTIONS, 32))
-        seen.append(obs.copy())
-    return np.concatenate(seen).astype(np.float32)
-
-
 def test_relative_features_are_in_the_exported_graph(world, tmp_path):
-    obs = _observations(world)
+    obs = random_observations(world, 20)
     torch.manual_seed(1)
-    agent = _trained_like(Agent(teevtol.OBS_DIM, teevtol.N_ACTIONS, 32, dropout=0.02,
-                                rel_columns=obs_columns(teevtol.OBS_NAMES)), obs)
+    agent = trained_like(Agent(teevtol.OBS_DIM, teevtol.N_ACTIONS, 32, dropout=0.02,
+                                rel_columns=obs_columns()), obs)
     feats = agent.featurize(obs)
-    cell, dest = obs_columns(teevtol.OBS_NAMES)
+    cell, dest = obs_columns()
     rel = obs[:, dest] - obs[:, cell]
     np.testing.assert_allclose(feats[:, teevtol.OBS_DIM:teevtol.OBS_DIM + 3], rel)
     np.testing.assert_allclose(feats[:, teevtol.OBS_DIM + 3], np.linalg.norm(rel, axis=1), rtol=1e-6)
@@ -115,9 +93,9 @@ def test_relative_features_are_in_the_exported_graph(world, tmp_path):
 def test_dynamo_export_matches_the_torchscript_export(world, tmp_path):
     """Re-exporting a policy through the current exporter changes no output (the previous
     exporter, TorchScript, is the reference)."""
-    obs = _observations(world)
+    obs = random_observations(world, 20)
     torch.manual_seed(2)
-    agent = _trained_like(Agent(teevtol.OBS_DIM, teevtol.N_ACTIONS, 64, dropout=0.02), obs)
+    agent = trained_like(Agent(teevtol.OBS_DIM, teevtol.N_ACTIONS, 64, dropout=0.02), obs)
     new = export_agent(agent, tmp_path / "dynamo.onnx", {"teevtol.strategy": "time"})
     assert onnx.load(new).opset_import[0].version >= 18
     from teevtol_train.agent import ExportedPolicy

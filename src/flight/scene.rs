@@ -8,7 +8,7 @@ use crate::wind::WindField;
 use crate::Grid;
 
 use super::actions::legal_action_mask;
-use super::curriculum::{OdPair, OdPools};
+use super::curriculum::OdPools;
 use super::energy::{EnergyConfig, EnergyModel};
 use super::error::FlightError;
 
@@ -170,13 +170,13 @@ impl World {
         legal_action_mask(scene, cell) & !self.model.forbidden_moves(scene, scene.grid.index(cell))
     }
 
-    /// Checks an explicit (evaluation) OD pair against every scene.
+    /// Checks an explicit (evaluation) pair of cells against every scene.
     ///
     /// # Errors
     /// A cell outside the grid or solid in some scene.
-    pub fn check_pair(&self, p: &OdPair, what: &str) -> Result<(), FlightError> {
-        check_free(&self.scenes, self.grid(), p.origin, &format!("{what} origin"))?;
-        check_free(&self.scenes, self.grid(), p.dest, &format!("{what} dest"))
+    pub fn check_pair(&self, origin: [usize; 3], dest: [usize; 3], what: &str) -> Result<(), FlightError> {
+        check_free(&self.scenes, self.grid(), origin, &format!("{what} origin"))?;
+        check_free(&self.scenes, self.grid(), dest, &format!("{what} dest"))
     }
 }
 
