@@ -298,8 +298,16 @@ fn eval_killed_or_interrupted_at_several_points_keeps_the_previous_results_whole
         let status = child.wait().unwrap();
         let got = now();
         if status.signal().is_some() {
-            interrupted += 1;
-            assert!(got == a, "signal {sig} at {frac} of a run: the results on record changed ({status:?})");
+            // Killed before its results were swapped in (the results on
+            // record, whole) or after (its own, whole): never a mixture.
+            assert!(
+                got == a || got == b,
+                "signal {sig} at {frac} of a run: a mixture of results ({status:?})"
+            );
+            interrupted += usize::from(got == a);
+            if got == b {
+                assert!(eval(&winds, &od, &out, &a_args).status.success());
+            }
         } else {
             // It finished before the signal: then the new results are whole.
             assert!(got == b, "a run that finished wrote other results than its own ({status:?})");
@@ -307,7 +315,10 @@ fn eval_killed_or_interrupted_at_several_points_keeps_the_previous_results_whole
         }
         assert_eq!(std::fs::read_to_string(out.join("README.md")).unwrap(), "kept");
     }
-    assert!(interrupted >= 3, "only {interrupted} of 5 signals arrived during a run ({full_s:.2} s per run)");
+    assert!(
+        interrupted >= 3,
+        "only {interrupted} of 5 signals stopped a run before it wrote ({full_s:.2} s per run)"
+    );
     // The next run removes what the killed ones left and writes whole results.
     let o = eval(&winds, &od, &out, &b_args);
     assert!(o.status.success(), "{}", text(&o));

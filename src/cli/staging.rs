@@ -63,35 +63,61 @@ impl Staging {
         Ok(Staging { dir, out: out.to_path_buf(), committed: false })
     }
 
-    /// Puts the finished folder in place of `out` (the old `out` is moved
-    /// aside first and removed after; its hand-written README.md is kept).
+    /// Puts the finished folder in place of `out`. An existing `out` is
+    /// swapped with it in one step (`renameat2(RENAME_EXCHANGE)`), so at no
+    /// moment is there no `out`: a run killed here leaves either the old or
+    /// the new results whole (the old ones then sit in this run's temporary
+    /// folder, removed by the next run). Its hand-written README.md is kept.
     ///
     /// # Errors
     /// A rename or removal fails (the message names the folder).
     pub fn commit(mut self) -> anyhow::Result<()> {
-        let old = self.out.with_file_name(format!(
-            "{}.old-{}",
-            self.out.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default(),
-            std::process::id()
-        ));
-        let had_old = self.out.exists();
         // The folder's hand-written README is not an output of the run: keep it.
         let readme = self.out.join("README.md");
         if readme.is_file() && !self.dir.join("README.md").exists() {
             std::fs::copy(&readme, self.dir.join("README.md"))
                 .with_context(|| format!("keeping {}", readme.display()))?;
         }
-        if had_old {
-            std::fs::rename(&self.out, &old)
-                .with_context(|| format!("moving {} aside", self.out.display()))?;
+        if self.out.exists() {
+            if exchange(&self.dir, &self.out).is_err() {
+                // A file system without RENAME_EXCHANGE: move aside, then in.
+                let old = self.out.with_file_name(format!(
+                    "{}.old-{}",
+                    self.out.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default(),
+                    std::process::id()
+                ));
+                std::fs::rename(&self.out, &old)
+                    .with_context(|| format!("moving {} aside", self.out.display()))?;
+                std::fs::rename(&self.dir, &self.out)
+                    .with_context(|| format!("renaming {} to {}", self.dir.display(), self.out.display()))?;
+                std::fs::rename(&old, &self.dir).with_context(|| format!("moving {} away", old.display()))?;
+            }
+            // self.dir now holds the previous results; Drop removes them.
+            return Ok(());
         }
         std::fs::rename(&self.dir, &self.out)
             .with_context(|| format!("renaming {} to {}", self.dir.display(), self.out.display()))?;
         self.committed = true;
-        if had_old {
-            std::fs::remove_dir_all(&old).with_context(|| format!("removing {}", old.display()))?;
-        }
         Ok(())
+    }
+}
+
+/// Swaps two paths atomically (Linux `renameat2` with `RENAME_EXCHANGE`).
+fn exchange(a: &Path, b: &Path) -> std::io::Result<()> {
+    use std::os::unix::ffi::OsStrExt;
+    let c = |p: &Path| {
+        std::ffi::CString::new(p.as_os_str().as_bytes())
+            .map_err(|e| std::io::Error::new(std::io::ErrorKind::InvalidInput, e))
+    };
+    let (a, b) = (c(a)?, c(b)?);
+    // SAFETY: two valid NUL-terminated paths relative to the working directory.
+    let r = unsafe {
+        libc::renameat2(libc::AT_FDCWD, a.as_ptr(), libc::AT_FDCWD, b.as_ptr(), libc::RENAME_EXCHANGE)
+    };
+    if r == 0 {
+        Ok(())
+    } else {
+        Err(std::io::Error::last_os_error())
     }
 }
 
