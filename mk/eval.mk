@@ -41,7 +41,7 @@ paper: eval eval-population paper-figures
 	@# The policy card rewrites assets/policies/README.md; its last section, "Why they crash", is the
 	@# evaluation side's and is carried over.
 	@mkdir -p build && sed -n '/^## Why they crash/,$$p' assets/policies/README.md > build/why-they-crash.md
-	cd pipeline && ../$(PY) -m teevtol_train.policy_card --eval ../results/eval/eval.json --policies ../assets/policies
+	cd pipeline && ../$(PY) -m teevtol_train.policy_card --eval ../results/eval/eval.json --population ../results/eval-population/eval.md --policies ../assets/policies
 	@if [ -s build/why-they-crash.md ] && ! grep -q '^## Why they crash' assets/policies/README.md; then \
 		printf '\n' >> assets/policies/README.md; cat build/why-they-crash.md >> assets/policies/README.md; fi
 	$(TEEVTOL) report --eval results/eval/eval.json --population results/eval-population/eval.json \

@@ -48,5 +48,5 @@ train-broad: build/.venv-stamp pyext build
 		--runs ../runs/broad --dest ../$(BROAD_DEST)
 	$(TEEVTOL) eval --policy $(BROAD_DEST)/energy.onnx --wind $(EVAL_WINDS) \
 		--od assets/od/helsinki.json --greedy --out $(BROAD_DEST)/eval
-	cd pipeline && ../$(PY) -m teevtol_train.policy_card --eval ../$(BROAD_DEST)/eval/eval.json \
+	cd pipeline && ../$(PY) -m teevtol_train.policy_card --eval ../$(BROAD_DEST)/eval/eval.json --population none \
 		--policies ../$(BROAD_DEST) --title "energy trained on 12 fields (all directions, 4-12 m/s)"

@@ -22,14 +22,33 @@ STRATEGY_OBJECTIVE = {"energy": "energy vs Dijkstra-energy", "time": "time vs Di
 
 
 def gap(row: dict) -> float | None:
-    if not row["success"]:
-        return None
+    """The own-objective gap by the one rule (report::eval_table, exported by the bindings)."""
+    import teevtol
+
     ref = row["reference"]
-    e = ref.get("dijkstra_energy")
-    t = ref.get("dijkstra_time")
-    ge = 100 * (row["energy_kj"] - e[0]) / e[0] if e else None
-    gt = 100 * (row["time_s"] - t[1]) / t[1] if t else None
-    return {"energy": ge, "time": gt}.get(row["strategy"], (ge + gt) / 2 if ge is not None and gt is not None else None)
+    de, dt = ref.get("dijkstra_energy"), ref.get("dijkstra_time")
+    return teevtol.gap_pct(row["strategy"], bool(row["success"]), row["energy_kj"], row["time_s"],
+                           tuple(de) if de else None, tuple(dt) if dt else None)["own"]
+
+
+def population_table(md: Path) -> list[str]:
+    """The per policy x field class table of a population evaluation, as `teevtol eval` wrote it
+    (Wilson intervals, causes and gaps are computed once, in Rust)."""
+    lines = md.read_text().splitlines()
+    try:
+        start = lines.index("## Per policy × field class") + 1
+    except ValueError as e:
+        raise SystemExit(f"{md}: expected a section '## Per policy × field class' (written by teevtol eval)") from e
+    out = []
+    for line in lines[start:]:
+        if line.startswith("## "):
+            break
+        out.append(line)
+    while out and not out[-1].strip():
+        out.pop()
+    while out and not out[0].strip():
+        out.pop(0)
+    return out
 
 
 def stats(rows: list[dict]) -> str:
@@ -46,6 +65,8 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--eval", default=str(ROOT / "results/eval/eval.json"))
     ap.add_argument("--policies", default=str(ROOT / "assets/policies"))
+    ap.add_argument("--population", default=str(ROOT / "results/eval-population/eval.md"),
+                    help="eval.md of the population evaluation (make eval-population); 'none' to leave it out")
     ap.add_argument("--title", default="Shipped policies")
     a = ap.parse_args()
     pol = Path(a.policies)
@@ -112,26 +133,41 @@ def main() -> None:
     if run is None:
         lines += ["", "The Rust evaluation table (`teevtol eval`, OD1-3 and the population) comes with `make demo`.", ""]
         return write(pol, lines)
+    if a.population != "none":
+        lines += [
+            "",
+            f"## Evaluation of record: the population (`make demo` → `{os.path.relpath(a.population, pol)}`)",
+            "",
+            "300 fresh pairs (100 per distance class, their own seed, disjoint from the training pools and "
+            "OD1-3) on every shipped field, greedy through ort, masked and unmasked.",
+            "",
+            *population_table(Path(a.population)),
+        ]
     lines += [
         "",
-        f"## Reached (Rust evaluation through ort, greedy, `{os.path.relpath(a.eval, pol)}`)",
+        f"## The paper's OD1-3 (Rust evaluation through ort, greedy, `{os.path.relpath(a.eval, pol)}`)",
         "",
+        "Three pairs per field only, so not a claim about the policies (the population above is). "
         "Gap = cost above the Dijkstra optimum of the policy's own objective (energy for `energy`, time for "
-        "`time`, the mean of both for `all`), over successful episodes; the evaluation pairs OD1-OD3 of "
-        "assets/od/helsinki.json on every field.",
+        "`time`, the mean of both for `all`), over successful episodes.",
         "",
-        "| policy | fields | success | mean gap % | worst gap % |",
-        "|---|---|---|---|---|",
+        "| policy | fields | mask | success | mean gap % | worst gap % |",
+        "|---|---|---|---|---|---|",
     ]
     for s in ("energy", "time", "all"):
         rows = [r for r in run["rows"] if r["strategy"] == s]
         if not rows:
             continue
         trained = set(run["training_fields"].get(rows[0]["policy"], []))
-        tr = [r for r in rows if r["field"] in trained]
-        ho = [r for r in rows if r["field"] not in trained]
-        lines.append(f"| {s} | training ({len({r['field'] for r in tr})}) | {stats(tr)} |")
-        lines.append(f"| {s} | held out ({len({r['field'] for r in ho})}) | {stats(ho)} |")
+        for mask in ("off", "on"):
+            # `unmaskable` rows (an SB3 action output asked to be masked) count with the masked run.
+            mr = [r for r in rows if (r.get("mask", "off") == "off") == (mask == "off")]
+            if not mr:
+                continue
+            tr = [r for r in mr if r["field"] in trained]
+            ho = [r for r in mr if r["field"] not in trained]
+            lines.append(f"| {s} | training ({len({r['field'] for r in tr})}) | {mask} | {stats(tr)} |")
+            lines.append(f"| {s} | held out ({len({r['field'] for r in ho})}) | {mask} | {stats(ho)} |")
     lines += ["", "Objective of each gap: " + "; ".join(f"`{k}`: {v}" for k, v in STRATEGY_OBJECTIVE.items()), ""]
     write(pol, lines)
 
