@@ -10,6 +10,9 @@ pub(crate) struct Buckets {
     /// Index of the bucket being settled (absolute, not modulo the ring).
     current: u64,
     ring: Vec<Vec<u32>>,
+    /// `ring.len() - 1`: the ring's length is a power of two, so a bucket's
+    /// slot is a mask, not a 64-bit division (one per push otherwise).
+    mask: u64,
     len: usize,
 }
 
@@ -19,8 +22,14 @@ impl Buckets {
     /// lands in the bucket being settled).
     pub fn new(delta: f64, max_weight: f64) -> Self {
         assert!(delta > 0.0 && delta.is_finite(), "bucket width must be positive, got {delta}");
-        let span = (max_weight / delta).ceil() as usize + 2;
-        Buckets { inv_delta: 1.0 / delta, current: 0, ring: (0..span).map(|_| Vec::new()).collect(), len: 0 }
+        let span = ((max_weight / delta).ceil() as usize + 2).next_power_of_two();
+        Buckets {
+            inv_delta: 1.0 / delta,
+            current: 0,
+            ring: (0..span).map(|_| Vec::new()).collect(),
+            mask: span as u64 - 1,
+            len: 0,
+        }
     }
 
     #[inline(always)]
@@ -37,7 +46,7 @@ impl Buckets {
     pub fn push(&mut self, key: f64, node: u32) {
         let b = self.index_of(key);
         debug_assert!(b - self.current < self.ring.len() as u64, "edge weight above the ring's span");
-        let slot = (b % self.ring.len() as u64) as usize;
+        let slot = (b & self.mask) as usize;
         self.ring[slot].push(node);
         self.len += 1;
     }
@@ -45,7 +54,7 @@ impl Buckets {
     /// The first push, of the source at distance `key`, into its own bucket.
     pub fn push_source(&mut self, key: f64, node: u32) {
         self.current = (key * self.inv_delta) as u64;
-        let slot = (self.current % self.ring.len() as u64) as usize;
+        let slot = (self.current & self.mask) as usize;
         self.ring[slot].push(node);
         self.len += 1;
     }
@@ -58,9 +67,8 @@ impl Buckets {
         if self.len == 0 {
             return false;
         }
-        let n = self.ring.len() as u64;
         loop {
-            let slot = (self.current % n) as usize;
+            let slot = (self.current & self.mask) as usize;
             if !self.ring[slot].is_empty() {
                 std::mem::swap(&mut self.ring[slot], out);
                 self.len -= out.len();
