@@ -28,7 +28,7 @@ pub fn tmp_path(path: &Path) -> std::path::PathBuf {
 
 /// Whether process `pid` exists (signal 0 checks without sending anything;
 /// EPERM means it exists but belongs to someone else).
-fn pid_alive(pid: u32) -> bool {
+pub fn pid_alive(pid: u32) -> bool {
     let Ok(pid) = libc::pid_t::try_from(pid) else { return false };
     // SAFETY: kill with signal 0 only checks for the process.
     let r = unsafe { libc::kill(pid, 0) };

@@ -47,7 +47,7 @@ fn replay(world: &Arc<World>, field: usize, path: &PlannedPath) -> (Termination,
 }
 
 #[test]
-fn clamp_counts_capped_moves_the_same_in_planner_env_and_eval() {
+fn clamp_counts_capped_moves_the_same_in_planner_and_env() {
     let world = windy(AirspeedLimit::Clamp);
     assert!(!world.model.time_depends_on_wind());
     let mut total_capped = 0;
@@ -63,8 +63,6 @@ fn clamp_counts_capped_moves_the_same_in_planner_env_and_eval() {
                 assert_eq!(cause, Termination::Success);
                 assert_eq!(e, path.energy_j());
                 assert_eq!(capped as usize, path.capped_moves);
-                // The count that eval writes for a flown path (from its cells).
-                assert_eq!(world.model.capped_moves(&world.scenes[field], &path.record.cells), capped);
                 total_capped += path.capped_moves;
             }
         }

@@ -16,6 +16,8 @@ import json
 import os
 from pathlib import Path
 
+import teevtol
+
 ROOT = Path(__file__).resolve().parents[2]
 STRATEGY_OBJECTIVE = {"energy": "energy vs Dijkstra-energy", "time": "time vs Dijkstra-time",
                       "all": "mean of the energy and time gaps"}
@@ -23,8 +25,6 @@ STRATEGY_OBJECTIVE = {"energy": "energy vs Dijkstra-energy", "time": "time vs Di
 
 def gap(row: dict) -> float | None:
     """The own-objective gap by the one rule (report::eval_table, exported by the bindings)."""
-    import teevtol
-
     ref = row["reference"]
     de, dt = ref.get("dijkstra_energy"), ref.get("dijkstra_time")
     return teevtol.gap_pct(row["strategy"], bool(row["success"]), row["energy_kj"], row["time_s"],

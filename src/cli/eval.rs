@@ -304,7 +304,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 time_s: o.time_s,
                 steps: o.steps,
                 path_m: path_length_m(&o.path.cells, grid.spacing),
-                capped_moves: world.model.capped_moves(&world.scenes[f], &o.path.cells),
+                capped_moves: o.capped_moves,
                 reference: references[f][k].clone(),
                 cells: if keep_paths || !o.success() { o.path.cells.clone() } else { Vec::new() },
                 move_energy_kj: if keep_paths || !o.success() {

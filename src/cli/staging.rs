@@ -25,11 +25,6 @@ impl Drop for Staging {
     }
 }
 
-/// `/proc/<pid>` exists: the owner of a leftover may still be writing it.
-fn running(pid: u32) -> bool {
-    pid == std::process::id() || Path::new(&format!("/proc/{pid}")).exists()
-}
-
 impl Staging {
     /// Creates this run's temporary folder beside `out`, after removing the
     /// leftovers of runs that no longer exist.
@@ -50,7 +45,7 @@ impl Staging {
                 .find_map(|p| file.strip_prefix(p.as_str()))
                 .and_then(|p| p.parse::<u32>().ok());
             if let Some(pid) = pid {
-                if !running(pid) && e.path().is_dir() {
+                if pid != std::process::id() && !teevtol::util::pid_alive(pid) && e.path().is_dir() {
                     let _ = std::fs::remove_dir_all(e.path());
                 }
             }

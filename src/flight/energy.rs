@@ -369,21 +369,6 @@ impl EnergyModel {
         self.move_cost_in_wind(a, w)
     }
 
-    /// How many moves of the cell path `cells` (adjacent cells, origin
-    /// first) need more airspeed than V_max in `scene`'s mean wind: the moves
-    /// the "clamp" rule prices at V_max and "infeasible" forbids.
-    pub fn capped_moves(&self, scene: &super::scene::Scene, cells: &[[usize; 3]]) -> u32 {
-        let grid = &scene.grid;
-        cells
-            .windows(2)
-            .filter(|w| {
-                let d = [0, 1, 2].map(|i| (w[1][i] as i64 - w[0][i] as i64) as i8);
-                let a = super::actions::action_index(d);
-                self.move_cost(a, scene.wind_at(grid.index(w[0])), scene.wind_at(grid.index(w[1]))).capped
-            })
-            .count() as u32
-    }
-
     /// The move cost in an already averaged (possibly gust-perturbed) wind
     /// `w`; [`EnergyModel::move_cost`] is this with the mean of both cells.
     #[inline(always)]

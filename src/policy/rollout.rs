@@ -31,6 +31,8 @@ pub struct Outcome {
     pub time_s: f64,
     pub path: PathRecord,
     pub steps: u32,
+    /// Moves that needed more airspeed than V_max (the env's own count).
+    pub capped_moves: u32,
     /// The action of the step that ended the episode (for a failure: the
     /// move that crashed or left the grid).
     pub last_action: usize,
@@ -160,6 +162,7 @@ pub fn rollout(
                 time_s: info.time_s,
                 path: env.path(i).cloned().unwrap_or_default(),
                 steps: info.steps,
+                capped_moves: info.capped_moves,
                 last_action: actions[i] as usize,
                 last_obs: last_obs[i * OBS_DIM..(i + 1) * OBS_DIM].to_vec(),
                 masked: masked[cases[i].policy],
