@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{bail, Context};
 use teevtol::foam::winds::asset_is_current;
 use teevtol::foam::{CaseSet, Condition};
-use teevtol::wind::{read_asset, read_header, write_asset, Compression, WindField, WriteOptions};
+use teevtol::wind::{read_asset, read_header, write_asset, Compression, WriteOptions};
 
 /// Root string attributes that the writer derives from the field itself; the
 /// others (provenance such as `inputs_sha256`, `source_case`) are carried over.
@@ -60,15 +60,6 @@ pub struct Refresh<'a> {
     pub uncertainty: BTreeMap<String, String>,
 }
 
-fn same_arrays(a: &WindField, b: &WindField) -> bool {
-    let bits = |x: &[f32]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
-    a.grid == b.grid
-        && a.solid == b.solid
-        && [(&a.u, &b.u), (&a.v, &b.v), (&a.w, &b.w), (&a.k, &b.k), (&a.epsilon, &b.epsilon)]
-            .iter()
-            .all(|(x, y)| bits(x) == bits(y))
-}
-
 impl Refresh<'_> {
     /// Rewrites the metadata of `<assets>/<NAME>.h5` for condition `c`.
     ///
@@ -103,7 +94,8 @@ impl Refresh<'_> {
         let opts = WriteOptions { compression, extra_attrs: extra, frame: self.frame, ..Default::default() };
         write_asset(&path, &field, &opts).with_context(|| format!("rewriting {}", path.display()))?;
         let back = read_asset(&path).with_context(|| format!("reading back {}", path.display()))?;
-        if !same_arrays(&field, &back) || back.meta != field.meta {
+        // Assets hold finite values only (checked on read), so equality is exact.
+        if back != field {
             bail!("{}: the arrays or the solver record changed on rewrite", path.display());
         }
         Ok(path)
