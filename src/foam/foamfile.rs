@@ -363,6 +363,16 @@ fn snippet(bytes: &[u8], pos: usize) -> String {
     }
 }
 
+/// A parse error inside a list, told which item of `n` it was in (item `i`).
+fn at_item(i: usize, n: usize) -> impl FnOnce(FoamError) -> FoamError {
+    move |e| match e {
+        FoamError::Parse { path, line, expected, found } => {
+            FoamError::Parse { path, line, expected: format!("{expected} (item {i} of {n})"), found }
+        }
+        e => e,
+    }
+}
+
 /// Little-endian items of `S` bytes converted to f64 into a [`big_vec`], in
 /// blocks that are checked finite while in L1 cache (one pass over memory,
 /// not a copy plus a scan); `Err((index, value))` names the first
@@ -787,6 +797,37 @@ impl<'a> Cursor<'a> {
         Ok((n, total))
     }
 
+    /// Whether a compact uniform list `N{value}` follows the count `n`: if
+    /// so its length is bounded by what the caller expects (`len`) and the
+    /// cursor is moved past `{`. The one rule of number and label lists.
+    fn compact_open(&mut self, n: usize, len: Len) -> Result<bool, FoamError> {
+        self.skip_ws();
+        if self.peek() != Some(b'{') {
+            return Ok(false);
+        }
+        let cap = len.compact_cap();
+        if n > cap {
+            return Err(
+                self.err(&format!("a uniform list `N{{..}}` of at most {cap} items"), &format!("length {n}"))
+            );
+        }
+        self.pos += 1;
+        Ok(true)
+    }
+
+    /// Refuses `n` ASCII `what` (items, labels) that need at least
+    /// `min_bytes` when fewer bytes are left: the list's length is bounded
+    /// by its bytes before anything is allocated for it.
+    fn ascii_room(&self, n: usize, what: &str, min_bytes: usize) -> Result<(), FoamError> {
+        if min_bytes > self.remaining() + 1 {
+            return Err(self.err(
+                &format!("{n} ASCII {what} (at least {min_bytes} bytes)"),
+                &format!("only {} bytes before end of file", self.remaining()),
+            ));
+        }
+        Ok(())
+    }
+
     /// A list of `n_comp`-component values (`n_comp` = 1 for scalars, 3 for
     /// vectors), ASCII or binary, as f64, of any length (see [`Cursor::number_list_len`]).
     pub fn number_list(&mut self, n_comp: usize, label: bool) -> Result<Vec<f64>, FoamError> {
@@ -798,17 +839,7 @@ impl<'a> Cursor<'a> {
     /// scalar size. Every value must be finite.
     pub fn number_list_len(&mut self, n_comp: usize, label: bool, len: Len) -> Result<Vec<f64>, FoamError> {
         let (n, total) = self.count(n_comp, len)?;
-        self.skip_ws();
-        if self.peek() == Some(b'{') {
-            // Compact uniform list `N{value}`: its length is bounded by what the caller expects.
-            let cap = len.compact_cap();
-            if n > cap {
-                return Err(self.err(
-                    &format!("a uniform list `N{{..}}` of at most {cap} items"),
-                    &format!("length {n}"),
-                ));
-            }
-            self.pos += 1;
+        if self.compact_open(n, len)? {
             let mut v = Vec::with_capacity(n_comp);
             self.item_into(n_comp, &mut v)?;
             self.expect(b'}')?;
@@ -837,12 +868,7 @@ impl<'a> Cursor<'a> {
         }
         // Every ASCII item takes at least 2 bytes (`1 `), a vector 2·n + 1 (`(1 2 3)`).
         let min_bytes = if n_comp == 1 { 2 * n } else { (2 * n_comp + 1) * n };
-        if min_bytes > self.remaining() + 1 {
-            return Err(self.err(
-                &format!("{n} ASCII items (at least {min_bytes} bytes)"),
-                &format!("only {} bytes before end of file", self.remaining()),
-            ));
-        }
+        self.ascii_room(n, "items", min_bytes)?;
         if n >= PAR_MIN_ITEMS && rayon::current_num_threads() > 1 {
             if let Some(out) = self.par_ascii(n, n_comp) {
                 self.expect(b')')?;
@@ -851,12 +877,7 @@ impl<'a> Cursor<'a> {
         }
         let mut out = big_vec(total);
         for i in 0..n {
-            self.item_into(n_comp, &mut out).map_err(|e| match e {
-                FoamError::Parse { path, line, expected, found } => {
-                    FoamError::Parse { path, line, expected: format!("{expected} (item {i} of {n})"), found }
-                }
-                e => e,
-            })?;
+            self.item_into(n_comp, &mut out).map_err(at_item(i, n))?;
         }
         self.expect(b')')?;
         Ok(out)
@@ -980,7 +1001,6 @@ impl<'a> Cursor<'a> {
     /// (`what` names the bound in errors), length checked against `len`.
     pub fn label_list_len(&mut self, len: Len, bound: usize, what: &str) -> Result<Vec<usize>, FoamError> {
         let (n, _) = self.count(1, len)?;
-        self.skip_ws();
         let check = |c: &Cursor<'_>, v: i64, i: usize| -> Result<usize, FoamError> {
             match usize::try_from(v) {
                 Ok(u) if u < bound => Ok(u),
@@ -989,15 +1009,7 @@ impl<'a> Cursor<'a> {
                 }
             }
         };
-        if self.peek() == Some(b'{') {
-            let cap = len.compact_cap();
-            if n > cap {
-                return Err(self.err(
-                    &format!("a uniform list `N{{..}}` of at most {cap} items"),
-                    &format!("length {n}"),
-                ));
-            }
-            self.pos += 1;
+        if self.compact_open(n, len)? {
             let v = self.label()?;
             let v = check(self, v, 0)?;
             self.expect(b'}')?;
@@ -1022,20 +1034,11 @@ impl<'a> Cursor<'a> {
             self.expect(b')')?;
             return Ok(out);
         }
-        if 2 * n > self.remaining() + 1 {
-            return Err(self.err(
-                &format!("{n} ASCII labels (at least {} bytes)", 2 * n),
-                &format!("only {} bytes before end of file", self.remaining()),
-            ));
-        }
+        // Every ASCII label takes at least 2 bytes (`1 `).
+        self.ascii_room(n, "labels", 2 * n)?;
         let mut out = Vec::with_capacity(n);
         for i in 0..n {
-            let v = self.label().map_err(|e| match e {
-                FoamError::Parse { path, line, expected, found } => {
-                    FoamError::Parse { path, line, expected: format!("{expected} (item {i} of {n})"), found }
-                }
-                e => e,
-            })?;
+            let v = self.label().map_err(at_item(i, n))?;
             out.push(check(self, v, i)?);
         }
         self.expect(b')')?;
