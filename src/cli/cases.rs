@@ -8,13 +8,8 @@ use teevtol::foam::{CaseSet, Condition, Inflow, Preset, Surface};
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// City geometry (closed building solids, metres, z up, ground at z = 0).
-    #[arg(long, default_value = "assets/city/helsinki.obj")]
-    pub obj: PathBuf,
-    /// Asset voxel grid (JSON `Grid`); the domain is widened to contain it.
-    /// Default: the city's shipped grid, `<obj stem>.grid.json` next to the OBJ.
-    #[arg(long)]
-    pub grid: Option<PathBuf>,
+    #[command(flatten)]
+    pub city: CityArgs,
     /// Mesh/solver preset (coarse = the shipped assets).
     #[arg(long, value_enum, default_value = "coarse")]
     pub preset: Preset,
@@ -29,6 +24,33 @@ pub struct Args {
     pub np: usize,
     #[command(flatten)]
     pub inflow: InflowArgs,
+}
+
+/// The city inputs `cases` and `winds` share: the OBJ and the asset grid.
+#[derive(clap::Args, Debug, Clone)]
+pub struct CityArgs {
+    /// City geometry (closed building solids, metres, z up, ground at z = 0).
+    #[arg(long, default_value = "assets/city/helsinki.obj")]
+    pub obj: PathBuf,
+    /// Asset voxel grid (JSON `Grid`); the domain is widened to contain it.
+    /// Default: the city's shipped grid, `<obj stem>.grid.json` next to the OBJ.
+    #[arg(long)]
+    pub grid: Option<PathBuf>,
+}
+
+impl CityArgs {
+    /// The grid file a command uses: the one given, else the city's shipped
+    /// grid next to the OBJ (`helsinki.obj` -> `helsinki.grid.json`, what
+    /// `teevtol city` writes), so that a plain command makes assets on the
+    /// grid every consumer expects. `None` when neither exists.
+    pub fn grid_file(&self) -> Option<PathBuf> {
+        if let Some(g) = &self.grid {
+            return Some(g.clone());
+        }
+        let stem = self.obj.file_stem()?.to_string_lossy().into_owned();
+        let sibling = self.obj.with_file_name(format!("{stem}.grid.json"));
+        sibling.is_file().then_some(sibling)
+    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -79,19 +101,6 @@ pub fn parse_conditions(names: &[String]) -> anyhow::Result<Vec<Condition>> {
     names.iter().map(|s| Condition::parse(s).map_err(anyhow::Error::from)).collect()
 }
 
-/// The grid file a command uses: the one given, else the city's shipped grid
-/// next to the OBJ (`helsinki.obj` -> `helsinki.grid.json`, what `teevtol city`
-/// writes), so that a plain command makes assets on the grid every consumer
-/// expects. `None` when neither exists.
-pub fn resolve_grid(obj: &std::path::Path, grid: Option<&std::path::Path>) -> Option<PathBuf> {
-    if let Some(g) = grid {
-        return Some(g.to_path_buf());
-    }
-    let stem = obj.file_stem()?.to_string_lossy().into_owned();
-    let sibling = obj.with_file_name(format!("{stem}.grid.json"));
-    sibling.is_file().then_some(sibling)
-}
-
 /// Loads the OBJ and grid and builds the case set both `cases` and `winds` use.
 pub fn load_case_set(
     obj: &std::path::Path,
@@ -132,17 +141,17 @@ pub fn read_grid(p: &std::path::Path) -> anyhow::Result<teevtol::Grid> {
 
 pub fn run(args: Args) -> anyhow::Result<()> {
     let conds = parse_conditions(&args.conditions)?;
-    let grid = resolve_grid(&args.obj, args.grid.as_deref());
-    match (&grid, &args.grid) {
+    let grid = args.city.grid_file();
+    match (&grid, &args.city.grid) {
         (Some(g), None) => eprintln!("grid: {} (the city's shipped grid)", g.display()),
         (None, _) => eprintln!(
             "grid: none given and no <stem>.grid.json next to {}; the domain is sized from the city alone",
-            args.obj.display()
+            args.city.obj.display()
         ),
         _ => {}
     }
     let (cs, surface, _) =
-        load_case_set(&args.obj, grid.as_deref(), args.preset, args.np, args.inflow.inflow())?;
+        load_case_set(&args.city.obj, grid.as_deref(), args.preset, args.np, args.inflow.inflow())?;
     cs.write_all(&args.out, &surface, &conds)?;
     let d = &cs.domain;
     println!(

@@ -13,17 +13,13 @@ use teevtol::foam::{Condition, Preset, Surface};
 use teevtol::wind::{Compression, WriteOptions};
 use teevtol::Grid;
 
-use super::cases::{load_case_set, parse_conditions, resolve_grid, InflowArgs};
+use super::cases::{load_case_set, parse_conditions, CityArgs, InflowArgs};
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// City geometry (closed building solids, metres, z up) meshed and voxelised for the solid mask.
-    #[arg(long, default_value = "assets/city/helsinki.obj")]
-    pub obj: PathBuf,
-    /// Asset voxel grid JSON. Default: the city's shipped grid, `<obj stem>.grid.json`
-    /// next to the OBJ; without one, the city's bounding box at --spacing.
-    #[arg(long)]
-    pub grid: Option<PathBuf>,
+    // The OBJ is meshed for the cases and voxelised for the solid mask.
+    #[command(flatten)]
+    pub city: CityArgs,
     /// Voxel size (m) of a grid derived from the city's bounding box; only used when
     /// neither --grid nor a shipped grid next to the OBJ exists.
     #[arg(long, default_value_t = 10.0, value_parser = super::args::spacing_m)]
@@ -96,12 +92,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if let Some(script) = &args.slurm {
         return write_slurm(script, &args, &conds);
     }
-    let grid_file = resolve_grid(&args.obj, args.grid.as_deref());
+    let grid_file = args.city.grid_file();
     let (cs, surface, grid) =
-        load_case_set(&args.obj, grid_file.as_deref(), args.preset, args.np, args.inflow.inflow())?;
+        load_case_set(&args.city.obj, grid_file.as_deref(), args.preset, args.np, args.inflow.inflow())?;
     let grid = match grid {
         Some(g) => {
-            if args.grid.is_none() {
+            if args.city.grid.is_none() {
                 eprintln!(
                     "grid: {} (the city's shipped grid)",
                     grid_file.as_deref().unwrap_or(Path::new("")).display()
@@ -114,14 +110,14 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             eprintln!(
                 "grid: no --grid and no <stem>.grid.json next to {}; derived {:?} voxels of {} m \
                  (not the grid of any shipped OD set)",
-                args.obj.display(),
+                args.city.obj.display(),
                 g.shape,
                 args.spacing
             );
             g
         }
     };
-    super::args::check_voxels(&grid, &format!("the asset grid of {}", args.obj.display()))?;
+    super::args::check_voxels(&grid, &format!("the asset grid of {}", args.city.obj.display()))?;
     let uncertainty = match &args.mesh_uncertainty {
         Some(p) => super::winds_metadata::read_uncertainty(p)?,
         None => Default::default(),
@@ -145,8 +141,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         println!("shared mesh {}/mesh: {n} cells", args.cases.display());
         return Ok(());
     }
-    let city = teevtol::city::CityMesh::load_obj(&args.obj)
-        .with_context(|| format!("loading {} for the solid mask", args.obj.display()))?;
+    let city = teevtol::city::CityMesh::load_obj(&args.city.obj)
+        .with_context(|| format!("loading {} for the solid mask", args.city.obj.display()))?;
     let solid = teevtol::city::solid_mask(&city, &grid);
     let job = WindsJob {
         cases: &cs,
@@ -325,9 +321,7 @@ fn write_slurm(script: &Path, args: &Args, conds: &[Condition]) -> anyhow::Resul
     let groups = slurm_groups(conds);
     let np = args.np.max(1);
     // The same grid a local run uses: given, or the city's shipped one.
-    let grid = resolve_grid(&args.obj, args.grid.as_deref())
-        .map(|g| format!(" --grid {}", g.display()))
-        .unwrap_or_default();
+    let grid = args.city.grid_file().map(|g| format!(" --grid {}", g.display())).unwrap_or_default();
     let inflow = match args.inflow.inflow() {
         teevtol::foam::Inflow::Uniform => String::new(),
         teevtol::foam::Inflow::Abl { z0_m, zref_m } => format!(" --inflow abl --z0 {z0_m} --zref {zref_m}"),
@@ -357,7 +351,7 @@ exec teevtol winds $ARGS --conditions \"${{TASKS[$SLURM_ARRAY_TASK_ID]}}\"\n",
         script = script.display(),
         last = tasks.len().saturating_sub(1),
         tasks = tasks.join(" "),
-        obj = args.obj.display(),
+        obj = args.city.obj.display(),
         preset = args.preset.name(),
         cases = args.cases.display(),
         out = args.out.display(),
