@@ -299,20 +299,6 @@ pub fn astar(
     dest: usize,
     ws: &mut Workspace,
 ) -> Option<PlannedPath> {
-    astar_cost(graph, objective, bound, origin, dest, ws)?;
-    let cells = ws.cells_to(origin, dest);
-    Some(PlannedPath::from_cells(graph, &graph.scene.grid, cells))
-}
-
-/// The optimal cost alone (the path stays in `ws` until the next search).
-pub fn astar_cost(
-    graph: &CellGraph<'_>,
-    objective: Objective,
-    bound: &LowerBound,
-    origin: usize,
-    dest: usize,
-    ws: &mut Workspace,
-) -> Option<f64> {
     let seen = ws.begin(graph.n_cells());
     let closed = seen | 1;
     if !graph.is_free(origin) || !graph.is_free(dest) {
@@ -348,7 +334,8 @@ pub fn astar_cost(
         ws.rec[u].stamp = closed;
         ws.expanded += 1;
         if u == dest {
-            return Some(me.g);
+            let cells = ws.cells_to(origin, dest);
+            return Some(PlannedPath::from_cells(graph, &graph.scene.grid, cells));
         }
         let gu = me.g;
         let c = [u % nx, (u / nx) % ny, u / (nx * ny)];

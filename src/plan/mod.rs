@@ -37,7 +37,7 @@ mod pareto;
 mod path;
 mod radix_heap;
 
-pub use astar::{astar, astar_cost, LowerBound, Workspace};
+pub use astar::{astar, LowerBound, Workspace};
 pub use dijkstra::{dijkstra, dijkstra_until, shortest_path, ShortestPaths};
 pub use expert::CostToGo;
 pub use export::{path_json, path_vtp, PATH_SCHEMA};
