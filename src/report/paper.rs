@@ -122,27 +122,91 @@ fn cell_pct(x: Option<f64>) -> String {
     x.map_or_else(|| "–".to_string(), |v| format!("{v:.2}"))
 }
 
+/// How a Table I value column is shown in Markdown.
+#[derive(Clone, Copy, Debug)]
+enum Shown {
+    /// A planner's value: the number or `fail`.
+    Planner,
+    /// A policy's value, `–` when the policy (index into
+    /// [`Table1Row::evaluated`]) was not in the run.
+    Policy(usize),
+    /// A percentage difference: the number or `–`.
+    Diff,
+}
+
+/// One value column of Table I: its Markdown header, its CSV name, how the
+/// Markdown shows it and the value.
+struct Column {
+    header: &'static str,
+    csv: &'static str,
+    shown: Shown,
+    value: fn(&Table1Row) -> Option<f64>,
+}
+
+/// Table I's value columns after field and OD, in the paper's order: the
+/// one list that the Markdown and the CSV forms both write.
+const TABLE1_COLUMNS: [Column; 8] = [
+    Column {
+        header: "Dijkstra-energy",
+        csv: "dijkstra_energy_kj",
+        shown: Shown::Planner,
+        value: |r| r.dijkstra_energy_kj,
+    },
+    Column {
+        header: "Ours-energy",
+        csv: "ours_energy_kj",
+        shown: Shown::Policy(0),
+        value: |r| r.ours_energy_kj,
+    },
+    Column {
+        header: "Ours-all",
+        csv: "ours_all_energy_kj",
+        shown: Shown::Policy(2),
+        value: |r| r.all_energy_kj,
+    },
+    Column {
+        header: "Ours' diff. (%)",
+        csv: "energy_diff_pct",
+        shown: Shown::Diff,
+        value: Table1Row::energy_diff_pct,
+    },
+    Column {
+        header: "Dijkstra-time",
+        csv: "dijkstra_time_s",
+        shown: Shown::Planner,
+        value: |r| r.dijkstra_time_s,
+    },
+    Column { header: "Ours-time", csv: "ours_time_s", shown: Shown::Policy(1), value: |r| r.ours_time_s },
+    Column { header: "Ours-all", csv: "ours_all_time_s", shown: Shown::Policy(2), value: |r| r.all_time_s },
+    Column {
+        header: "Ours' diff. (%)",
+        csv: "time_diff_pct",
+        shown: Shown::Diff,
+        value: Table1Row::time_diff_pct,
+    },
+];
+
 /// Table I as Markdown (the paper's column layout).
 pub fn table1_markdown(t: &[Table1Row]) -> String {
-    let mut s = String::from(
-        "| Wind field | OD | Dijkstra-energy | Ours-energy | Ours-all | Ours' diff. (%) | Dijkstra-time | \
-         Ours-time | Ours-all | Ours' diff. (%) |\n|---|---|---|---|---|---|---|---|---|---|\n",
-    );
+    let mut s = String::from("| Wind field | OD |");
+    for c in &TABLE1_COLUMNS {
+        let _ = write!(s, " {} |", c.header);
+    }
+    s.push_str("\n|---|---|");
+    s.push_str(&"---|".repeat(TABLE1_COLUMNS.len()));
+    s.push('\n');
     for r in t {
-        let _ = writeln!(
-            s,
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
-            paper_name(&r.field),
-            r.od,
-            cell(r.dijkstra_energy_kj),
-            cell_of(r.ours_energy_kj, r.evaluated[0]),
-            cell_of(r.all_energy_kj, r.evaluated[2]),
-            cell_pct(r.energy_diff_pct()),
-            cell(r.dijkstra_time_s),
-            cell_of(r.ours_time_s, r.evaluated[1]),
-            cell_of(r.all_time_s, r.evaluated[2]),
-            cell_pct(r.time_diff_pct()),
-        );
+        let _ = write!(s, "| {} | {} |", paper_name(&r.field), r.od);
+        for c in &TABLE1_COLUMNS {
+            let v = (c.value)(r);
+            let text = match c.shown {
+                Shown::Planner => cell(v),
+                Shown::Policy(p) => cell_of(v, r.evaluated[p]),
+                Shown::Diff => cell_pct(v),
+            };
+            let _ = write!(s, " {text} |");
+        }
+        s.push('\n');
     }
     let notes: Vec<String> = t
         .iter()
@@ -160,25 +224,17 @@ pub fn table1_markdown(t: &[Table1Row]) -> String {
 /// Table I as CSV.
 pub fn table1_csv(t: &[Table1Row]) -> String {
     let o = |x: Option<f64>| x.map_or_else(String::new, |v| format!("{v:.4}"));
-    let mut s = String::from(
-        "field,od,dijkstra_energy_kj,ours_energy_kj,ours_all_energy_kj,energy_diff_pct,\
-         dijkstra_time_s,ours_time_s,ours_all_time_s,time_diff_pct\n",
-    );
+    let mut s = String::from("field,od");
+    for c in &TABLE1_COLUMNS {
+        let _ = write!(s, ",{}", c.csv);
+    }
+    s.push('\n');
     for r in t {
-        let _ = writeln!(
-            s,
-            "{},{},{},{},{},{},{},{},{},{}",
-            paper_name(&r.field),
-            r.od,
-            o(r.dijkstra_energy_kj),
-            o(r.ours_energy_kj),
-            o(r.all_energy_kj),
-            o(r.energy_diff_pct()),
-            o(r.dijkstra_time_s),
-            o(r.ours_time_s),
-            o(r.all_time_s),
-            o(r.time_diff_pct())
-        );
+        let _ = write!(s, "{},{}", paper_name(&r.field), r.od);
+        for c in &TABLE1_COLUMNS {
+            let _ = write!(s, ",{}", o((c.value)(r)));
+        }
+        s.push('\n');
     }
     s
 }
@@ -299,6 +355,34 @@ mod tests {
         assert_eq!(paper_name("D090-S08"), "D90-8");
         assert_eq!(paper_name("D000-S04"), "D0-4");
         assert_eq!(paper_name("custom"), "custom");
+    }
+
+    #[test]
+    fn table1_columns_in_the_papers_order() {
+        let r = Table1Row {
+            field: "D000-S04".into(),
+            od: "OD1".into(),
+            dijkstra_energy_kj: Some(120.0),
+            ours_energy_kj: None,
+            all_energy_kj: Some(130.0),
+            dijkstra_time_s: Some(80.0),
+            ours_time_s: Some(90.0),
+            all_time_s: None,
+            failures: vec![],
+            evaluated: [true, true, false],
+        };
+        assert_eq!(
+            table1_markdown(std::slice::from_ref(&r)),
+            "| Wind field | OD | Dijkstra-energy | Ours-energy | Ours-all | Ours' diff. (%) | Dijkstra-time | \
+             Ours-time | Ours-all | Ours' diff. (%) |\n|---|---|---|---|---|---|---|---|---|---|\n\
+             | D0-4 | OD1 | 120.00 | fail | – | – | 80.00 | 90.00 | – | – |\n"
+        );
+        assert_eq!(
+            table1_csv(&[r]),
+            "field,od,dijkstra_energy_kj,ours_energy_kj,ours_all_energy_kj,energy_diff_pct,\
+             dijkstra_time_s,ours_time_s,ours_all_time_s,time_diff_pct\n\
+             D0-4,OD1,120.0000,,130.0000,,80.0000,90.0000,,\n"
+        );
     }
 
     #[test]
