@@ -164,7 +164,7 @@ fn shaping_rewards_improvement_from_the_second_success() {
     let detour_alone = run(&mut env2, &[[1, 0, 1], [1, 0, -1]]);
     assert!((plain(&detour) - plain(&detour_alone) - expected_detour_shaping).abs() < 1e-9);
     assert!((plain(&direct2) - direct_plain).abs() < 1e-9);
-    assert_eq!(env.shaping().best(0, 0), Some(ca));
+    assert_eq!(env.progress().shaping().best(0, 0), Some(ca));
 }
 
 #[test]

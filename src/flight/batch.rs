@@ -11,8 +11,8 @@ use rayon::prelude::*;
 
 use super::actions::{write_mask_bytes, N_ACTIONS};
 use super::config::EnvConfig;
-use super::curriculum::{Curriculum, OdDraw, ShapingTable};
-use super::episode::{Episode, EpisodeInfo, Rules, Termination};
+use super::curriculum::{Curriculum, OdDraw};
+use super::episode::{Episode, EpisodeInfo, Progress, Rules, Termination};
 use super::error::FlightError;
 use super::obs::OBS_DIM;
 use super::path::PathRecord;
@@ -97,8 +97,7 @@ pub struct BatchEnv {
     final_obs: Vec<f32>,
     evaluation: bool,
     autoreset: Autoreset,
-    curriculum: Curriculum,
-    shaping: ShapingTable,
+    progress: Progress,
     counts: CauseCounts,
     seed: u64,
 }
@@ -171,8 +170,7 @@ impl BatchEnv {
             })
             .collect();
         BatchEnv {
-            curriculum: Curriculum::new(&config.curriculum, &world.pools),
-            shaping: ShapingTable::new(world.scenes.len(), world.pools.len()),
+            progress: Progress::new(config, &world),
             rules,
             config: config.clone(),
             slots,
@@ -230,7 +228,7 @@ impl BatchEnv {
             }
         }
         let world = &*self.world;
-        let curriculum = &self.curriculum;
+        let curriculum = self.progress.curriculum();
         let evaluation = self.evaluation;
         self.slots.par_iter_mut().zip(obs.par_chunks_mut(OBS_DIM)).for_each(|(slot, o)| {
             if evaluation {
@@ -286,7 +284,7 @@ impl BatchEnv {
         }
         let world = &*self.world;
         let rules = &self.rules;
-        let curriculum = &self.curriculum;
+        let curriculum = self.progress.curriculum();
         let evaluation = self.evaluation;
         let next_step = self.autoreset == Autoreset::NextStep;
         // Chunks of CHUNK envs: first every env's target record is
@@ -337,25 +335,10 @@ impl BatchEnv {
             n_done += 1;
             let info = &mut self.slots[i].cold.last_info;
             self.counts[info.cause as usize] += 1;
-            if info.pair_id == u32::MAX {
-                continue;
-            }
-            if info.cause == Termination::Success {
-                let cost = self.rules.episode_cost(info.energy_j, info.time_s);
-                let bonus = self.shaping.on_success(
-                    info.field as usize,
-                    info.pair_id as usize,
-                    cost,
-                    self.rules.kappa,
-                );
+            if let Some(bonus) = self.progress.episode_ended(&self.rules, &self.world.pools, info) {
                 reward[i] += bonus as f32;
                 info.episode_return += bonus;
             }
-            self.curriculum.record(
-                info.stage as usize,
-                info.cause == Termination::Success,
-                &self.world.pools,
-            );
         }
         Ok(n_done)
     }
@@ -409,16 +392,13 @@ impl BatchEnv {
         &self.counts
     }
 
-    pub fn curriculum(&self) -> &Curriculum {
-        &self.curriculum
+    /// The curriculum and shaping table carried across episodes.
+    pub fn progress(&self) -> &Progress {
+        &self.progress
     }
 
     pub fn set_stage(&mut self, stage: usize) {
-        self.curriculum.set_stage(stage, &self.world.pools);
-    }
-
-    pub fn shaping(&self) -> &ShapingTable {
-        &self.shaping
+        self.progress.set_stage(stage, &self.world.pools);
     }
 }
 

@@ -7,9 +7,9 @@ use rand::Rng;
 
 use super::actions::N_ACTIONS;
 use super::config::EnvConfig;
-use super::curriculum::{Curriculum, OdDraw, ShapingTable};
+use super::curriculum::OdDraw;
 use super::energy::MoveCost;
-use super::episode::{Episode, EpisodeInfo, Rules, Termination};
+use super::episode::{Episode, EpisodeInfo, Progress, Rules, Termination};
 use super::error::FlightError;
 use super::obs::OBS_DIM;
 use super::path::PathRecord;
@@ -38,8 +38,7 @@ pub struct FlightEnv {
     rng: EnvRng,
     episode: Episode,
     running: bool,
-    curriculum: Curriculum,
-    shaping: ShapingTable,
+    progress: Progress,
     path: PathRecord,
 }
 
@@ -49,8 +48,7 @@ impl FlightEnv {
     /// [`FlightEnv::reset_to`] is called).
     pub fn new(world: Arc<World>, config: &EnvConfig, seed: u64) -> Self {
         let rules = Rules::new(config, world.model.config().battery_j);
-        let curriculum = Curriculum::new(&config.curriculum, &world.pools);
-        let shaping = ShapingTable::new(world.scenes.len(), world.pools.len());
+        let progress = Progress::new(config, &world);
         let first_free = (0..world.grid().n_cells()).find(|&i| !world.scenes[0].is_solid(i)).unwrap_or(0);
         let c = world.grid().cell(first_free);
         let draw = OdDraw::explicit(c, c);
@@ -62,8 +60,7 @@ impl FlightEnv {
             rng: EnvRng::new(seed, 0),
             episode,
             running: false,
-            curriculum,
-            shaping,
+            progress,
             path: PathRecord::starting_at(c),
         };
         env.reset(Some(seed));
@@ -85,7 +82,7 @@ impl FlightEnv {
             self.rng = EnvRng::new(s, 0);
         }
         let field = self.rng.random_range(0..self.world.scenes.len()) as u32;
-        match self.curriculum.draw(&self.world.pools, &mut self.rng) {
+        match self.progress.curriculum().draw(&self.world.pools, &mut self.rng) {
             Some(draw) => self.start(field, draw),
             None => self.start(field, self.episode.draw),
         }
@@ -158,24 +155,10 @@ impl FlightEnv {
             None
         } else {
             self.running = false;
-            let pooled = self.episode.draw.pair_id != u32::MAX;
-            if r.cause == Termination::Success && pooled {
-                let cost = self.rules.episode_cost(self.episode.energy_j, self.episode.time_s);
-                let bonus = self.shaping.on_success(
-                    self.episode.field as usize,
-                    self.episode.draw.pair_id as usize,
-                    cost,
-                    self.rules.kappa,
-                );
+            let ended = self.episode.info(r.cause);
+            if let Some(bonus) = self.progress.episode_ended(&self.rules, &self.world.pools, &ended) {
                 reward += bonus;
                 self.episode.ret += bonus;
-            }
-            if pooled {
-                self.curriculum.record(
-                    self.episode.draw.stage as usize,
-                    r.cause == Termination::Success,
-                    &self.world.pools,
-                );
             }
             Some(self.episode.info(r.cause))
         };
@@ -189,15 +172,12 @@ impl FlightEnv {
         })
     }
 
-    pub fn curriculum(&self) -> &Curriculum {
-        &self.curriculum
+    /// The curriculum and shaping table carried across episodes.
+    pub fn progress(&self) -> &Progress {
+        &self.progress
     }
 
     pub fn set_stage(&mut self, stage: usize) {
-        self.curriculum.set_stage(stage, &self.world.pools);
-    }
-
-    pub fn shaping(&self) -> &ShapingTable {
-        &self.shaping
+        self.progress.set_stage(stage, &self.world.pools);
     }
 }

@@ -6,7 +6,7 @@ use rand_distr::StandardNormal;
 
 use super::actions::ACTION_OFFSETS;
 use super::config::EnvConfig;
-use super::curriculum::OdDraw;
+use super::curriculum::{Curriculum, OdDraw, OdPools, ShapingTable};
 use super::energy::MoveCost;
 use super::obs::{self, OBS_DIM};
 use super::rng::EnvRng;
@@ -114,6 +114,60 @@ impl Rules {
 /// The strategy cost of an episode, as the shaping sees it.
 pub fn strategy_cost(cfg: &EnvConfig, energy_j: f64, time_s: f64) -> f64 {
     Rules::new(cfg, 1.0).episode_cost(energy_j, time_s)
+}
+
+/// What an env carries from one episode to the next: the curriculum (stage
+/// and success window) and the shaping table (best cost per field and pool
+/// pair). [`super::FlightEnv`] and [`super::BatchEnv`] each hold one and end
+/// every episode through [`Progress::episode_ended`], the one place of that rule.
+#[derive(Clone, Debug)]
+pub struct Progress {
+    curriculum: Curriculum,
+    shaping: ShapingTable,
+}
+
+impl Progress {
+    pub(crate) fn new(config: &EnvConfig, world: &World) -> Self {
+        Progress {
+            curriculum: Curriculum::new(&config.curriculum, &world.pools),
+            shaping: ShapingTable::new(world.scenes.len(), world.pools.len()),
+        }
+    }
+
+    pub fn curriculum(&self) -> &Curriculum {
+        &self.curriculum
+    }
+
+    pub fn shaping(&self) -> &ShapingTable {
+        &self.shaping
+    }
+
+    pub(crate) fn set_stage(&mut self, stage: usize, pools: &OdPools) {
+        self.curriculum.set_stage(stage, pools);
+    }
+
+    /// The end of episode `info` (its return before shaping): on a pool
+    /// pair the curriculum records the outcome and a success earns the
+    /// shaping bonus, returned for the caller to add to the last step's
+    /// reward and to the return. An explicit pair (`pair_id == u32::MAX`)
+    /// changes nothing and earns none.
+    pub(crate) fn episode_ended(
+        &mut self,
+        rules: &Rules,
+        pools: &OdPools,
+        info: &EpisodeInfo,
+    ) -> Option<f64> {
+        if info.pair_id == u32::MAX {
+            return None;
+        }
+        let success = info.cause == Termination::Success;
+        let bonus = success.then(|| {
+            let cost = rules.episode_cost(info.energy_j, info.time_s);
+            self.shaping.on_success(info.field as usize, info.pair_id as usize, cost, rules.kappa)
+        });
+        self.curriculum.record(info.stage as usize, success, pools);
+        bonus
+    }
 }
 
 /// Live state of one episode.

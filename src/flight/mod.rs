@@ -6,7 +6,8 @@
 //! - [`Scene`] (one wind field + obstacle distances) and [`World`] (scenes on
 //!   one grid + energy model + OD pools).
 //! - [`FlightEnv`] (one episode) and [`BatchEnv`] (N in parallel, training
-//!   or evaluation mode), both on the step rule in `episode.rs`.
+//!   or evaluation mode), both on the step rule in `episode.rs` and on its
+//!   end-of-episode rule ([`Progress`]: curriculum record and shaping bonus).
 //!
 //! Invariants: pure (no IO besides [`FlightConfig::load`] and [`load_world`],
 //! which call the `wind` and `city` readers), deterministic for
@@ -37,7 +38,7 @@ pub use config::{CurriculumConfig, EnvConfig, FlightConfig, RewardConfig, Strate
 pub use curriculum::{Curriculum, OdDraw, OdPools, ShapingTable, STAGE_NAMES};
 pub use energy::{AirspeedLimit, EnergyConfig, EnergyMode, EnergyModel, MoveCost};
 pub use env::{FlightEnv, Transition};
-pub use episode::{strategy_cost, EpisodeInfo, Termination};
+pub use episode::{strategy_cost, EpisodeInfo, Progress, Termination};
 pub use error::FlightError;
 pub use obs::{obs_bounds, OBS_DIM, OBS_NAMES, OBS_VERSION};
 pub use path::PathRecord;

@@ -481,21 +481,6 @@ impl PyFlightEnv {
         let m = self.env.action_mask();
         PyArray1::from_vec(py, (0..N_ACTIONS).map(|a| (m >> a) & 1 == 1).collect())
     }
-
-    #[getter]
-    fn stage(&self) -> usize {
-        self.env.curriculum().stage()
-    }
-
-    #[setter]
-    fn set_stage(&mut self, stage: usize) {
-        self.env.set_stage(stage)
-    }
-
-    #[getter]
-    fn success_rate(&self) -> Option<f64> {
-        self.env.curriculum().success_rate()
-    }
 }
 
 /// The arrays one batched step writes, allocated once: Rust fills them in
@@ -857,23 +842,8 @@ impl PyBatchEnv {
     }
 
     #[getter]
-    fn stage(&self) -> usize {
-        self.env.curriculum().stage()
-    }
-
-    #[setter]
-    fn set_stage(&mut self, stage: usize) {
-        self.env.set_stage(stage)
-    }
-
-    #[getter]
-    fn success_rate(&self) -> Option<f64> {
-        self.env.curriculum().success_rate()
-    }
-
-    #[getter]
     fn promotions(&self) -> u32 {
-        self.env.curriculum().promotions()
+        self.env.progress().curriculum().promotions()
     }
 
     #[getter]
@@ -890,9 +860,37 @@ impl PyBatchEnv {
         if field >= self.env.world().scenes.len() || pair_id >= n_pairs {
             return None;
         }
-        self.env.shaping().best(field, pair_id)
+        self.env.progress().shaping().best(field, pair_id)
     }
 }
+
+/// The curriculum properties both env classes have (`stage`, settable, and
+/// `success_rate`), written once: pyo3 builds a class's Python methods from
+/// its `#[pymethods]` blocks, so the shared ones are a block of their own
+/// for each class (pyo3's `multiple-pymethods` feature).
+macro_rules! curriculum_properties {
+    ($($class:ty),+) => {$(
+        #[pymethods]
+        impl $class {
+            #[getter]
+            fn stage(&self) -> usize {
+                self.env.progress().curriculum().stage()
+            }
+
+            #[setter]
+            fn set_stage(&mut self, stage: usize) {
+                self.env.set_stage(stage)
+            }
+
+            #[getter]
+            fn success_rate(&self) -> Option<f64> {
+                self.env.progress().curriculum().success_rate()
+            }
+        }
+    )+};
+}
+
+curriculum_properties!(PyFlightEnv, PyBatchEnv);
 
 /// `(ax+1)*9 + (ay+1)*3 + (az+1)`.
 #[pyfunction]
