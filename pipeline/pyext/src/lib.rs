@@ -285,11 +285,9 @@ impl PyWorld {
         if action >= N_ACTIONS {
             return Err(value_err(format!("action {action} out of range, expected 0..{N_ACTIONS}")));
         }
+        let ia = plan::cell_index(&self.world, cell)?;
         let g = self.world.grid();
         let c = [cell.0, cell.1, cell.2];
-        if !(0..3).all(|a| c[a] < g.shape[a]) {
-            return Err(value_err(format!("cell {c:?} outside the grid of shape {:?}", g.shape)));
-        }
         let d = ACTION_OFFSETS[action];
         let n = [0, 1, 2].map(|a| c[a] as i64 + d[a] as i64);
         if !g.contains(n) {
@@ -297,7 +295,7 @@ impl PyWorld {
         }
         let nb = n.map(|x| x as usize);
         let scene = &self.world.scenes[field];
-        let (ia, ib) = (g.index(c), g.index(nb));
+        let ib = g.index(nb);
         if scene.is_solid(ib) {
             return Ok(None);
         }
@@ -309,51 +307,6 @@ impl PyWorld {
         out.set_item("power_w", mc.power_w)?;
         out.set_item("length_m", mc.length_m)?;
         Ok(Some(out))
-    }
-
-    /// Single-objective optimum (Dijkstra) from `origin` to `dest`; `objective`
-    /// "energy", "time" or "weighted" (energy_j·w + time_s·(1−w) with `weight`=w).
-    #[pyo3(signature = (field, origin, dest, objective="energy", weight=None))]
-    fn dijkstra<'py>(
-        &self,
-        py: Python<'py>,
-        field: usize,
-        origin: (usize, usize, usize),
-        dest: (usize, usize, usize),
-        objective: &str,
-        weight: Option<f64>,
-    ) -> PyResult<Option<Bound<'py, PyDict>>> {
-        self.check_field(field)?;
-        plan::dijkstra(py, &self.world, field, origin, dest, objective, weight)
-    }
-
-    /// The optimal next action from each of `cells` (int64 [N, 3]) towards
-    /// `dest`, int64 [N] (-1 at `dest` or where it cannot be reached): labels
-    /// for imitation learning at any state, from one reverse Dijkstra.
-    #[pyo3(signature = (field, dest, cells, objective="energy", weight=None))]
-    fn expert_actions<'py>(
-        &self,
-        py: Python<'py>,
-        field: usize,
-        dest: (usize, usize, usize),
-        cells: numpy::PyReadonlyArray2<'py, i64>,
-        objective: &str,
-        weight: Option<f64>,
-    ) -> PyResult<Bound<'py, PyArray1<i64>>> {
-        self.check_field(field)?;
-        plan::expert_actions(py, &self.world, field, dest, cells, objective, weight)
-    }
-
-    /// Exact (energy_j, time_s) Pareto front, float64 [P, 2] sorted by energy.
-    fn pareto<'py>(
-        &self,
-        py: Python<'py>,
-        field: usize,
-        origin: (usize, usize, usize),
-        dest: (usize, usize, usize),
-    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        self.check_field(field)?;
-        plan::pareto(py, &self.world, field, origin, dest)
     }
 }
 

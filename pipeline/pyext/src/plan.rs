@@ -1,5 +1,6 @@
 //! `World.dijkstra` / `World.pareto` / `World.expert_actions`: the crate's planners, wrapped (run
-//! with the GIL released).
+//! with the GIL released). A second `#[pymethods]` block of `World` (pyo3's `multiple-pymethods`),
+//! so each planner is declared once, here, rather than once per file.
 
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2};
 use pyo3::prelude::*;
@@ -7,19 +8,16 @@ use pyo3::types::PyDict;
 use teevtol::flight::World;
 use teevtol::plan::{pareto_front, shortest_path, CellGraph, CostToGo, Objective};
 
-use crate::{path_dict, value_err};
+use crate::{path_dict, value_err, PyWorld};
 
-fn cell_index(world: &World, c: (usize, usize, usize)) -> PyResult<usize> {
+/// The flat index of cell `c`, refused with a `ValueError` outside the grid.
+pub(crate) fn cell_index(world: &World, c: (usize, usize, usize)) -> PyResult<usize> {
     let g = world.grid();
     let c = [c.0, c.1, c.2];
     if !(0..3).all(|a| c[a] < g.shape[a]) {
         return Err(value_err(format!("cell {c:?} outside the grid of shape {:?}", g.shape)));
     }
     Ok(g.index(c))
-}
-
-fn endpoints(world: &World, o: (usize, usize, usize), d: (usize, usize, usize)) -> PyResult<(usize, usize)> {
-    Ok((cell_index(world, o)?, cell_index(world, d)?))
 }
 
 fn objective_of(objective: &str, weight: Option<f64>) -> PyResult<Objective> {
@@ -33,72 +31,98 @@ fn objective_of(objective: &str, weight: Option<f64>) -> PyResult<Objective> {
     }
 }
 
-/// The optimal next action from each of `cells` ([N, 3]) towards `dest`
-/// (one reverse Dijkstra); -1 at the destination or where it is unreachable.
-pub(crate) fn expert_actions<'py>(
-    py: Python<'py>,
-    world: &World,
-    field: usize,
-    dest: (usize, usize, usize),
-    cells: PyReadonlyArray2<'py, i64>,
-    objective: &str,
-    weight: Option<f64>,
-) -> PyResult<Bound<'py, PyArray1<i64>>> {
-    let obj = objective_of(objective, weight)?;
-    let d = cell_index(world, dest)?;
-    let cells = cells.as_array();
-    if cells.ncols() != 3 {
-        return Err(value_err(format!("cells must have shape [N, 3], found {:?}", cells.shape())));
+impl PyWorld {
+    /// `f` on the move graph of `field` (checked by the caller), with the GIL released.
+    fn with_graph<R: Send>(
+        &self,
+        py: Python<'_>,
+        field: usize,
+        f: impl FnOnce(&CellGraph<'_>) -> R + Send,
+    ) -> R {
+        let world = &*self.world;
+        py.detach(|| f(&CellGraph::new(&world.scenes[field], &world.model)))
     }
-    let g = world.grid();
-    let mut idx = Vec::with_capacity(cells.nrows());
-    for (r, c) in cells.rows().into_iter().enumerate() {
-        if !(0..3).all(|a| c[a] >= 0 && (c[a] as usize) < g.shape[a]) {
-            return Err(value_err(format!("cells[{r}] = {c} outside the grid of shape {:?}", g.shape)));
+
+    /// `f(graph, origin, dest)` on the graph of `field` for a query between
+    /// two cells, each checked against the grid.
+    fn between<R: Send>(
+        &self,
+        py: Python<'_>,
+        field: usize,
+        cells: [(usize, usize, usize); 2],
+        f: impl FnOnce(&CellGraph<'_>, usize, usize) -> R + Send,
+    ) -> PyResult<R> {
+        let (o, d) = (cell_index(&self.world, cells[0])?, cell_index(&self.world, cells[1])?);
+        Ok(self.with_graph(py, field, |g| f(g, o, d)))
+    }
+}
+
+#[pymethods]
+impl PyWorld {
+    /// Single-objective optimum (Dijkstra) from `origin` to `dest`; `objective`
+    /// "energy", "time" or "weighted" (energy_j·w + time_s·(1−w) with `weight`=w).
+    #[pyo3(signature = (field, origin, dest, objective="energy", weight=None))]
+    fn dijkstra<'py>(
+        &self,
+        py: Python<'py>,
+        field: usize,
+        origin: (usize, usize, usize),
+        dest: (usize, usize, usize),
+        objective: &str,
+        weight: Option<f64>,
+    ) -> PyResult<Option<Bound<'py, PyDict>>> {
+        self.check_field(field)?;
+        let obj = objective_of(objective, weight)?;
+        let path = self.between(py, field, [origin, dest], |g, o, d| shortest_path(g, obj, o, d))?;
+        path.map(|p| path_dict(py, &p.record)).transpose()
+    }
+
+    /// The optimal next action from each of `cells` (int64 [N, 3]) towards
+    /// `dest`, int64 [N] (-1 at `dest` or where it cannot be reached): labels
+    /// for imitation learning at any state, from one reverse Dijkstra.
+    #[pyo3(signature = (field, dest, cells, objective="energy", weight=None))]
+    fn expert_actions<'py>(
+        &self,
+        py: Python<'py>,
+        field: usize,
+        dest: (usize, usize, usize),
+        cells: PyReadonlyArray2<'py, i64>,
+        objective: &str,
+        weight: Option<f64>,
+    ) -> PyResult<Bound<'py, PyArray1<i64>>> {
+        self.check_field(field)?;
+        let obj = objective_of(objective, weight)?;
+        let d = cell_index(&self.world, dest)?;
+        let cells = cells.as_array();
+        if cells.ncols() != 3 {
+            return Err(value_err(format!("cells must have shape [N, 3], found {:?}", cells.shape())));
         }
-        idx.push(g.index([c[0] as usize, c[1] as usize, c[2] as usize]));
+        let g = self.world.grid();
+        let mut idx = Vec::with_capacity(cells.nrows());
+        for (r, c) in cells.rows().into_iter().enumerate() {
+            if !(0..3).all(|a| c[a] >= 0 && (c[a] as usize) < g.shape[a]) {
+                return Err(value_err(format!("cells[{r}] = {c} outside the grid of shape {:?}", g.shape)));
+            }
+            idx.push(g.index([c[0] as usize, c[1] as usize, c[2] as usize]));
+        }
+        let actions: Vec<i64> = self.with_graph(py, field, |graph| {
+            let ctg = CostToGo::new(graph, obj, d);
+            idx.iter().map(|&i| ctg.best_move(graph, i).map_or(-1, |a| a as i64)).collect()
+        });
+        Ok(PyArray1::from_vec(py, actions))
     }
-    let actions: Vec<i64> = with_graph(py, world, field, |graph| {
-        let ctg = CostToGo::new(graph, obj, d);
-        idx.iter().map(|&i| ctg.best_move(graph, i).map_or(-1, |a| a as i64)).collect()
-    });
-    Ok(PyArray1::from_vec(py, actions))
-}
 
-/// `f` on the move graph of field `field`, with the GIL released.
-fn with_graph<R: Send>(
-    py: Python<'_>,
-    world: &World,
-    field: usize,
-    f: impl FnOnce(&CellGraph<'_>) -> R + Send,
-) -> R {
-    py.detach(|| f(&CellGraph::new(&world.scenes[field], &world.model)))
-}
-
-pub(crate) fn dijkstra<'py>(
-    py: Python<'py>,
-    world: &World,
-    field: usize,
-    origin: (usize, usize, usize),
-    dest: (usize, usize, usize),
-    objective: &str,
-    weight: Option<f64>,
-) -> PyResult<Option<Bound<'py, PyDict>>> {
-    let obj = objective_of(objective, weight)?;
-    let (o, d) = endpoints(world, origin, dest)?;
-    let path = with_graph(py, world, field, |g| shortest_path(g, obj, o, d));
-    path.map(|p| path_dict(py, &p.record)).transpose()
-}
-
-pub(crate) fn pareto<'py>(
-    py: Python<'py>,
-    world: &World,
-    field: usize,
-    origin: (usize, usize, usize),
-    dest: (usize, usize, usize),
-) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let (o, d) = endpoints(world, origin, dest)?;
-    let front = with_graph(py, world, field, |g| pareto_front(g, o, d));
-    let flat: Vec<f64> = front.points.iter().flat_map(|p| [p.energy_j, p.time_s]).collect();
-    PyArray1::from_vec(py, flat).reshape([front.points.len(), 2])
+    /// Exact (energy_j, time_s) Pareto front, float64 [P, 2] sorted by energy.
+    fn pareto<'py>(
+        &self,
+        py: Python<'py>,
+        field: usize,
+        origin: (usize, usize, usize),
+        dest: (usize, usize, usize),
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        self.check_field(field)?;
+        let front = self.between(py, field, [origin, dest], pareto_front)?;
+        let flat: Vec<f64> = front.points.iter().flat_map(|p| [p.energy_j, p.time_s]).collect();
+        PyArray1::from_vec(py, flat).reshape([front.points.len(), 2])
+    }
 }
