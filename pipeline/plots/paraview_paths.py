@@ -19,6 +19,32 @@ import argparse
 from pathlib import Path
 
 
+def read_xml(reader_class, path: Path):
+    """A VTK XML reader (`reader_class`) of `path`, already updated."""
+    r = reader_class()
+    r.SetFileName(str(path))
+    r.Update()
+    return r
+
+
+def add_coloured(ren, port, array: str, scalar_range: tuple[float, float], lut=None):
+    """Adds to `ren` the polydata of `port` coloured by its cell array `array`
+    over `scalar_range` (through `lut` when given); returns the mapper."""
+    import vtk
+
+    m = vtk.vtkPolyDataMapper()
+    m.SetInputConnection(port)
+    m.SetScalarModeToUseCellFieldData()
+    m.SelectColorArray(array)
+    if lut is not None:
+        m.SetLookupTable(lut)
+    m.SetScalarRange(*scalar_range)
+    a = vtk.vtkActor()
+    a.SetMapper(m)
+    ren.AddActor(a)
+    return m
+
+
 def path_altitude(vtps: list[Path]) -> float | None:
     """Mean height of the paths' points (m), where the slice is cut by default."""
     import vtk
@@ -26,10 +52,7 @@ def path_altitude(vtps: list[Path]) -> float | None:
 
     zs = []
     for p in vtps:
-        r = vtk.vtkXMLPolyDataReader()
-        r.SetFileName(str(p))
-        r.Update()
-        pts = r.GetOutput().GetPoints()
+        pts = read_xml(vtk.vtkXMLPolyDataReader, p).GetOutput().GetPoints()
         if pts is not None:
             zs.extend(vtk_to_numpy(pts.GetData())[:, 2].tolist())
     return sum(zs) / len(zs) if zs else None
@@ -67,10 +90,7 @@ def with_vtk(vti: Path, vtps: list[Path], z: float, out: Path) -> None:
     import vtk
     from vtk.util.numpy_support import numpy_to_vtk, vtk_to_numpy
 
-    r = vtk.vtkXMLImageDataReader()
-    r.SetFileName(str(vti))
-    r.Update()
-    image = r.GetOutput()
+    image = read_xml(vtk.vtkXMLImageDataReader, vti).GetOutput()
     cells = image.GetCellData()
     u = vtk_to_numpy(cells.GetArray("U"))
     speed = np.linalg.norm(u, axis=1)
@@ -83,16 +103,9 @@ def with_vtk(vti: Path, vtps: list[Path], z: float, out: Path) -> None:
     cut = vtk.vtkCutter()
     cut.SetInputData(image)
     cut.SetCutFunction(plane)
-    slice_mapper = vtk.vtkPolyDataMapper()
-    slice_mapper.SetInputConnection(cut.GetOutputPort())
-    slice_mapper.SetScalarModeToUseCellFieldData()
-    slice_mapper.SelectColorArray("speed")
-    slice_mapper.SetScalarRange(0.0, float(speed.max()) or 1.0)
     ren = vtk.vtkRenderer()
     ren.SetBackground(1.0, 1.0, 1.0)
-    slice_actor = vtk.vtkActor()
-    slice_actor.SetMapper(slice_mapper)
-    ren.AddActor(slice_actor)
+    slice_mapper = add_coloured(ren, cut.GetOutputPort(), "speed", (0.0, float(speed.max()) or 1.0))
     bar = vtk.vtkScalarBarActor()
     bar.SetLookupTable(slice_mapper.GetLookupTable())
     bar.SetTitle("wind speed (m/s)")
@@ -109,9 +122,7 @@ def with_vtk(vti: Path, vtps: list[Path], z: float, out: Path) -> None:
     energies = []
     readers = []
     for p in vtps:
-        pr = vtk.vtkXMLPolyDataReader()
-        pr.SetFileName(str(p))
-        pr.Update()
+        pr = read_xml(vtk.vtkXMLPolyDataReader, p)
         readers.append(pr)
         energies.extend(vtk_to_numpy(pr.GetOutput().GetCellData().GetArray("energy_j")).tolist())
     for pr in readers:
@@ -119,15 +130,7 @@ def with_vtk(vti: Path, vtps: list[Path], z: float, out: Path) -> None:
         tube.SetInputConnection(pr.GetOutputPort())
         tube.SetRadius(6.0)
         tube.SetNumberOfSides(12)
-        m = vtk.vtkPolyDataMapper()
-        m.SetInputConnection(tube.GetOutputPort())
-        m.SetScalarModeToUseCellFieldData()
-        m.SelectColorArray("energy_j")
-        m.SetLookupTable(lut)
-        m.SetScalarRange(min(energies), max(energies))
-        a = vtk.vtkActor()
-        a.SetMapper(m)
-        ren.AddActor(a)
+        add_coloured(ren, tube.GetOutputPort(), "energy_j", (min(energies), max(energies)), lut)
     cam = ren.GetActiveCamera()
     cam.SetPosition(0.0, -1500.0, 1800.0)
     cam.SetViewUp(0.0, 0.0, 1.0)

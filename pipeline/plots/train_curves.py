@@ -79,6 +79,17 @@ def eval_gap(run: Path, split: str) -> tuple[list[float], list[float], list[floa
     return xs, succ, gap
 
 
+def finish(fig, axes, xlabel: str, legend_fontsize: int, out: Path) -> None:
+    """The panel styling both figures share (x label, grid, legend), then the PNG."""
+    for ax in axes:
+        ax.set_xlabel(xlabel)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=legend_fontsize)
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+    print(f"wrote {out}")
+
+
 def overview(out: Path, runs: list[Path]) -> None:
     fig, axes = plt.subplots(2, 2, figsize=(11, 7))
     for run in runs:
@@ -97,12 +108,7 @@ def overview(out: Path, runs: list[Path]) -> None:
               "eval cost gap to Dijkstra, % (successes)"]
     for ax, t in zip(axes.flat, titles):
         ax.set_title(t, fontsize=10)
-        ax.set_xlabel("env steps")
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(out, dpi=110)
-    print(f"wrote {out}")
+    finish(fig, axes.flat, "env steps", 7, out)
 
 
 def paper_figure(out: Path, ours: Path, nostage: Path, vanilla: Path) -> None:
@@ -124,13 +130,7 @@ def paper_figure(out: Path, ours: Path, nostage: Path, vanilla: Path) -> None:
     axes[0].set_ylabel("episode return")
     axes[1].set_ylabel("episode return")
     axes[2].set_ylabel("remaining distance (fraction of initial)")
-    for ax in axes:
-        ax.set_xlabel("episodes")
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(out, dpi=110)
-    print(f"wrote {out}")
+    finish(fig, axes, "episodes", 8, out)
 
 
 def main(argv: list[str]) -> None:
