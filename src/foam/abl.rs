@@ -6,8 +6,9 @@
 use std::path::Path;
 
 use super::dicts::{
-    abl_entries, abl_keywords, control_dict_plain, fv_schemes, fv_solution, header, rough_ground_nut,
-    transport_properties, turbulence_properties,
+    abl_entries, abl_keywords, box_block_mesh, control_dict_plain, fv_schemes, fv_solution, rough_ground_nut,
+    transport_properties, turbulence_properties, FieldKind, EPSILON_FIELD, K_FIELD, NUT_FIELD, P_FIELD,
+    U_FIELD,
 };
 use super::error::FoamError;
 use super::spec::{fmt_num, vec3, Inflow, C_MU, KAPPA};
@@ -75,50 +76,21 @@ pub fn write_homogeneity_case(dir: &Path, p: &AblProfile, d: &EmptyDomain) -> Re
     let (k0, e0) = (p.k(), p.epsilon(p.zref_m));
     let [ue, ke, ee] = abl_entries(&abl, u, k0, e0);
     let w = 10.0;
-    let (l, h) = (d.length_m, d.height_m);
-    let v = |x: f64, y: f64, z: f64| format!("    {}\n", vec3([x, y, z]));
-    let mut bm = header("dictionary", "system", "blockMeshDict");
-    bm += "scale 1;\n\nvertices\n(\n";
-    for (x, y, z) in [
-        (0.0, 0.0, 0.0),
-        (l, 0.0, 0.0),
-        (l, w, 0.0),
-        (0.0, w, 0.0),
-        (0.0, 0.0, h),
-        (l, 0.0, h),
-        (l, w, h),
-        (0.0, w, h),
-    ] {
-        bm += &v(x, y, z);
-    }
-    bm += &format!(
-        ");\n\nblocks\n(\n    hex (0 1 2 3 4 5 6 7) ({} 1 {}) simpleGrading (1 1 {})\n);\n\nedges ();\n\n\
-         boundary\n(\n\
-         \x20   ground {{ type wall;  faces ((0 3 2 1)); }}\n\
-         \x20   top    {{ type patch; faces ((4 5 6 7)); }}\n\
-         \x20   xmin   {{ type patch; faces ((0 4 7 3)); }}\n\
-         \x20   xmax   {{ type patch; faces ((1 2 6 5)); }}\n\
-         \x20   front  {{ type empty; faces ((0 1 5 4)); }}\n\
-         \x20   back   {{ type empty; faces ((3 7 6 2)); }}\n\
-         );\n\nmergePatchPairs ();\n",
-        d.nx,
-        d.nz,
-        fmt_num(d.grading)
+    let bm = box_block_mesh(
+        [0.0, 0.0, 0.0],
+        [d.length_m, w, d.height_m],
+        [d.nx, 1, d.nz],
+        &fmt_num(d.grading),
+        [("front", "empty"), ("back", "empty")],
     );
-    let field = |class: &str,
-                 object: &str,
-                 dims: &str,
-                 internal: String,
-                 inlet: &str,
-                 outlet: &str,
-                 top: &str,
-                 ground: &str| {
-        header(class, "0", object)
-            + &format!(
-                "dimensions      {dims};\n\ninternalField   {internal};\n\nboundaryField\n{{\n    \
-xmin        {{ {inlet} }}\n    xmax        {{ {outlet} }}\n    top         {{ {top} }}\n    \
-ground      {{ {ground} }}\n    front       {{ type empty; }}\n    back        {{ type empty; }}\n}}\n"
-            )
+    let field = |kind: &FieldKind, internal: String, inlet: &str, outlet: &str, top: &str, ground: &str| {
+        kind.file(
+            &internal,
+            &format!(
+                "    xmin        {{ {inlet} }}\n    xmax        {{ {outlet} }}\n    top         {{ {top} }}\n    \
+ground      {{ {ground} }}\n    front       {{ type empty; }}\n    back        {{ type empty; }}\n"
+            ),
+        )
     };
     let files = [
         ("system/blockMeshDict", bm),
@@ -128,24 +100,13 @@ ground      {{ {ground} }}\n    front       {{ type empty; }}\n    back        {
         ("constant/transportProperties", transport_properties()),
         ("constant/turbulenceProperties", turbulence_properties(&inflow)),
         (
-            "0/U",
-            field(
-                "volVectorField",
-                "U",
-                "[0 1 -1 0 0 0 0]",
-                format!("uniform {}", vec3(u)),
-                &ue,
-                "type zeroGradient;",
-                &ue,
-                "type noSlip;",
-            ),
+            U_FIELD.path,
+            field(&U_FIELD, format!("uniform {}", vec3(u)), &ue, "type zeroGradient;", &ue, "type noSlip;"),
         ),
         (
-            "0/p",
+            P_FIELD.path,
             field(
-                "volScalarField",
-                "p",
-                "[0 2 -2 0 0 0 0]",
+                &P_FIELD,
                 "uniform 0".into(),
                 "type zeroGradient;",
                 "type fixedValue; value uniform 0;",
@@ -154,11 +115,9 @@ ground      {{ {ground} }}\n    front       {{ type empty; }}\n    back        {
             ),
         ),
         (
-            "0/k",
+            K_FIELD.path,
             field(
-                "volScalarField",
-                "k",
-                "[0 2 -2 0 0 0 0]",
+                &K_FIELD,
                 format!("uniform {}", fmt_num(k0)),
                 &ke,
                 "type zeroGradient;",
@@ -167,11 +126,9 @@ ground      {{ {ground} }}\n    front       {{ type empty; }}\n    back        {
             ),
         ),
         (
-            "0/epsilon",
+            EPSILON_FIELD.path,
             field(
-                "volScalarField",
-                "epsilon",
-                "[0 2 -3 0 0 0 0]",
+                &EPSILON_FIELD,
                 format!("uniform {}", fmt_num(e0)),
                 &ee,
                 "type zeroGradient;",
@@ -183,11 +140,9 @@ ground      {{ {ground} }}\n    front       {{ type empty; }}\n    back        {
             ),
         ),
         (
-            "0/nut",
+            NUT_FIELD.path,
             field(
-                "volScalarField",
-                "nut",
-                "[0 2 -1 0 0 0 0]",
+                &NUT_FIELD,
                 "uniform 0".into(),
                 "type calculated; value uniform 0;",
                 "type calculated; value uniform 0;",

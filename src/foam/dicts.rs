@@ -19,29 +19,47 @@ pub(crate) fn header(class: &str, location: &str, object: &str) -> String {
 }
 
 pub fn block_mesh_dict(d: &Domain) -> String {
-    let [x0, y0, z0] = d.min;
-    let [x1, y1, z1] = d.max;
-    let v = |x: f64, y: f64, z: f64| format!("    {}\n", vec3([x, y, z]));
+    box_block_mesh(d.min, d.max, d.n_cells, "1", [("ymin", "patch"), ("ymax", "patch")])
+}
+
+/// One hex block from `lo` to `hi` with `cells`, graded vertically by
+/// `grading_z`; patches ground (wall), top, xmin, xmax and the two y sides
+/// named and typed by `y_sides` (patches of the city domain, `empty` for the
+/// 2-D homogeneity case).
+pub(crate) fn box_block_mesh(
+    lo: [f64; 3],
+    hi: [f64; 3],
+    cells: [usize; 3],
+    grading_z: &str,
+    y_sides: [(&str, &str); 2],
+) -> String {
+    let [x0, y0, z0] = lo;
+    let [x1, y1, z1] = hi;
     let mut s = header("dictionary", "system", "blockMeshDict");
     s += "scale 1;\n\nvertices\n(\n";
-    s += &v(x0, y0, z0);
-    s += &v(x1, y0, z0);
-    s += &v(x1, y1, z0);
-    s += &v(x0, y1, z0);
-    s += &v(x0, y0, z1);
-    s += &v(x1, y0, z1);
-    s += &v(x1, y1, z1);
-    s += &v(x0, y1, z1);
-    let [nx, ny, nz] = d.n_cells;
+    for (x, y, z) in [
+        (x0, y0, z0),
+        (x1, y0, z0),
+        (x1, y1, z0),
+        (x0, y1, z0),
+        (x0, y0, z1),
+        (x1, y0, z1),
+        (x1, y1, z1),
+        (x0, y1, z1),
+    ] {
+        s += &format!("    {}\n", vec3([x, y, z]));
+    }
+    let [nx, ny, nz] = cells;
+    let [(lo_name, lo_type), (hi_name, hi_type)] = y_sides;
     s += &format!(
-        ");\n\nblocks\n(\n    hex (0 1 2 3 4 5 6 7) ({nx} {ny} {nz}) simpleGrading (1 1 1)\n);\n\nedges ();\n\n\
+        ");\n\nblocks\n(\n    hex (0 1 2 3 4 5 6 7) ({nx} {ny} {nz}) simpleGrading (1 1 {grading_z})\n);\n\nedges ();\n\n\
          boundary\n(\n\
          \x20   ground {{ type wall;  faces ((0 3 2 1)); }}\n\
          \x20   top    {{ type patch; faces ((4 5 6 7)); }}\n\
          \x20   xmin   {{ type patch; faces ((0 4 7 3)); }}\n\
          \x20   xmax   {{ type patch; faces ((1 2 6 5)); }}\n\
-         \x20   ymin   {{ type patch; faces ((0 1 5 4)); }}\n\
-         \x20   ymax   {{ type patch; faces ((3 7 6 2)); }}\n\
+         \x20   {lo_name:<6} {{ type {lo_type}; faces ((0 1 5 4)); }}\n\
+         \x20   {hi_name:<6} {{ type {hi_type}; faces ((3 7 6 2)); }}\n\
          );\n\nmergePatchPairs ();\n"
     );
     s
@@ -229,6 +247,38 @@ pub fn rough_ground_nut(z0_m: f64) -> String {
     format!("type nutkAtmRoughWallFunction; z0 uniform {}; value uniform 0;", fmt_num(z0_m))
 }
 
+/// File, class, name and dimensions of one solved field's `0/` file: the
+/// one place they are spelled (city cases, ABL cases, homogeneity case).
+pub struct FieldKind {
+    pub path: &'static str,
+    pub class: &'static str,
+    pub name: &'static str,
+    pub dims: &'static str,
+}
+
+pub const U_FIELD: FieldKind =
+    FieldKind { path: "0/U", class: "volVectorField", name: "U", dims: "[0 1 -1 0 0 0 0]" };
+pub const P_FIELD: FieldKind =
+    FieldKind { path: "0/p", class: "volScalarField", name: "p", dims: "[0 2 -2 0 0 0 0]" };
+pub const K_FIELD: FieldKind =
+    FieldKind { path: "0/k", class: "volScalarField", name: "k", dims: "[0 2 -2 0 0 0 0]" };
+pub const EPSILON_FIELD: FieldKind =
+    FieldKind { path: "0/epsilon", class: "volScalarField", name: "epsilon", dims: "[0 2 -3 0 0 0 0]" };
+pub const NUT_FIELD: FieldKind =
+    FieldKind { path: "0/nut", class: "volScalarField", name: "nut", dims: "[0 2 -1 0 0 0 0]" };
+
+impl FieldKind {
+    /// The file's text up to and including `internalField`, then
+    /// `boundaryField` with `patches` (already formatted entries).
+    pub fn file(&self, internal: &str, patches: &str) -> String {
+        header(self.class, "0", self.name)
+            + &format!(
+                "dimensions      {};\n\ninternalField   {internal};\n\nboundaryField\n{{\n{patches}}}\n",
+                self.dims
+            )
+    }
+}
+
 /// `0/U p k epsilon nut` for one condition.
 pub fn zero_fields(cs: &CaseSet, c: &Condition) -> Vec<(&'static str, String)> {
     let u = c.velocity();
@@ -251,14 +301,14 @@ pub fn zero_fields(cs: &CaseSet, c: &Condition) -> Vec<(&'static str, String)> {
         }
         s
     };
-    let field =
-        |class: &str, object: &str, dims: &str, internal: &str, lat: String, top: &str, wall: &str| {
-            header(class, "0", object)
-                + &format!(
-                    "dimensions      {dims};\n\ninternalField   {internal};\n\nboundaryField\n{{\n{lat}    \
-top         {{ {top} }}\n    ground      {{ {wall} }}\n    \"buildings.*\" {{ {wall} }}\n}}\n"
-                )
-        };
+    let field = |kind: &FieldKind, internal: &str, lat: String, top: &str, wall: &str| {
+        kind.file(
+            internal,
+            &format!(
+                "{lat}    top         {{ {top} }}\n    ground      {{ {wall} }}\n    \"buildings.*\" {{ {wall} }}\n"
+            ),
+        )
+    };
     if let Inflow::Abl { z0_m, zref_m } = cs.inflow {
         return abl_zero_fields(c, z0_m, zref_m, &lateral, &field);
     }
@@ -282,11 +332,9 @@ top         {{ {top} }}\n    ground      {{ {wall} }}\n    \"buildings.*\" {{ {w
     let es = fmt_num(e0);
     vec![
         (
-            "0/U",
+            U_FIELD.path,
             with_note(field(
-                "volVectorField",
-                "U",
-                "[0 1 -1 0 0 0 0]",
+                &U_FIELD,
                 &format!("uniform {uv}"),
                 lateral(&format!("type fixedValue; value uniform {uv};"), "type zeroGradient;", "type slip;"),
                 "type slip;",
@@ -294,11 +342,9 @@ top         {{ {top} }}\n    ground      {{ {wall} }}\n    \"buildings.*\" {{ {w
             )),
         ),
         (
-            "0/p",
+            P_FIELD.path,
             field(
-                "volScalarField",
-                "p",
-                "[0 2 -2 0 0 0 0]",
+                &P_FIELD,
                 "uniform 0",
                 lateral("type zeroGradient;", "type fixedValue; value uniform 0;", "type slip;"),
                 "type slip;",
@@ -306,11 +352,9 @@ top         {{ {top} }}\n    ground      {{ {wall} }}\n    \"buildings.*\" {{ {w
             ),
         ),
         (
-            "0/k",
+            K_FIELD.path,
             with_note(field(
-                "volScalarField",
-                "k",
-                "[0 2 -2 0 0 0 0]",
+                &K_FIELD,
                 &format!("uniform {ks}"),
                 lateral(&format!("type fixedValue; value uniform {ks};"), "type zeroGradient;", "type slip;"),
                 "type slip;",
@@ -318,11 +362,9 @@ top         {{ {top} }}\n    ground      {{ {wall} }}\n    \"buildings.*\" {{ {w
             )),
         ),
         (
-            "0/epsilon",
+            EPSILON_FIELD.path,
             with_note(field(
-                "volScalarField",
-                "epsilon",
-                "[0 2 -3 0 0 0 0]",
+                &EPSILON_FIELD,
                 &format!("uniform {es}"),
                 lateral(&format!("type fixedValue; value uniform {es};"), "type zeroGradient;", "type slip;"),
                 "type slip;",
@@ -330,11 +372,9 @@ top         {{ {top} }}\n    ground      {{ {wall} }}\n    \"buildings.*\" {{ {w
             )),
         ),
         (
-            "0/nut",
+            NUT_FIELD.path,
             field(
-                "volScalarField",
-                "nut",
-                "[0 2 -1 0 0 0 0]",
+                &NUT_FIELD,
                 "uniform 0",
                 lateral(
                     "type calculated; value uniform 0;",
@@ -348,9 +388,9 @@ top         {{ {top} }}\n    ground      {{ {wall} }}\n    \"buildings.*\" {{ {w
     ]
 }
 
-/// Renders one `0/` file: class, object, dimensions, internal field,
-/// lateral entries, top entry, wall entry.
-type FieldFn<'a> = dyn Fn(&str, &str, &str, &str, String, &str, &str) -> String + 'a;
+/// Renders one `0/` file: its kind, internal field, lateral entries, top
+/// entry, wall entry.
+type FieldFn<'a> = dyn Fn(&FieldKind, &str, String, &str, &str) -> String + 'a;
 
 /// `0/` for the ABL inflow: the profile on the inlets and the top, the
 /// rough-wall function with the same z0 on the ground; buildings keep the
@@ -384,10 +424,7 @@ fn abl_zero_fields(
     let wall = |smooth: &str, rough: &str| (smooth.to_string(), rough.to_string());
     let fields = [
         (
-            "0/U",
-            "volVectorField",
-            "U",
-            "[0 1 -1 0 0 0 0]",
+            &U_FIELD,
             format!("uniform {uv}"),
             ue.clone(),
             "type zeroGradient;",
@@ -396,10 +433,7 @@ fn abl_zero_fields(
             wall("type noSlip;", "type noSlip;"),
         ),
         (
-            "0/p",
-            "volScalarField",
-            "p",
-            "[0 2 -2 0 0 0 0]",
+            &P_FIELD,
             "uniform 0".into(),
             "type zeroGradient;".into(),
             "type fixedValue; value uniform 0;",
@@ -408,10 +442,7 @@ fn abl_zero_fields(
             wall("type zeroGradient;", "type zeroGradient;"),
         ),
         (
-            "0/k",
-            "volScalarField",
-            "k",
-            "[0 2 -2 0 0 0 0]",
+            &K_FIELD,
             format!("uniform {}", fmt_num(k0)),
             ke.clone(),
             "type zeroGradient;",
@@ -423,10 +454,7 @@ fn abl_zero_fields(
             ),
         ),
         (
-            "0/epsilon",
-            "volScalarField",
-            "epsilon",
-            "[0 2 -3 0 0 0 0]",
+            &EPSILON_FIELD,
             format!("uniform {}", fmt_num(e0)),
             ee.clone(),
             "type zeroGradient;",
@@ -444,10 +472,7 @@ fn abl_zero_fields(
             ),
         ),
         (
-            "0/nut",
-            "volScalarField",
-            "nut",
-            "[0 2 -1 0 0 0 0]",
+            &NUT_FIELD,
             "uniform 0".into(),
             "type calculated; value uniform 0;".into(),
             "type calculated; value uniform 0;",
@@ -458,15 +483,15 @@ fn abl_zero_fields(
     ];
     fields
         .into_iter()
-        .map(|(path, class, object, dims, internal, inlet, outlet, side, top, (buildings, ground))| {
-            let text = field(class, object, dims, &internal, lateral(&inlet, outlet, side), &top, &buildings);
+        .map(|(kind, internal, inlet, outlet, side, top, (buildings, ground))| {
+            let text = field(kind, &internal, lateral(&inlet, outlet, side), &top, &buildings);
             // The ground differs from the buildings only in the rough nut.
             let text = text.replacen(
                 &format!("ground      {{ {buildings} }}"),
                 &format!("ground      {{ {ground} }}"),
                 1,
             );
-            (path, if object == "p" || object == "nut" { text } else { with_note(text) })
+            (kind.path, if kind.name == "p" || kind.name == "nut" { text } else { with_note(text) })
         })
         .collect()
 }
