@@ -30,7 +30,7 @@ eval-population: build
 	$(TEEVTOL) eval --policy $(POLICIES) --wind $(EVAL_WINDS) --od assets/od/helsinki.json --greedy \
 		--pairs population --mask both --pareto-pairs $(POP_PARETO_PAIRS) --out results/eval-population
 
-paper-figures: build/.venv-stamp
+paper-figures: build/.venv-stamp build/.pyext-stamp
 	$(PY) pipeline/plots/report_paths.py results/eval/eval.json results/figures --winds-dir assets/winds --od OD3
 	@if [ -f assets/policies/ablations/energy-vanilla/progress.csv ]; then \
 		$(PY) pipeline/plots/train_curves.py --paper results/figures/training.png $(OURS_RUN) \

@@ -20,19 +20,12 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from teevtol import TABLE1_FIELDS as TABLE1  # noqa: E402  (the crate's lists and names)
+from teevtol import TABLE2_FIELDS as FIELDS  # noqa: E402
+from teevtol import paper_name  # noqa: E402
 
-FIELDS = ["D000-S04", "D090-S04", "D180-S04"]
-TABLE1 = ["D000-S04", "D090-S04", "D180-S04", "D270-S04", "D000-S08", "D000-S12"]
 STYLE = {"energy": ("^", "tab:red", "Ours-energy"), "time": ("o", "tab:cyan", "Ours-time"),
          "all": ("s", "black", "Ours-all")}
-
-
-def paper_name(f: str) -> str:
-    try:
-        d, s = f.split("-")
-        return f"D{int(d[1:])}-{int(s[1:])}"
-    except ValueError:
-        return f
 
 
 def heights(winds_dir: Path, field: str, spacing_z: float):

@@ -35,12 +35,14 @@ import sys
 import time
 from pathlib import Path
 
+import teevtol
+
 from .ppo import Args, train
 
 ROOT = Path(__file__).resolve().parents[2]
 # The paper's Table I fields are the training fields; the 16 m/s fields (all
 # four directions) are held out, as is everything else that exists.
-PAPER_TRAIN_FIELDS = ["D000-S04", "D090-S04", "D180-S04", "D270-S04", "D000-S08", "D000-S12"]
+PAPER_TRAIN_FIELDS = list(teevtol.TABLE1_FIELDS)
 PAPER_HELDOUT_FIELDS = ["D000-S16", "D090-S16", "D180-S16", "D270-S16"]
 DIRECTIONS = ["D000", "D090", "D180", "D270"]
 TRAIN_FIELDS = [f"{d}-{s}" for s in ("S04", "S08", "S12") for d in DIRECTIONS]

@@ -6,7 +6,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use teevtol::foam::Condition;
-use teevtol::report::paper::{TABLE1_FIELDS, TABLE2_FIELDS};
+use teevtol::report::paper::{self, TABLE1_FIELDS, TABLE2_FIELDS};
 use teevtol::report::{EvalRow, Reference};
 
 use crate::{config_from_py, value_err};
@@ -62,6 +62,13 @@ fn gap_pct<'py>(
     Ok(d)
 }
 
+/// The paper's short name of an asset name: D090-S08 → D90-8 (other names
+/// unchanged), as the report's tables write it.
+#[pyfunction]
+fn paper_name(field: &str) -> String {
+    paper::paper_name(field)
+}
+
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let conditions: Vec<String> = Condition::all().iter().map(Condition::name).collect();
     m.add("PAPER_FIELDS", conditions)?;
@@ -72,5 +79,6 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("SOURCE_ROOT", concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))?;
     m.add_function(wrap_pyfunction!(load_config_json, m)?)?;
     m.add_function(wrap_pyfunction!(gap_pct, m)?)?;
+    m.add_function(wrap_pyfunction!(paper_name, m)?)?;
     Ok(())
 }

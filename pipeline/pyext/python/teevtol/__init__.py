@@ -30,6 +30,7 @@ from ._teevtol import (
     action_index,
     default_config_json,
     gap_pct,
+    paper_name,
 )
 from .envs import INFO_KEY, UrbanWindEnv, UrbanWindVectorEnv
 from .worlds import assets_dir, load_config, load_world
@@ -78,6 +79,7 @@ __all__ = [
     "World",
     "UrbanWindEnv",
     "UrbanWindVectorEnv",
+    "paper_name",
     "action_index",
     "assets_dir",
     "default_config",
