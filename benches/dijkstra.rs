@@ -5,7 +5,12 @@
 //! `city_references`). With `--export DIR` it also writes the same
 //! graph as CSR arrays (edge weights from THE move cost) and our distances,
 //! so pipeline/bench/bench_dijkstra.py can time scipy.sparse.csgraph.dijkstra
-//! on exactly this graph and check it finds the same distances.
+//! on exactly this graph and check it finds the same distances. With
+//! `--serve` it builds the same graph and then runs one full solve per line
+//! read on stdin, answering each with its time: the Python script drives it
+//! so that our solves and scipy's alternate rep by rep (the shared VM drifts
+//! by tens of per cent between separate timing windows; interleaved pairs
+//! see the same drift), without counting process start-up or graph setup.
 
 use std::io::Write;
 use std::path::PathBuf;
@@ -28,6 +33,10 @@ fn write_raw<T: Copy>(path: &PathBuf, data: &[T]) {
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
+    if args.iter().any(|a| a == "--serve") {
+        serve_voxel_solves();
+        return;
+    }
     if !args.iter().any(|a| a == "--city-only") {
         voxel_million(&args);
     }
@@ -224,8 +233,9 @@ fn city_references() {
     );
 }
 
-fn voxel_million(args: &[String]) {
-    let export = args.iter().position(|a| a == "--export").map(|i| PathBuf::from(&args[i + 1]));
+/// The seeded ~1M-voxel synthetic city of the full-solve figures and the
+/// source cell (the first pair's origin); the same in every mode.
+fn voxel_world() -> (std::sync::Arc<teevtol::flight::World>, SyntheticSpec, usize) {
     let spec = SyntheticSpec {
         shape: [128, 128, 64],
         spacing_m: 10.0,
@@ -235,10 +245,43 @@ fn voxel_million(args: &[String]) {
         ..Default::default()
     };
     let world = synthetic_world(&spec, &EnergyConfig::default());
+    let source = world.grid().index(world.pools.stages.iter().flatten().next().expect("a pair").origin);
+    (world, spec, source)
+}
+
+/// XOR of the distances' bit patterns: equal for two solves only if they
+/// found the same distances bit for bit (with overwhelming likelihood), so
+/// the served solves can be checked against the exported distances cheaply.
+fn dist_fingerprint(dist: &[f64]) -> u64 {
+    dist.iter().fold(0, |acc, d| acc ^ d.to_bits())
+}
+
+/// `--serve`: prints `ready` once the graph is built, then for each line on
+/// stdin one full solve, answered with one line `wall_s thread_cpu_s
+/// fingerprint` (hex); ends at end of input.
+fn serve_voxel_solves() {
+    use std::io::BufRead;
+    let (world, _, source) = voxel_world();
+    let g = CellGraph::new(&world.scenes[0], &world.model);
+    let mut out = std::io::stdout().lock();
+    writeln!(out, "ready").and_then(|_| out.flush()).expect("write to the driver");
+    for line in std::io::stdin().lock().lines() {
+        line.expect("read from the driver");
+        let (t0, c0) = (Instant::now(), thread_cpu_s());
+        let sp = dijkstra(&g, Objective::Energy, source, None, false);
+        let (wall, cpu) = (t0.elapsed().as_secs_f64(), thread_cpu_s() - c0);
+        writeln!(out, "{wall:.9} {cpu:.9} {:016x}", dist_fingerprint(&sp.dist))
+            .and_then(|_| out.flush())
+            .expect("write to the driver");
+    }
+}
+
+fn voxel_million(args: &[String]) {
+    let export = args.iter().position(|a| a == "--export").map(|i| PathBuf::from(&args[i + 1]));
+    let (world, spec, source) = voxel_world();
     let g = CellGraph::new(&world.scenes[0], &world.model);
     let n = g.n_cells();
     let n_free = (0..n).filter(|&i| g.is_free(i)).count();
-    let source = world.grid().index(world.pools.stages.iter().flatten().next().expect("a pair").origin);
     println!("dijkstra grid {:?} = {} cells ({} free), source {source}", spec.shape, n, n_free);
     let mut times = Vec::new();
     let mut cpu = Vec::new();
@@ -293,6 +336,9 @@ fn voxel_million(args: &[String]) {
             "n": n, "n_edges": indices.len(), "source": source, "shape": spec.shape,
             "teevtol_solve_s_best": times[0], "teevtol_solve_s_median": times[2], "teevtol_solve_cpu_s_median": cpu[2],
             "export_csr_build_s": build,
+            "dist_fingerprint": format!("{:016x}", dist_fingerprint(&sp.dist)),
+            // How bench_dijkstra.py starts this binary to time one solve per request.
+            "serve_cmd": [std::env::current_exe().expect("own path"), PathBuf::from("--serve")],
         });
         std::fs::write(dir.join("meta.json"), serde_json::to_string_pretty(&meta).expect("json"))
             .expect("write meta");

@@ -1,15 +1,24 @@
 """Reference side of `make bench-dijkstra`: scipy.sparse.csgraph.dijkstra on
 exactly the graph and edge costs the Rust bench exported (CSR arrays whose
-weights come from THE Rust move cost), timed as graph build (CSR matrix from
-the arrays) and solve separately, next to the Rust figures of the same run,
-and checked to find the same distances.
+weights come from THE Rust move cost), checked to find the same distances,
+and timed INTERLEAVED with our solve: the Rust bench binary runs as a server
+(`--serve`, command in meta.json) that does one full single-source solve per
+request and reports its own in-process time, so process start-up and graph
+setup are not counted. Rep by rep the two solves alternate (the order flips
+every rep), so the drift of the shared VM, which reached ~45 % between the
+Rust and the Python timing windows when they ran one after the other, hits
+both sides of each pair alike; the figure is the median of the per-pair
+ratios.
 
-    python pipeline/bench/bench_dijkstra.py build/bench/dijkstra
+    python pipeline/bench/bench_dijkstra.py build/bench/dijkstra [--reps N]
 """
 
+import argparse
 import json
 import os
 import resource
+import statistics
+import subprocess
 import sys
 import time
 
@@ -24,8 +33,44 @@ def cpu_s():
     return r.ru_utime + r.ru_stime
 
 
+def load_avg():
+    return " ".join(f"{x:.2f}" for x in os.getloadavg())
+
+
+def fingerprint(dist):
+    """XOR of the float64 bit patterns, as the Rust bench's dist_fingerprint."""
+    return f"{int(np.bitwise_xor.reduce(dist.view(np.uint64))):016x}"
+
+
+class RustSolver:
+    """The bench binary in --serve mode: one full solve per request."""
+
+    def __init__(self, cmd):
+        self.proc = subprocess.Popen(cmd, stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+        line = self.proc.stdout.readline().strip()
+        if line != "ready":
+            sys.exit(f"bench server did not start: {line!r}")
+
+    def solve(self):
+        self.proc.stdin.write("solve\n")
+        self.proc.stdin.flush()
+        wall, cpu, fp = self.proc.stdout.readline().split()
+        return float(wall), float(cpu), fp
+
+    def close(self):
+        self.proc.stdin.close()
+        if self.proc.wait(timeout=60) != 0:
+            sys.exit(f"bench server exited with {self.proc.returncode}")
+
+
 def main():
-    d = sys.argv[1] if len(sys.argv) > 1 else "build/bench/dijkstra"
+    ap = argparse.ArgumentParser()
+    ap.add_argument("dir", nargs="?", default="build/bench/dijkstra")
+    ap.add_argument("--reps", type=int, default=9, help="interleaved pairs (>= 7)")
+    args = ap.parse_args()
+    if args.reps < 7:
+        sys.exit("--reps must be at least 7 for a median of pairs")
+    d = args.dir
     meta = json.load(open(os.path.join(d, "meta.json")))
     n = meta["n"]
     t0 = time.perf_counter()
@@ -34,41 +79,62 @@ def main():
     weights = np.fromfile(os.path.join(d, "weights.f64"), dtype="<f8")
     rust_dist = np.fromfile(os.path.join(d, "dist.f64"), dtype="<f8")
     t_load = time.perf_counter() - t0
+    if fingerprint(rust_dist) != meta["dist_fingerprint"]:
+        sys.exit("exported distances do not match the bench's fingerprint")
 
     t0, c0 = time.perf_counter(), cpu_s()
     graph = csr_matrix((weights, indices, indptr.astype(np.int32)), shape=(n, n))
     t_build, c_build = time.perf_counter() - t0, cpu_s() - c0
 
-    # Best and median of 5, as the Rust side reports.
-    solves = []
-    for _ in range(5):
+    def scipy_solve():
         t0, c0 = time.perf_counter(), cpu_s()
         dist = dijkstra(graph, directed=True, indices=meta["source"])
-        solves.append((time.perf_counter() - t0, cpu_s() - c0))
-    t_solve, _ = min(solves)
-    t_median = sorted(s[0] for s in solves)[2]
-    c_solve = sorted(s[1] for s in solves)[2]
+        return time.perf_counter() - t0, cpu_s() - c0, dist
 
+    load_before = load_avg()
+    rust = RustSolver(meta["serve_cmd"])
+    # One untimed solve each: first-touch page faults and caches.
+    rust.solve()
+    dist = scipy_solve()[2]
+    ours, theirs = [], []
+    for rep in range(args.reps):
+        if rep % 2 == 0:
+            ours.append(rust.solve())
+            theirs.append(scipy_solve())
+        else:
+            theirs.append(scipy_solve())
+            ours.append(rust.solve())
+    rust.close()
+    load_after = load_avg()
+
+    served_same = all(fp == meta["dist_fingerprint"] for _, _, fp in ours)
     both = np.isfinite(rust_dist) & np.isfinite(dist)
     same_reach = np.array_equal(np.isfinite(rust_dist), np.isfinite(dist))
     max_rel = float(np.max(np.abs(rust_dist[both] - dist[both]) / np.maximum(1.0, np.abs(dist[both]))))
 
-    ours_full = meta["teevtol_solve_s_best"]
+    med = statistics.median
+    ours_w, ours_c = [o[0] for o in ours], [o[1] for o in ours]
+    th_w, th_c = [t[0] for t in theirs], [t[1] for t in theirs]
+    ratio_w = [t / o for t, o in zip(th_w, ours_w)]
+    ratio_c = [t / o for t, o in zip(th_c, ours_c)]
     print(f"graph: {n} cells {meta['shape']}, {meta['n_edges']} directed edges, source {meta['source']}")
     print(f"scipy {scipy.__version__}: load arrays {t_load:.2f} s (not counted), "
-          f"graph build (csr_matrix) {t_build:.3f} s, solve {t_solve:.3f} s wall (best of 5; median {t_median:.3f} s), "
-          f"{c_solve:.3f} CPU-s (median), "
-          f"build + solve {t_build + t_solve:.3f} s")
-    print(f"teevtol: graph build 0 s (implicit; exporting this CSR took {meta['export_csr_build_s']:.2f} s), "
-          f"full solve {ours_full:.3f} s (best of 5, median {meta['teevtol_solve_s_median']:.3f} s), "
-          f"{meta['teevtol_solve_cpu_s_median']:.3f} CPU-s")
-    print(f"speed-up: teevtol full solve vs scipy solve alone {t_solve / ours_full:.2f}x (best vs best), "
-          f"{t_median / meta['teevtol_solve_s_median']:.2f}x (median vs median), "
-          f"vs scipy build + solve {(t_build + t_solve) / ours_full:.2f}x (target >= 4x vs solve alone)")
-    print(f"speed-up in CPU time (steadier on a shared machine): scipy solve {c_solve:.3f} CPU-s / teevtol "
-          f"{meta['teevtol_solve_cpu_s_median']:.3f} CPU-s = {c_solve / meta['teevtol_solve_cpu_s_median']:.2f}x (medians)")
-    print(f"agreement: same reachable set {same_reach}, max relative distance difference {max_rel:.2e}")
-    if not same_reach or max_rel > 1e-9:
+          f"graph build (csr_matrix) {t_build:.3f} s ({c_build:.3f} CPU-s)")
+    print(f"interleaved full single-source solves, {args.reps} pairs (order flips every pair; "
+          f"load {load_before} before, {load_after} after):")
+    print(f"  teevtol (1 thread, in-process time of the --serve bench): median {med(ours_w):.3f} s wall "
+          f"(min {min(ours_w):.3f}, max {max(ours_w):.3f}), median {med(ours_c):.3f} thread-CPU-s")
+    print(f"  scipy solve: median {med(th_w):.3f} s wall (min {min(th_w):.3f}, max {max(th_w):.3f}), "
+          f"median {med(th_c):.3f} CPU-s")
+    print(f"  per-pair ratio scipy/teevtol: wall median {med(ratio_w):.2f}x "
+          f"(min {min(ratio_w):.2f}, max {max(ratio_w):.2f}), CPU median {med(ratio_c):.2f}x "
+          f"(target >= 4x, wall, solve alone); vs scipy build + solve "
+          f"{(t_build + med(th_w)) / med(ours_w):.2f}x (medians)")
+    print(f"  pairs (teevtol s, scipy s): "
+          + ", ".join(f"({o:.3f}, {t:.3f})" for o, t in zip(ours_w, th_w)))
+    print(f"agreement: served solves equal the exported distances bit for bit {served_same}, "
+          f"same reachable set {same_reach}, max relative distance difference {max_rel:.2e}")
+    if not served_same or not same_reach or max_rel > 1e-9:
         sys.exit("distances differ between teevtol and scipy")
 
 
