@@ -378,7 +378,12 @@ impl EnergyModel {
         let ry = vg[1] - w[1];
         let rz = vg[2] - w[2];
         let needed = (rx * rx + ry * ry + rz * rz).sqrt();
-        let v = needed.clamp(self.v_min, self.v_max);
+        // `needed.clamp(v_min, v_max)` spelled out: the same result for
+        // every input (NaN included) without clamp's `min <= max` assertion
+        // on every move, which `new` already checked (a tenth of a search's
+        // instructions went to it).
+        let v = if needed < self.v_min { self.v_min } else { needed };
+        let v = if v > self.v_max { self.v_max } else { v };
         let power_w = (self.parasitic_coef * v * v * v + self.induced_coef / v) * self.inv_eta;
         let time_s = self.time_s[a];
         MoveCost {

@@ -145,7 +145,23 @@ pub fn dijkstra_until(
     const AHEAD: usize = 8;
     let (sy, sz) = (nx as isize, (nx * ny) as isize);
     let rows: [isize; 9] = std::array::from_fn(|k| (k as isize % 3 - 1) * sy + (k as isize / 3 - 1) * sz);
+    // Per-edge constants as plain arrays: the interior loop indexes them by
+    // edge number with a constant trip count (a search is bound by
+    // instructions, and the zipped iterators cost more than the loads).
+    let actions: [usize; 26] = graph.edges.map(|e| e.action as usize);
     'search: while queue.pop_bucket(&mut bucket) {
+        // Drop the entries of nodes settled in earlier buckets first (more
+        // than half of all entries on the 1M-voxel bench: every improvement
+        // is pushed, only a node's last one is live), so neither their
+        // prefetches nor their unpredictable branch is paid; the remaining
+        // entries keep their order, so nodes settle in the same order.
+        let mut live = 0;
+        for i in 0..bucket.len() {
+            let v = bucket[i] as usize;
+            bucket[live] = v as u32;
+            live += (done[v / 64] >> (v % 64) & 1 == 0) as usize;
+        }
+        bucket.truncate(live);
         for (i, &node) in bucket.iter().enumerate() {
             if let Some(&next) = bucket.get(i + AHEAD) {
                 // The node's record and the ends of the nine rows (dy, dz)
@@ -157,6 +173,7 @@ pub fn dijkstra_until(
                 }
             }
             let u = node as usize;
+            // A node pushed twice into this bucket is settled at its first entry.
             let (word, bit) = (u / 64, 1u64 << (u % 64));
             if done[word] & bit != 0 {
                 continue;
@@ -171,38 +188,44 @@ pub fn dijkstra_until(
             }
             let me = nodes[u];
             let cost = me.dist;
+            // One relaxation of edge `k` to cell `v`; a macro, not a
+            // closure, so that it is inlined in both loops below.
+            macro_rules! relax {
+                ($k:expr, $v:expr) => {{
+                    let (k, v): (usize, usize) = ($k, $v);
+                    let nv = &mut nodes[v];
+                    // Weights are >= lower[k]: a neighbour already at or below
+                    // `cost + lower[k]` (settled, as good, or solid at -inf)
+                    // cannot improve, and its (costly) move cost is never computed.
+                    if nv.dist > cost + lower[k] {
+                        let w = if reverse {
+                            graph.weight_in(objective, actions[k], nv.wind, me.wind)
+                        } else {
+                            graph.weight_in(objective, actions[k], me.wind, nv.wind)
+                        };
+                        let nd = cost + w;
+                        if nd < nv.dist {
+                            nv.dist = nd;
+                            nv.parent = node;
+                            queue.push(nd, v as u32);
+                        }
+                    }
+                }};
+            }
             let c = [u % nx, (u / nx) % ny, u / (nx * ny)];
-            let interior =
-                c[0] >= 1 && c[0] + 1 < nx && c[1] >= 1 && c[1] + 1 < ny && c[2] >= 1 && c[2] + 1 < nz;
-            for ((e, d), lo) in graph.edges.iter().zip(&deltas).zip(&lower) {
-                if !interior {
+            if c[0] >= 1 && c[0] + 1 < nx && c[1] >= 1 && c[1] + 1 < ny && c[2] >= 1 && c[2] + 1 < nz {
+                for (k, d) in deltas.iter().enumerate() {
+                    relax!(k, u.wrapping_add_signed(*d));
+                }
+            } else {
+                for (k, e) in graph.edges.iter().enumerate() {
                     let inside = (0..3).all(|a| {
                         let v = c[a] as isize + sign * e.d[a] as isize;
                         v >= 0 && (v as usize) < graph.shape[a]
                     });
-                    if !inside {
-                        continue;
+                    if inside {
+                        relax!(k, u.wrapping_add_signed(deltas[k]));
                     }
-                }
-                let v = u.wrapping_add_signed(*d);
-                let nv = &mut nodes[v];
-                // Weights are >= lo: a neighbour already at or below
-                // `cost + lo` (settled, as good, or solid at -inf) cannot
-                // improve, and its (costly) move cost is never computed.
-                if nv.dist <= cost + lo {
-                    continue;
-                }
-                let a = e.action as usize;
-                let w = if reverse {
-                    graph.weight_in(objective, a, nv.wind, me.wind)
-                } else {
-                    graph.weight_in(objective, a, me.wind, nv.wind)
-                };
-                let nd = cost + w;
-                if nd < nv.dist {
-                    nv.dist = nd;
-                    nv.parent = node;
-                    queue.push(nd, v as u32);
                 }
             }
         }
