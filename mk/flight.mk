@@ -37,6 +37,8 @@ bench-env: build pyext
 # Single-source Dijkstra on a ~1M-voxel grid vs scipy.sparse.csgraph.dijkstra
 # on the same exported graph and costs (≈ 300 MB of CSR under build/bench/);
 # then the many-pair references on the city grid (A*, landmarks, population).
+# The scipy ratio is the Python step's: it drives the bench binary (--serve)
+# so that both solves alternate rep by rep, under the same machine drift.
 bench-dijkstra: build build/.venv-stamp
 	$(CARGO) bench --bench dijkstra -- --export build/bench/dijkstra
 	$(PY) pipeline/bench/bench_dijkstra.py build/bench/dijkstra
