@@ -380,8 +380,8 @@ impl EnergyModel {
         let needed = (rx * rx + ry * ry + rz * rz).sqrt();
         // `needed.clamp(v_min, v_max)` spelled out: the same result for
         // every input (NaN included) without clamp's `min <= max` assertion
-        // on every move, which `new` already checked (a tenth of a search's
-        // instructions went to it).
+        // on every move, which `new` already checked (about 4 % of a full
+        // Dijkstra solve's instructions went to it).
         let v = if needed < self.v_min { self.v_min } else { needed };
         let v = if v > self.v_max { self.v_max } else { v };
         let power_w = (self.parasitic_coef * v * v * v + self.induced_coef / v) * self.inv_eta;

@@ -150,9 +150,9 @@ pub fn dijkstra_until(
     // instructions, and the zipped iterators cost more than the loads).
     let actions: [usize; 26] = graph.edges.map(|e| e.action as usize);
     'search: while queue.pop_bucket(&mut bucket) {
-        // Drop the entries of nodes settled in earlier buckets first (more
-        // than half of all entries on the 1M-voxel bench: every improvement
-        // is pushed, only a node's last one is live), so neither their
+        // Drop the entries of nodes settled in earlier buckets first (every
+        // improvement is pushed and only a node's last one is live: 2.32 M
+        // entries for 0.97 M nodes on the 1M-voxel bench), so neither their
         // prefetches nor their unpredictable branch is paid; the remaining
         // entries keep their order, so nodes settle in the same order.
         let mut live = 0;
