@@ -74,7 +74,7 @@ fn an_asset_from_other_inputs_is_refused_and_left_alone() {
 
 /// What `make winds-metadata` guarantees for every shipped asset.
 #[test]
-fn every_shipped_asset_records_its_frame_blockage_margins_and_mesh_uncertainty() {
+fn every_shipped_asset_records_its_frame_blockage_margins_mesh_uncertainty_and_residual_plateau() {
     let mut n = 0;
     for e in std::fs::read_dir(root().join("assets/winds")).unwrap().flatten() {
         let p = e.path();
@@ -83,9 +83,13 @@ fn every_shipped_asset_records_its_frame_blockage_margins_and_mesh_uncertainty()
         }
         let h = read_header(&p).unwrap();
         assert!(h.frame.is_some(), "{}: no CF grid mapping (run make winds-metadata)", p.display());
-        for k in
-            ["inflow", "blockage_ratio", "domain_margins_hmax", "mesh_uncertainty_dijkstra_energy_p95_pct"]
-        {
+        for k in [
+            "inflow",
+            "blockage_ratio",
+            "domain_margins_hmax",
+            "mesh_uncertainty_dijkstra_energy_p95_pct",
+            "residual_plateau",
+        ] {
             assert!(h.strings.contains_key(k), "{}: no `{k}` (run make winds-metadata)", p.display());
         }
         n += 1;
