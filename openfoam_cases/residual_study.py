@@ -71,8 +71,7 @@ def variants(start: int, iterations: int) -> dict:
         # The same, four times as long: does classic SIMPLE reach 1e-5?
         "simple-relax-long": (False, until(4 * iterations) + no_stop + simple),
         # potentialFoam needs its own solver entry and loop settings.
-        "potential-start": (True, [("system/controlDict", [(r"^endTime .*$", f"endTime         {start + iterations};"),
-                                                           (r"^writeInterval .*$", f"writeInterval   {start + iterations};")]),
+        "potential-start": (True, end + [
                                    ("system/fvSolution", [
                                        (r"^solvers\n\{\n", "solvers\n{\n    Phi\n    {\n        solver          GAMG;\n"
                                         "        smoother        GaussSeidel;\n        tolerance       1e-6;\n        relTol          0.01;\n    }\n"),
@@ -150,7 +149,8 @@ def read_labels(path: pathlib.Path) -> np.ndarray:
 
 def locate(case: pathlib.Path, base: pathlib.Path, t: int) -> tuple:
     """Share of the L1 residual in the worst cells, and how many of those are
-    (or touch a face) in each checkMesh set."""
+    (or touch a face) in each checkMesh set; also the cell centres and the
+    residual fields read (by name), for the hot-spot probes."""
     mesh = base / "constant" / "polyMesh"
     owner = read_labels(mesh / "owner")
     neigh = read_labels(mesh / "neighbour")
@@ -163,7 +163,7 @@ def locate(case: pathlib.Path, base: pathlib.Path, t: int) -> tuple:
             cells = set(int(owner[f]) for f in labels)
             cells |= set(int(neigh[f]) for f in labels if f < len(neigh))
             sets[s.name] = cells
-    rows = []
+    rows, residual = [], {}
     if not (case / str(t) / "C").exists():
         run(["postProcess", "-func", "writeCellCentres", "-time", str(t)], case, "log.writeCellCentres")
     centres = read_internal(case / str(t) / "C")
@@ -174,7 +174,7 @@ def locate(case: pathlib.Path, base: pathlib.Path, t: int) -> tuple:
             # v1912 writes the vector components' residual fields as uniform 0.
             print(f"{path}: uniform (not filled by this OpenFOAM), skipped")
             continue
-        r = np.abs(read_internal(path))
+        r = residual[field] = np.abs(read_internal(path))
         order = np.argsort(r)[::-1]
         total = r.sum()
         for top in [10, 100, 1000]:
@@ -190,16 +190,16 @@ def locate(case: pathlib.Path, base: pathlib.Path, t: int) -> tuple:
             }
             hits = {n: sum(int(x) in cs for x in worst) for n, cs in sets.items()}
             rows.append((field, top, float(r[worst].sum() / total), hits, where))
-    return rows, {n: len(cs) for n, cs in sets.items()}, len(owner)
+    return rows, {n: len(cs) for n, cs in sets.items()}, centres, residual
 
 
-def hotspots(control: pathlib.Path, t: int, iterations: int, speed: float, n: int = 20) -> None:
+def hotspots(control: pathlib.Path, t: int, iterations: int, speed: float, residual_p: np.ndarray,
+             centres: np.ndarray, n: int = 20) -> None:
     """Continues the control run from `t` with probes at the n cells of largest
     p residual and reports whether U there oscillates, drifts or is still."""
     case = control.with_name("hotspots")
-    r = np.abs(read_internal(control / str(t) / "initialResidual:p"))
-    worst = np.argsort(r)[::-1][:n]
-    centres = read_internal(control / str(t) / "C")[worst]
+    worst = np.argsort(residual_p)[::-1][:n]
+    centres = centres[worst]
     log = case / "log.simpleFoam"
     if not (log.exists() and log.read_text(errors="replace").rstrip().endswith("End")):
         tmp = case.with_name("hotspots.tmp")
@@ -274,10 +274,9 @@ def main() -> None:
         print(f"| {name} | {end} | " + " | ".join(f"{lv.get(f, float('nan')):.2e}" for f in FIELDS)
               + f" | {ratio:.2f} | {worst} x{trend[worst]:.2f} per 25 it. |")
     if "control" in names:
-        rows, sizes, _ = locate(a.out / "control", a.base, a.start + a.iterations)
-        n_cells = len(read_internal(a.out / "control" / str(a.start + a.iterations) / "initialResidual:p"))
+        rows, sizes, centres, residual = locate(a.out / "control", a.base, a.start + a.iterations)
         names_ = list(sizes)
-        print(f"{n_cells} cells; cells in (or next to a face of) each checkMesh set: {sizes}")
+        print(f"{len(centres)} cells; cells in (or next to a face of) each checkMesh set: {sizes}")
         wnames = list(rows[0][4])
         print("| field | worst cells | share of the L1 residual | " + " | ".join(f"in {n}" for n in names_) + " | "
               + " | ".join(wnames) + " |")
@@ -285,7 +284,7 @@ def main() -> None:
         for field, top, share, hits, where in rows:
             print(f"| {field} | {top} | {100 * share:.1f} % | " + " | ".join(str(hits[n]) for n in names_) + " | "
                   + " | ".join(f"{where[w]:.0f}" for w in wnames) + " |")
-        hotspots(a.out / "control", a.start + a.iterations, 100, a.speed)
+        hotspots(a.out / "control", a.start + a.iterations, 100, a.speed, residual["p"], centres)
 
 
 if __name__ == "__main__":

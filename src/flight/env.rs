@@ -155,12 +155,13 @@ impl FlightEnv {
             None
         } else {
             self.running = false;
-            let ended = self.episode.info(r.cause);
-            if let Some(bonus) = self.progress.episode_ended(&self.rules, &self.world.pools, &ended) {
+            let mut info = self.episode.info(r.cause);
+            if let Some(bonus) = self.progress.episode_ended(&self.rules, &self.world.pools, &info) {
                 reward += bonus;
                 self.episode.ret += bonus;
+                info.episode_return += bonus;
             }
-            Some(self.episode.info(r.cause))
+            Some(info)
         };
         Ok(Transition {
             obs: self.observation(),
