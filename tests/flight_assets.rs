@@ -7,7 +7,9 @@ use std::process::Command;
 
 use teevtol::city::{sample_od_set, OdConfig};
 use teevtol::flight::synthetic::{synthetic_field, synthetic_solid};
-use teevtol::flight::{load_world, EnergyConfig, EnvConfig, FlightEnv, Termination};
+use teevtol::flight::{
+    load_world, load_world_with, EnergyConfig, EnvConfig, FlightEnv, LoadOptions, Termination,
+};
 use teevtol::plan::{shortest_path, CellGraph, Objective};
 use teevtol::wind::{write_asset, WriteOptions};
 use teevtol::Grid;
@@ -68,6 +70,37 @@ fn assets_load_into_a_world_whose_paths_replay_exactly() {
     od.save(&other).unwrap();
     let err = load_world(&winds, &other, &EnergyConfig::default()).unwrap_err().to_string();
     assert!(err.contains("other.json") && err.contains("61"), "{err}");
+}
+
+#[test]
+fn wind_scales_give_one_scene_per_factor_with_the_wind_scaled_and_the_rest_as_loaded() {
+    let dir = tempfile::tempdir().unwrap();
+    let (winds, od_path) = write_fixture(dir.path());
+    let energy = EnergyConfig::default();
+    let plain = load_world(&winds, &od_path, &energy).unwrap();
+    let options = LoadOptions { wind_scales: vec![1.0, 1.5], ..Default::default() };
+    let aw = load_world_with(&winds, &od_path, &energy, &options).unwrap();
+    let names: Vec<&str> = aw.world.scenes.iter().map(|s| s.name.as_str()).collect();
+    assert_eq!(names, ["T000-S08", "T000-S08x1.5", "T090-S12", "T090-S12x1.5"]);
+    assert_eq!(aw.fields.len(), 4);
+    assert_eq!(aw.fields[3].name, "T090-S12x1.5");
+    let (base, scaled) = (&plain.world.scenes[1], &aw.world.scenes[3]);
+    let mut checked = 0;
+    for i in 0..base.grid.n_cells() {
+        assert_eq!(scaled.is_solid(i), base.is_solid(i));
+        assert_eq!(scaled.obstacle_m(i), base.obstacle_m(i));
+        assert_eq!(scaled.wind_at(i), base.wind_at(i).map(|c| c * 1.5));
+        checked += (base.wind_at(i) != [0.0; 3]) as usize;
+    }
+    assert!(checked > 0, "the fixture has wind to scale");
+    // The factor-1 scene is the asset as loaded: same wind, same costs.
+    assert_eq!(aw.world.scenes[2].wind_at(7), base.wind_at(7));
+
+    for bad in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+        let options = LoadOptions { wind_scales: vec![1.0, bad], ..Default::default() };
+        let err = load_world_with(&winds, &od_path, &energy, &options).unwrap_err().to_string();
+        assert!(err.contains("wind scale") && err.contains("expected a finite factor > 0"), "{err}");
+    }
 }
 
 #[test]

@@ -41,6 +41,8 @@ def export_metadata(args, global_step: int) -> dict[str, str]:
         # The policy field classes of `teevtol eval` (trained / held-out / unseen) read this key.
         "teevtol.train_fields": ",".join(Path(w).stem for w in a.winds),
         "teevtol.masked_training": str(bool(getattr(a, "mask_actions", False))).lower(),
+        # Wind-speed randomisation of the training fields (empty: none).
+        "teevtol.wind_scales": ",".join(f"{s:g}" for s in getattr(a, "wind_scales", []) or []),
     }
 
 

@@ -138,8 +138,11 @@ def fresh_training_od(args, cfg: dict) -> str:
 
 
 def make_world(winds: list[str], od: str, cfg: dict, synthetic: str, heldout: bool = False,
-               allow_unconverged: bool = False):
+               allow_unconverged: bool = False, wind_scales=()):
     """World of wind assets, or (``synthetic`` = "NX,NY,NZ") a seeded synthetic world.
+
+    ``wind_scales``: each asset once per factor, its wind times the factor
+    (``World.from_assets``); empty: each asset once, as it is.
 
     The synthetic world is for smoke tests of the learning code only; its
     held-out variant doubles the wind on the same buildings.
@@ -149,7 +152,8 @@ def make_world(winds: list[str], od: str, cfg: dict, synthetic: str, heldout: bo
         wind = (8.0, 0.0) if heldout else (4.0, 0.0)
         return teevtol.World.synthetic(shape=shape, wind=wind, n_fields=1 if heldout else 2, n_pairs=16, seed=0,
                                        config=cfg)
-    return teevtol.World.from_assets(list(winds), od=od, config=cfg, allow_unconverged=allow_unconverged)
+    return teevtol.World.from_assets(list(winds), od=od, config=cfg, allow_unconverged=allow_unconverged,
+                                     wind_scales=list(wind_scales) or None)
 
 
 class TrainEnv:
@@ -174,7 +178,8 @@ class TrainEnv:
         else:
             od = training_od(args.od, args.eval_pair_fraction, Path(args.out))
         self.od_path = od
-        self.world = make_world(args.winds, od, cfg, args.synthetic, allow_unconverged=args.allow_unconverged)
+        self.world = make_world(args.winds, od, cfg, args.synthetic, allow_unconverged=args.allow_unconverged,
+                                wind_scales=getattr(args, "wind_scales", ()))
         self.venv = teevtol.UrbanWindVectorEnv(
             self.world, num_envs=args.num_envs, strategy=args.strategy, seed=args.seed, config=cfg,
             autoreset_mode=AutoresetMode.SAME_STEP,

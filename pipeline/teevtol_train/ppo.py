@@ -107,6 +107,10 @@ class Args:
     """held-out wind assets evaluated (not trained on) during training"""
     allow_unconverged: bool = False
     """train on wind assets marked converged = false (refused otherwise, as by teevtol eval)"""
+    wind_scales: list[float] = field(default_factory=list)
+    """wind-speed randomisation: the training world holds every training asset once per factor, its
+    wind and gust sigma times the factor (empty: each asset once, as it is); the expert warm start
+    covers the scaled fields too"""
     synthetic: str = ""
     """"NX,NY,NZ": train on a seeded synthetic world instead of --winds (smoke tests only)"""
     od: str = "assets/od/helsinki.json"
@@ -261,7 +265,8 @@ def parse_args(argv: list[str] | None = None) -> Args:
             g.add_argument("--no-" + f.name.replace("_", "-"), action="store_false", dest=f.name,
                            help=argparse.SUPPRESS)
         elif isinstance(default, list):
-            p.add_argument(name, nargs="*", default=default, help=help_)
+            item = float if str(f.type) == "list[float]" else str
+            p.add_argument(name, nargs="*", type=item, default=default, help=help_)
         else:
             p.add_argument(name, type=type(default), default=default, help=help_)
     return Args(**vars(p.parse_args(argv))).apply_variant()

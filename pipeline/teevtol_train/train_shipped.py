@@ -75,6 +75,7 @@ def run_one(args: Args, dest: Path | None, ship_onnx: bool = True) -> dict:
     summary = {"strategy": args.strategy, "variant": args.variant, "wall_s": round(max(wall, ppo_s), 1),
                "ppo_s": round(ppo_s, 1),
                "train_fields": [Path(w).stem for w in args.winds],
+               "wind_scales": list(getattr(args, "wind_scales", [])),
                "heldout_fields": [Path(w).stem for w in args.eval_winds]}
     if args.expert:
         import numpy as np
@@ -109,7 +110,8 @@ def fresh_recipe(strategy: str, base: dict, runs: Path, a) -> Args:
     return Args(strategy=strategy, variant="ours", out=str(runs / strategy), time_budget_s=a.budget_s,
                 budget_includes_warm_start=True, mask_actions=True, rel_features=True, curriculum=False,
                 fresh_pairs_per_class=a.fresh_pairs_per_class, eval_pair_fraction=0.05,
-                expert_dests_per_field=a.expert_dests_per_field, expert_pairs_per_dest=a.expert_pairs_per_dest,
+                expert_dests_per_field=-(-a.expert_dests_per_field // max(1, len(a.wind_scales))),
+                expert_pairs_per_dest=a.expert_pairs_per_dest, wind_scales=list(a.wind_scales),
                 expert_detour_prob=a.expert_detour_prob, dagger_rounds=a.dagger_rounds, bc_epochs=a.fresh_bc_epochs,
                 bc_coef=a.bc_coef, bc_until=0.0, hidden=a.expert_hidden, warm_start_frac=a.warm_start_frac,
                 **base).apply_variant()
@@ -292,6 +294,10 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--warm-start-frac", type=float, default=0.85,
                     help="fresh recipe: cloning + DAgger stop at this fraction of --budget-s; PPO gets the rest "
                          "(measured on 4 fields: 168 s of PPO after cloning changed neither success nor gaps)")
+    ap.add_argument("--wind-scales", type=float, nargs="*", default=[],
+                    help="fresh recipe: wind-speed randomisation, each training field once per factor (wind and "
+                         "gust sigma times it; the expert destinations per field divided among the factors so "
+                         "the warm start's size stays); none: each field as solved")
     ap.add_argument("--check-pairs-per-class", type=int, default=0,
                     help="after training: teevtol_train.check on this many fresh pairs per class on a trained, "
                          "held-out and unseen-direction sample of fields -> <dest>/<strategy>/check.json")

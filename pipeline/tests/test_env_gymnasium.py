@@ -151,6 +151,23 @@ def test_worlds_pickle_as_their_recipe(syn, inputs):
             assert all(np.array_equal(p, q) for p, q in zip(x, y))
 
 
+def test_wind_scales_add_scaled_fields_that_pickle_and_scale_the_observed_wind(inputs):
+    wind, od = inputs
+    plain = teevtol.World.from_assets([wind], od=od)
+    w = teevtol.World.from_assets([wind], od=od, wind_scales=[1.0, 1.5])
+    name = plain.field_names[0]
+    assert w.field_names == [name, f"{name}x1.5"]
+    w2 = pickle.loads(pickle.dumps(w))
+    assert w2.field_names == w.field_names
+    # The same start in both fields observes different winds.
+    pair = plain.eval_pairs[0]
+    env = teevtol.UrbanWindEnv(w)
+    obs = [env.reset_to(f, pair["origin"], pair["dest"]) for f in range(2)]
+    assert not np.array_equal(obs[0], obs[1])
+    with pytest.raises(ValueError, match="wind scale"):
+        teevtol.World.from_assets([wind], od=od, wind_scales=[0.0])
+
+
 def test_async_vector_env_in_worker_processes(inputs):
     wind, od = inputs
     kw = {"wind": Path(wind), "od": str(od)}  # paths travel to the workers, each loads its world

@@ -135,10 +135,13 @@ def test_masked_fresh_recipe_end_to_end(inputs, tmp_path):
                 num_envs=64, num_steps=8, total_timesteps=64 * 8 * 2, time_budget_s=600, eval_every_s=1e9,
                 checkpoint_every_s=0, progress=False, seed=2, mask_actions=True, rel_features=True,
                 fresh_pairs_per_class=10, expert_dests_per_field=3, expert_pairs_per_dest=3, dagger_rounds=1,
-                bc_epochs=2, hidden=32, curriculum=False, budget_includes_warm_start=True).apply_variant()
+                bc_epochs=2, hidden=32, curriculum=False, budget_includes_warm_start=True,
+                wind_scales=[1.0, 1.4]).apply_variant()
     path = train(args)
     meta = {p.key: p.value for p in onnx.load(path).metadata_props}
     assert meta["teevtol.train_fields"] == "D000-S08" and meta["teevtol.masked_training"] == "true"
+    # The scaled copy is trained on, but the policy's field classes still name the solved asset.
+    assert meta["teevtol.wind_scales"] == "1,1.4"
     assert (tmp_path / "run" / "policy_bc.onnx").exists()
     rows = (tmp_path / "run" / "progress.csv").read_text().splitlines()
     assert rows[0].endswith("env_s,inference_s,update_s") and len(rows) == 3

@@ -186,7 +186,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         &wind_paths,
         &args.od,
         &config.energy,
-        &LoadOptions { allow_unconverged: args.allow_unconverged },
+        &LoadOptions { allow_unconverged: args.allow_unconverged, ..Default::default() },
     )
     .context("loading the wind assets and the OD set")?;
     let pairs: Vec<OdPair> =

@@ -25,11 +25,17 @@ pub struct AssetWorld {
 }
 
 /// Choices of [`load_world_with`].
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct LoadOptions {
     /// Accept assets whose `converged` attribute is false (the CLI's
     /// `--allow-unconverged`); refused otherwise.
     pub allow_unconverged: bool,
+    /// Wind-speed randomisation for training: every asset gives one scene
+    /// per factor, its wind (and gust sigma) times the factor (empty: each
+    /// asset once, as it is). The shipped RANS fields are self-similar in
+    /// the inflow speed (D000-S12 times 16/12 is D000-S16 within 0.2 % rms
+    /// of U_in), so a scaled field stands for a solved one at that speed.
+    pub wind_scales: Vec<f64>,
 }
 
 impl Scene {
@@ -78,6 +84,9 @@ pub fn load_world_with(
     if wind_paths.is_empty() {
         return Err(FlightError::Empty("no wind assets given".into()));
     }
+    if let Some(&bad) = options.wind_scales.iter().find(|f| !(f.is_finite() && **f > 0.0)) {
+        return Err(FlightError::WindScale(bad));
+    }
     let od = OdSet::load(od_path)?;
     let mut scenes = Vec::with_capacity(wind_paths.len());
     let mut fields = Vec::with_capacity(wind_paths.len());
@@ -104,8 +113,19 @@ pub fn load_world_with(
                 });
             }
         }
-        scenes.push(Scene::new(&field));
-        fields.push(field.meta);
+        let scene = Scene::new(&field);
+        if options.wind_scales.is_empty() {
+            scenes.push(scene);
+            fields.push(field.meta);
+            continue;
+        }
+        for &factor in &options.wind_scales {
+            let scaled = scene.scaled(factor);
+            let mut meta = field.meta.clone();
+            meta.name = scaled.name.clone();
+            scenes.push(scaled);
+            fields.push(meta);
+        }
     }
     let world = World::new(scenes, energy, pools_of(&od))?;
     for e in &od.eval {

@@ -35,6 +35,8 @@ pub enum FlightError {
     BufferLength { what: &'static str, found: usize, expected: usize },
     #[error("step called on a finished episode; call reset first")]
     EpisodeOver,
+    #[error("wind scale {0}: expected a finite factor > 0")]
+    WindScale(f64),
     #[error("field index {found} out of range, the world has {n} scenes")]
     FieldIndex { found: usize, n: usize },
 }

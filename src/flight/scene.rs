@@ -79,6 +79,29 @@ impl Scene {
         Ok(Scene { name: field.meta.name.clone(), grid: field.grid, wind, solid: field.solid.clone(), cells })
     }
 
+    /// This scene with its wind and gust sigma (sqrt of k, which scales with
+    /// the square of the speed) times `factor`, named `<name>x<factor>`
+    /// (the name unchanged for a factor of 1).
+    pub fn scaled(&self, factor: f64) -> Scene {
+        if factor == 1.0 {
+            return self.clone();
+        }
+        let f = factor as f32;
+        let scale = |w: [f32; 3]| w.map(|c| c * f);
+        let mut cells = self.cells.clone();
+        for c in &mut cells {
+            c.wind = scale(c.wind);
+            c.gust_sigma *= f;
+        }
+        Scene {
+            name: format!("{}x{factor}", self.name),
+            grid: self.grid,
+            wind: self.wind.iter().map(|&w| scale(w)).collect(),
+            solid: self.solid.clone(),
+            cells,
+        }
+    }
+
     #[inline]
     pub fn wind_at(&self, idx: usize) -> [f32; 3] {
         self.wind[idx]
@@ -197,4 +220,29 @@ fn check_free(scenes: &[Scene], grid: &Grid, cell: [usize; 3], what: &str) -> Re
         });
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::flight::synthetic::{synthetic_field, synthetic_solid};
+
+    #[test]
+    fn a_scaled_scene_scales_wind_and_gust_sigma_and_keeps_the_obstacles() {
+        let grid = Grid { origin: [0.0; 3], spacing: [10.0; 3], shape: [12, 10, 5] };
+        let solid = synthetic_solid(&grid, 0.2, 3);
+        let mut field = synthetic_field(grid, solid, [6.0, -2.0], "T");
+        field.k.iter_mut().enumerate().for_each(|(i, k)| *k = 0.01 * (i % 7) as f32);
+        let base = Scene::new(&field);
+        let s = base.scaled(2.0);
+        assert_eq!(s.name, "Tx2");
+        for (a, b) in base.cells.iter().zip(&s.cells) {
+            assert_eq!(b.wind, a.wind.map(|c| c * 2.0));
+            assert_eq!(b.gust_sigma, a.gust_sigma * 2.0);
+            assert_eq!((b.obstacle_m, b.solid), (a.obstacle_m, a.solid));
+        }
+        assert!(base.cells.iter().any(|c| c.gust_sigma > 0.0));
+        let same = base.scaled(1.0);
+        assert_eq!((same.name.as_str(), same.wind.as_slice()), ("T", base.wind.as_slice()));
+    }
 }

@@ -83,6 +83,7 @@ pub(crate) enum Recipe {
         wind_paths: Vec<PathBuf>,
         od: PathBuf,
         allow_unconverged: bool,
+        wind_scales: Vec<f64>,
     },
 }
 
@@ -174,8 +175,8 @@ impl PyWorld {
                 );
                 Ok((cls.getattr("synthetic")?, args.into_pyobject(py)?))
             }
-            Recipe::Assets { wind_paths, od, allow_unconverged } => {
-                let args = (wind_paths.clone(), od.clone(), config, *allow_unconverged);
+            Recipe::Assets { wind_paths, od, allow_unconverged, wind_scales } => {
+                let args = (wind_paths.clone(), od.clone(), config, *allow_unconverged, wind_scales.clone());
                 Ok((cls.getattr("from_assets")?, args.into_pyobject(py)?))
             }
         }
@@ -192,17 +193,21 @@ impl PyWorld {
 
     /// Wind assets (teevtol-wind/1 HDF5) on one grid plus an OD set JSON;
     /// paths as `str` or `os.PathLike`. Assets marked `converged = 0` are
-    /// refused unless `allow_unconverged=True`.
+    /// refused unless `allow_unconverged=True`. `wind_scales` (training's
+    /// wind-speed randomisation): one field per asset and factor, its wind
+    /// and gust sigma times the factor, named `<asset>x<factor>` (factor 1:
+    /// the asset's own name); empty or None: each asset once, as it is.
     #[staticmethod]
-    #[pyo3(signature = (wind_paths, od, config=None, allow_unconverged=false))]
+    #[pyo3(signature = (wind_paths, od, config=None, allow_unconverged=false, wind_scales=None))]
     fn from_assets(
         wind_paths: Vec<PathBuf>,
         od: PathBuf,
         config: Option<&Bound<'_, PyAny>>,
         allow_unconverged: bool,
+        wind_scales: Option<Vec<f64>>,
     ) -> PyResult<Self> {
         let config = config_from_py(config, None)?;
-        assets::load(&wind_paths, &od, config, allow_unconverged)
+        assets::load(&wind_paths, &od, config, allow_unconverged, wind_scales.unwrap_or_default())
     }
 
     #[getter]
