@@ -119,6 +119,22 @@ pub fn dijkstra_until(
         })
         .collect();
     let [nx, ny, nz] = graph.shape;
+    // Cells on the grid's faces, one bit each: the interior test is a bit
+    // lookup instead of three 64-bit divisions per settled node (about a
+    // tenth of a full solve's time went to them).
+    let mut border = vec![0u64; n.div_ceil(64)];
+    for z in 0..nz {
+        for y in 0..ny {
+            let row = (z * ny + y) * nx;
+            if z == 0 || z + 1 == nz || y == 0 || y + 1 == ny {
+                (row..row + nx).for_each(|i| border[i / 64] |= 1 << (i % 64));
+            } else {
+                for i in [row, row + nx - 1] {
+                    border[i / 64] |= 1 << (i % 64);
+                }
+            }
+        }
+    }
     let sign: isize = if reverse { -1 } else { 1 };
     let deltas: [isize; 26] = graph.edges.map(|e| sign * e.delta);
     // Least possible weight of each edge: with it, a neighbour that cannot
@@ -193,7 +209,10 @@ pub fn dijkstra_until(
             macro_rules! relax {
                 ($k:expr, $v:expr) => {{
                     let (k, v): (usize, usize) = ($k, $v);
-                    let nv = &mut nodes[v];
+                    debug_assert!(v < n);
+                    // SAFETY: `v` is a neighbour inside the grid (an interior
+                    // cell's, or one the border loop checked), so `v < n`.
+                    let nv = unsafe { nodes.get_unchecked_mut(v) };
                     // Weights are >= lower[k]: a neighbour already at or below
                     // `cost + lower[k]` (settled, as good, or solid at -inf)
                     // cannot improve, and its (costly) move cost is never computed.
@@ -212,12 +231,43 @@ pub fn dijkstra_until(
                     }
                 }};
             }
-            let c = [u % nx, (u / nx) % ny, u / (nx * ny)];
-            if c[0] >= 1 && c[0] + 1 < nx && c[1] >= 1 && c[1] + 1 < ny && c[2] >= 1 && c[2] + 1 < nz {
-                for (k, d) in deltas.iter().enumerate() {
-                    relax!(k, u.wrapping_add_signed(*d));
+            if border[word] & bit == 0 {
+                // Unrolled: a constant edge number indexes the per-edge
+                // arrays without a loop counter or bounds checks, about a
+                // third of the interior loop's instructions otherwise.
+                macro_rules! interior {
+                    ($k:literal) => {
+                        relax!($k, u.wrapping_add_signed(deltas[$k]))
+                    };
                 }
+                interior!(0);
+                interior!(1);
+                interior!(2);
+                interior!(3);
+                interior!(4);
+                interior!(5);
+                interior!(6);
+                interior!(7);
+                interior!(8);
+                interior!(9);
+                interior!(10);
+                interior!(11);
+                interior!(12);
+                interior!(13);
+                interior!(14);
+                interior!(15);
+                interior!(16);
+                interior!(17);
+                interior!(18);
+                interior!(19);
+                interior!(20);
+                interior!(21);
+                interior!(22);
+                interior!(23);
+                interior!(24);
+                interior!(25);
             } else {
+                let c = [u % nx, (u / nx) % ny, u / (nx * ny)];
                 for (k, e) in graph.edges.iter().enumerate() {
                     let inside = (0..3).all(|a| {
                         let v = c[a] as isize + sign * e.d[a] as isize;
