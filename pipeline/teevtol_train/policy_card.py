@@ -193,7 +193,14 @@ def recipe_and_check(pol: Path) -> list[str]:
         "random pairs over the whole flight band (never a population pair nor OD1-3); (3) `dest - cell`, its "
         "length and direction computed in the first layer inside the ONNX graph (the input stays obs v1); "
         "(4) training fields: all four directions at 4, 8 and 12 m/s (`teevtol.train_fields` in the ONNX "
-        "metadata); 16 and 20 m/s are held out, D030-S14 and D225-S18 are unseen directions.",
+        "metadata); 16 and 20 m/s are held out, D030-S14 and D225-S18 are unseen directions. Tried and not "
+        "adopted (2026-12-20): wind-speed randomisation (`train_shipped --wind-scales 1 1.6`: every training "
+        "field also at 1.6 times its wind, which stands for a solved field at that speed because the shipped "
+        "fields are self-similar in speed within 0.2 % rms, openfoam_cases/README.md). On the population, "
+        "masked, `energy` reached 99.2 / 94.5 / 95.3 % success (trained / held-out / unseen) with mean energy "
+        "gaps 13.2 / 39.0 / 45.9 %, against 99.5 / 94.8 / 97.3 % and 11.9 / 42.8 / 45.0 % without it, same "
+        "budget: the failures in strong wind (battery depleted, step limit) are not a shift in the wind "
+        "magnitudes seen, since they persist when those magnitudes are trained on.",
         "",
         "## Quick held-out check (`teevtol_train.check`, greedy, onnxruntime through the Rust env)",
         "",
