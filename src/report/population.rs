@@ -157,6 +157,23 @@ pub fn summary_markdown(s: &[ClassSummary]) -> String {
     out
 }
 
+/// Moves at the end of a failed flight looked at for a loop.
+const LOOP_TAIL: usize = 100;
+
+/// True when the flight's last [`LOOP_TAIL`] moves shuttle between at most
+/// two cells: a greedy policy whose best move from A is B and from B is A
+/// (the observation does not change otherwise), which ends at the step
+/// limit or with the battery empty.
+pub fn ends_in_two_cell_loop(cells: &[[usize; 3]]) -> bool {
+    if cells.len() <= LOOP_TAIL {
+        return false;
+    }
+    let tail = &cells[cells.len() - LOOP_TAIL - 1..];
+    let first = tail[0];
+    let other = tail.iter().find(|&&c| c != first).copied().unwrap_or(first);
+    tail.iter().all(|&c| c == first || c == other)
+}
+
 /// Crash analysis of the failed flights, per policy and mask: which moves
 /// crash (axis-aligned or diagonal), at which height, how near the
 /// destination, whether the observation showed the obstacle.
@@ -170,8 +187,10 @@ pub fn crash_markdown(rows: &[EvalRow], spacing_m: f64) -> String {
          components; shown: an axis move whose obstacle distance in the observation was half a cell (the \
          blocked neighbour's face); hint: some component direction of the move was itself blocked; near \
          dest: within 3 cells of the destination; dest in pools: the destination is a training-pool \
-         destination.\n\n| policy | mask | failures | causes | axis | diag-2 | diag-3 | shown | hint | \
-         altitude (m): min / median / max | near dest | dest in pools |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+         destination; 2-cell loop: the last 100 moves shuttle between two cells (greedy A -> B -> A).\n\n\
+         | policy | mask | failures | causes | axis | diag-2 | diag-3 | shown | hint | \
+         altitude (m): min / median / max | near dest | dest in pools | 2-cell loop |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     for ((policy, mask), rs) in &groups {
         let crashes: Vec<_> = rs.iter().filter_map(|r| r.crash.as_ref()).collect();
@@ -188,7 +207,7 @@ pub fn crash_markdown(rows: &[EvalRow], spacing_m: f64) -> String {
         });
         let _ = writeln!(
             out,
-            "| {policy} | {mask} | {} | {} | {} | {} | {} | {} | {} | {alt_s} | {} | {} |",
+            "| {policy} | {mask} | {} | {} | {} | {} | {} | {} | {} | {alt_s} | {} | {} | {} |",
             rs.len(),
             causes.iter().map(|(k, v)| format!("{k} {v}")).collect::<Vec<_>>().join(", "),
             count("axis"),
@@ -198,10 +217,11 @@ pub fn crash_markdown(rows: &[EvalRow], spacing_m: f64) -> String {
             crashes.iter().filter(|c| c.component_blocked).count(),
             crashes.iter().filter(|c| c.dest_distance_m <= 3.0 * spacing_m + 1e-9).count(),
             crashes.iter().filter(|c| c.dest_in_pools).count(),
+            rs.iter().filter(|r| ends_in_two_cell_loop(&r.cells)).count(),
         );
     }
     if groups.is_empty() {
-        out.push_str("| – | – | 0 | – | – | – | – | – | – | – | – | – |\n");
+        out.push_str("| – | – | 0 | – | – | – | – | – | – | – | – | – | – |\n");
     }
     out
 }
@@ -220,6 +240,19 @@ mod tests {
         assert!((hi - 0.1611).abs() < 1e-4, "{hi}");
         let (lo, hi) = wilson(300, 300, Z95);
         assert!((hi - 1.0).abs() < 1e-12 && (lo - 0.98736).abs() < 1e-4, "{lo} {hi}");
+    }
+
+    #[test]
+    fn a_two_cell_loop_is_told_from_circling_and_from_short_flights() {
+        let (a, b, c) = ([1, 1, 0], [2, 1, 0], [2, 2, 0]);
+        let mut shuttle = vec![[0, 0, 0]; 5];
+        shuttle.extend((0..LOOP_TAIL + 1).map(|i| if i % 2 == 0 { a } else { b }));
+        assert!(ends_in_two_cell_loop(&shuttle));
+        let circle: Vec<_> = (0..LOOP_TAIL + 6).map(|i| [a, b, c][i % 3]).collect();
+        assert!(!ends_in_two_cell_loop(&circle));
+        assert!(!ends_in_two_cell_loop(&shuttle[..LOOP_TAIL]));
+        // Hovering in one cell counts (at most two cells).
+        assert!(ends_in_two_cell_loop(&vec![a; LOOP_TAIL + 1]));
     }
 
     #[test]
