@@ -38,12 +38,9 @@ paper-figures: build/.venv-stamp build/.pyext-stamp
 	else echo "no ablation logs (make train-ablations); training figure skipped"; fi
 
 paper: eval eval-population paper-figures
-	@# The policy card rewrites assets/policies/README.md; its last section, "Why they crash", is the
-	@# evaluation side's and is carried over.
-	@mkdir -p build && sed -n '/^## Why they crash/,$$p' assets/policies/README.md > build/why-they-crash.md
+	@# The policy card rewrites assets/policies/README.md and carries over its last section, "Why they
+	@# crash" (the evaluation side's).
 	cd pipeline && ../$(PY) -m teevtol_train.policy_card --eval ../results/eval/eval.json --population ../results/eval-population/eval.md --policies ../assets/policies
-	@if [ -s build/why-they-crash.md ] && ! grep -q '^## Why they crash' assets/policies/README.md; then \
-		printf '\n' >> assets/policies/README.md; cat build/why-they-crash.md >> assets/policies/README.md; fi
 	$(TEEVTOL) report --eval results/eval/eval.json --population results/eval-population/eval.json \
 		--policies assets/policies --figures results/figures --out results/report.md
 

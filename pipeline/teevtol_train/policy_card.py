@@ -234,8 +234,26 @@ def recipe_and_check(pol: Path) -> list[str]:
     return lines
 
 
+# The last section of the card belongs to the evaluation side (written from `teevtol eval`'s crash
+# records); every rewrite of the card, after `make train` or `make paper`, carries it over.
+KEPT_SECTION = "## Why they crash"
+
+
+def kept_section(readme: Path) -> list[str]:
+    """The README's lines from KEPT_SECTION to its end (none when absent)."""
+    if not readme.exists():
+        return []
+    lines = readme.read_text().split("\n")
+    return lines[lines.index(KEPT_SECTION):] if KEPT_SECTION in lines else []
+
+
 def write(pol: Path, lines: list[str]) -> None:
     out = pol / "README.md"
+    kept = kept_section(out)
+    if kept:
+        while lines and not lines[-1].strip():
+            lines = lines[:-1]
+        lines = [*lines, "", *kept]
     tmp = out.with_suffix(".md.tmp")
     tmp.write_text("\n".join(lines))
     os.replace(tmp, out)

@@ -112,7 +112,9 @@ def fresh_recipe(strategy: str, base: dict, runs: Path, a) -> Args:
                 fresh_pairs_per_class=a.fresh_pairs_per_class, eval_pair_fraction=0.05,
                 expert_dests_per_field=-(-a.expert_dests_per_field // max(1, len(a.wind_scales))),
                 expert_pairs_per_dest=a.expert_pairs_per_dest, wind_scales=list(a.wind_scales),
-                expert_detour_prob=a.expert_detour_prob, dagger_rounds=a.dagger_rounds, bc_epochs=a.fresh_bc_epochs,
+                expert_detour_prob=a.expert_detour_prob,
+                dagger_rounds=a.energy_dagger_rounds if strategy == "energy" else a.dagger_rounds,
+                bc_epochs=a.fresh_bc_epochs,
                 bc_coef=a.bc_coef, bc_until=0.0, hidden=a.expert_hidden, warm_start_frac=a.warm_start_frac,
                 **base).apply_variant()
 
@@ -268,6 +270,11 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--expert-detour-prob", type=float, default=0.1)
     ap.add_argument("--bc-epochs", type=int, default=60)
     ap.add_argument("--dagger-rounds", type=int, default=5)
+    ap.add_argument("--energy-dagger-rounds", type=int, default=2,
+                    help="fresh recipe: DAgger rounds of `energy` (its 358 label tables make a round the costliest; "
+                         "measured 2026-12-20 on 30 fresh pairs per class over all 22 fields, seed 7: 2 rounds and "
+                         "the PPO time they free gave 99.7 / 96.5 / 97.8 %% masked success against 99.4 / 94.9 / "
+                         "97.2 %% with 5, and lower energy gaps)")
     ap.add_argument("--expert-hidden", type=int, default=256,
                     help="hidden width of the warm-started run (cloning needs more than PPO's 64: "
                          "82 %% vs 92 %% agreement with the expert, measured)")

@@ -31,3 +31,12 @@ def test_gap_is_the_bindings_rule():
     assert policy_card.gap(row) == pytest.approx(10.0)
     failed = policy_card.gap({**row, "success": False})
     assert failed is None or math.isnan(failed), "no gap for a failed flight"
+
+
+def test_a_rewrite_keeps_the_evaluation_sides_last_section(tmp_path):
+    (tmp_path / "README.md").write_text("# old card\n\nold text\n\n## Why they crash\n\nfindings\n| t |\n")
+    policy_card.write(tmp_path, ["# new card", "", "new text", "", ""])
+    assert (tmp_path / "README.md").read_text() == "# new card\n\nnew text\n\n## Why they crash\n\nfindings\n| t |\n"
+    (tmp_path / "README.md").write_text("# card without it\n")
+    policy_card.write(tmp_path, ["# new card"])
+    assert (tmp_path / "README.md").read_text() == "# new card"

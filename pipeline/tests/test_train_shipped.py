@@ -76,3 +76,19 @@ def test_ship_run_replaces_policy_and_side_files(tmp_path):
     assert (dest / "energy.onnx").read_text() == "warm"
     assert not (dest / "energy" / "bc.csv").exists()
     assert json.loads((dest / "energy" / "summary.json").read_text())["run"] == "warm"
+
+
+def test_fresh_recipe_gives_energy_its_own_dagger_rounds(tmp_path, monkeypatch):
+    for name in train_shipped.TRAIN_FIELDS:
+        (tmp_path / f"{name}.h5").write_text("")
+    seen = {}
+    monkeypatch.setattr(train_shipped, "run_one", lambda args, dest: seen.setdefault(args.strategy, args) and {})
+    train_shipped.main(["--strategies", "energy", "time", "all", "--winds-dir", str(tmp_path),
+                        "--runs", str(tmp_path / "runs"), "--dest", str(tmp_path / "dest")])
+    assert {s: a.dagger_rounds for s, a in seen.items()} == {"energy": 2, "time": 5, "all": 5}
+    seen.clear()
+    train_shipped.main(["--strategies", "energy", "--energy-dagger-rounds", "4", "--wind-scales", "1", "1.5",
+                        "--winds-dir", str(tmp_path), "--runs", str(tmp_path / "runs")])
+    a = seen["energy"]
+    assert a.dagger_rounds == 4 and a.wind_scales == [1.0, 1.5]
+    assert a.expert_dests_per_field == 15  # 30 per field shared by the two factors
