@@ -66,7 +66,7 @@ class RustSolver:
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("dir", nargs="?", default="build/bench/dijkstra")
-    ap.add_argument("--reps", type=int, default=9, help="interleaved pairs (>= 7)")
+    ap.add_argument("--reps", type=int, default=21, help="interleaved pairs (>= 7; 21 so that one run's median is not moved by a few solves hit by the VM's neighbours)")
     args = ap.parse_args()
     if args.reps < 7:
         sys.exit("--reps must be at least 7 for a median of pairs")
