@@ -270,11 +270,11 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--expert-detour-prob", type=float, default=0.1)
     ap.add_argument("--bc-epochs", type=int, default=60)
     ap.add_argument("--dagger-rounds", type=int, default=5)
-    ap.add_argument("--energy-dagger-rounds", type=int, default=2,
+    ap.add_argument("--energy-dagger-rounds", type=int, default=1,
                     help="fresh recipe: DAgger rounds of `energy` (its 358 label tables make a round the costliest; "
-                         "measured 2026-12-20 on 30 fresh pairs per class over all 22 fields, seed 7: 2 rounds and "
-                         "the PPO time they free gave 99.7 / 96.5 / 97.8 %% masked success against 99.4 / 94.9 / "
-                         "97.2 %% with 5, and lower energy gaps)")
+                         "measured 2026-12-20 on 30 fresh pairs per class over all 22 fields, seed 7, masked success "
+                         "trained / held-out / unseen: 5 rounds 99.4 / 94.9 / 97.2 %%, 2 rounds 99.7 / 96.5 / 97.8 %%, "
+                         "1 round 99.6 / 98.5 / 97.2 %%: the PPO time a round frees helps more than the round)")
     ap.add_argument("--expert-hidden", type=int, default=256,
                     help="hidden width of the warm-started run (cloning needs more than PPO's 64: "
                          "82 %% vs 92 %% agreement with the expert, measured)")

@@ -85,7 +85,7 @@ def test_fresh_recipe_gives_energy_its_own_dagger_rounds(tmp_path, monkeypatch):
     monkeypatch.setattr(train_shipped, "run_one", lambda args, dest: seen.setdefault(args.strategy, args) and {})
     train_shipped.main(["--strategies", "energy", "time", "all", "--winds-dir", str(tmp_path),
                         "--runs", str(tmp_path / "runs"), "--dest", str(tmp_path / "dest")])
-    assert {s: a.dagger_rounds for s, a in seen.items()} == {"energy": 2, "time": 5, "all": 5}
+    assert {s: a.dagger_rounds for s, a in seen.items()} == {"energy": 1, "time": 5, "all": 5}
     seen.clear()
     train_shipped.main(["--strategies", "energy", "--energy-dagger-rounds", "4", "--wind-scales", "1", "1.5",
                         "--winds-dir", str(tmp_path), "--runs", str(tmp_path / "runs")])
