@@ -198,8 +198,8 @@ def recipe_and_check(pol: Path) -> list[str]:
         "field also at 1.6 times its wind, which stands for a solved field at that speed because the shipped "
         "fields are self-similar in speed within 0.2 % rms, openfoam_cases/README.md). On the population, "
         "masked, `energy` reached 99.2 / 94.5 / 95.3 % success (trained / held-out / unseen) with mean energy "
-        "gaps 13.2 / 39.0 / 45.9 %, against 99.5 / 94.8 / 97.3 % and 11.9 / 42.8 / 45.0 % without it, same "
-        "budget: the failures in strong wind (battery depleted, step limit) are not a shift in the wind "
+        "gaps 13.2 / 39.0 / 45.9 %, against 99.5 / 94.8 / 97.3 % and 11.9 / 42.8 / 45.0 % without it (both "
+        "with 5 DAgger rounds, same budget): the failures in strong wind (battery depleted, step limit) are not a shift in the wind "
         "magnitudes seen, since they persist when those magnitudes are trained on.",
         "",
         "## Quick held-out check (`teevtol_train.check`, greedy, onnxruntime through the Rust env)",
