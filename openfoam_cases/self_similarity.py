@@ -17,10 +17,14 @@ import argparse
 import json
 import pathlib
 import re
+import sys
 from collections import defaultdict
 
 import h5py
 import numpy as np
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+from sensitivity import flight_band  # noqa: E402  (the sensitivity study's 10-60 m band rule)
 
 
 def load(path: pathlib.Path) -> dict:
@@ -31,16 +35,8 @@ def load(path: pathlib.Path) -> dict:
     return d
 
 
-def band(field: dict) -> np.ndarray:
-    """Free voxels at 10-60 m (the flight band)."""
-    nz = field["u"].shape[0]
-    z = field["z"] if field["z"] is not None else (np.arange(nz) + 0.5) * 10.0
-    sel = (z >= 10.0) & (z <= 60.0)
-    return (field["solid"] == 0) & sel[:, None, None]
-
-
 def compare(a: dict, b: dict, factor: float, u_in: float) -> dict:
-    m = band(b) & band(a)
+    m = flight_band(a, b)
     du = np.sqrt(sum((factor * a[c] - b[c]) ** 2 for c in ("u", "v", "w")))[m] / u_in
     k_ratio = (factor**2 * a["k"][m]) / np.maximum(b["k"][m], 1e-12)
     return {"rms_pct": 100 * float(np.sqrt(np.mean(du**2))), "p95_pct": 100 * float(np.percentile(du, 95)),

@@ -35,12 +35,18 @@ def load(path: pathlib.Path) -> dict:
     return d
 
 
-def voxel_diff(ref: dict, var: dict) -> dict:
+def flight_band(ref: dict, var: dict) -> np.ndarray:
+    """Voxels free in both fields at 10-60 m (the flight band)."""
     nz = ref["u"].shape[0]
     z = ref["z"] if ref["z"] is not None else (np.arange(nz) + 0.5) * 10.0
     lev = (z >= 10.0) & (z <= 60.0)
     free = (ref["solid"] == 0) & (var["solid"] == 0)
     free[~lev] = False
+    return free
+
+
+def voxel_diff(ref: dict, var: dict) -> dict:
+    free = flight_band(ref, var)
     d = np.sqrt(sum((var[c] - ref[c]) ** 2 for c in "uvw"))[free] / float(ref["attrs"]["speed_ms"])
     return {"rms": float(np.sqrt(np.mean(d**2))), "p95": float(np.percentile(d, 95)), "max": float(d.max())}
 
