@@ -18,7 +18,7 @@ use std::time::Instant;
 
 use teevtol::flight::synthetic::{synthetic_world, SyntheticSpec};
 use teevtol::flight::EnergyConfig;
-use teevtol::plan::{dijkstra, CellGraph, Objective};
+use teevtol::plan::{dijkstra, dijkstra_threads, CellGraph, Objective};
 
 mod common;
 use common::{cpu_s, thread_cpu_s};
@@ -265,10 +265,12 @@ fn serve_voxel_solves() {
     let g = CellGraph::new(&world.scenes[0], &world.model);
     let mut out = std::io::stdout().lock();
     writeln!(out, "ready").and_then(|_| out.flush()).expect("write to the driver");
+    // One request per line: "solve" (one thread) or "solve N" (N threads).
     for line in std::io::stdin().lock().lines() {
-        line.expect("read from the driver");
+        let line = line.expect("read from the driver");
+        let threads = line.split_whitespace().nth(1).map_or(1, |t| t.parse().expect("solve [THREADS]"));
         let (t0, c0) = (Instant::now(), thread_cpu_s());
-        let sp = dijkstra(&g, Objective::Energy, source, None, false);
+        let sp = dijkstra_threads(&g, Objective::Energy, source, &[], false, threads);
         let (wall, cpu) = (t0.elapsed().as_secs_f64(), thread_cpu_s() - c0);
         writeln!(out, "{wall:.9} {cpu:.9} {:016x}", dist_fingerprint(&sp.dist))
             .and_then(|_| out.flush())
@@ -300,6 +302,19 @@ fn voxel_million(args: &[String]) {
     println!(
         "dijkstra teevtol implicit graph: build 0 s (none), full solve {:.3} s wall (best of 5; median {:.3} s), {:.2} CPU-s (median), {} cells reached",
         times[0], times[2], cpu[2], reached
+    );
+    // The same solve with each large bucket split between two threads.
+    let mut split = Vec::new();
+    for _ in 0..5 {
+        let t0 = Instant::now();
+        let two = dijkstra_threads(&g, Objective::Energy, source, &[], false, 2);
+        split.push(t0.elapsed().as_secs_f64());
+        assert!(two.parent == sp.parent && dist_fingerprint(&two.dist) == dist_fingerprint(&sp.dist));
+    }
+    split.sort_by(f64::total_cmp);
+    println!(
+        "dijkstra teevtol, 2 threads (split buckets, same distances and parents bit for bit): full solve {:.3} s wall (best of 5; median {:.3} s), {:.2}x one thread (medians)",
+        split[0], split[2], times[2] / split[2]
     );
     if let Some(dir) = export {
         std::fs::create_dir_all(&dir).expect("create export dir");

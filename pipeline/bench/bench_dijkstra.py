@@ -4,8 +4,9 @@ weights come from THE Rust move cost), checked to find the same distances,
 and timed INTERLEAVED with our solve: the Rust bench binary runs as a server
 (`--serve`, command in meta.json) that does one full single-source solve per
 request and reports its own in-process time, so process start-up and graph
-setup are not counted. Rep by rep the two solves alternate (the order flips
-every rep), so the drift of the shared VM, which reached ~45 % between the
+setup are not counted. Rep by rep the solves alternate (every order in
+turn; ours once on one thread and, where the machine has two cores, once on
+two with split buckets, bit-identical), so the drift of the shared VM, which reached ~45 % between the
 Rust and the Python timing windows when they ran one after the other, hits
 both sides of each pair alike; the figure is the median of the per-pair
 ratios.
@@ -14,6 +15,7 @@ ratios.
 """
 
 import argparse
+import itertools
 import json
 import os
 import resource
@@ -51,8 +53,8 @@ class RustSolver:
         if line != "ready":
             sys.exit(f"bench server did not start: {line!r}")
 
-    def solve(self):
-        self.proc.stdin.write("solve\n")
+    def solve(self, threads=1):
+        self.proc.stdin.write(f"solve {threads}\n")
         self.proc.stdin.flush()
         wall, cpu, fp = self.proc.stdout.readline().split()
         return float(wall), float(cpu), fp
@@ -93,21 +95,27 @@ def main():
 
     load_before = load_avg()
     rust = RustSolver(meta["serve_cmd"])
+    # The split-bucket search (dijkstra_threads) on two threads where the
+    # machine has them: same distances bit for bit, timed in the same pairs.
+    threads = min(2, os.cpu_count() or 1)
     # One untimed solve each: first-touch page faults and caches.
     rust.solve()
+    if threads > 1:
+        rust.solve(threads)
     dist = scipy_solve()[2]
-    ours, theirs = [], []
+    ours, split, theirs = [], [], []
+    solvers = [lambda: ours.append(rust.solve()), lambda: theirs.append(scipy_solve())]
+    if threads > 1:
+        solvers.append(lambda: split.append(rust.solve(threads)))
+    # Every order of the solvers in turn, so drift and caches hit all alike.
+    orders = list(itertools.permutations(range(len(solvers))))
     for rep in range(args.reps):
-        if rep % 2 == 0:
-            ours.append(rust.solve())
-            theirs.append(scipy_solve())
-        else:
-            theirs.append(scipy_solve())
-            ours.append(rust.solve())
+        for i in orders[rep % len(orders)]:
+            solvers[i]()
     rust.close()
     load_after = load_avg()
 
-    served_same = all(fp == meta["dist_fingerprint"] for _, _, fp in ours)
+    served_same = all(fp == meta["dist_fingerprint"] for _, _, fp in ours + split)
     both = np.isfinite(rust_dist) & np.isfinite(dist)
     same_reach = np.array_equal(np.isfinite(rust_dist), np.isfinite(dist))
     max_rel = float(np.max(np.abs(rust_dist[both] - dist[both]) / np.maximum(1.0, np.abs(dist[both]))))
@@ -120,16 +128,23 @@ def main():
     print(f"graph: {n} cells {meta['shape']}, {meta['n_edges']} directed edges, source {meta['source']}")
     print(f"scipy {scipy.__version__}: load arrays {t_load:.2f} s (not counted), "
           f"graph build (csr_matrix) {t_build:.3f} s ({c_build:.3f} CPU-s)")
-    print(f"interleaved full single-source solves, {args.reps} pairs (order flips every pair; "
+    print(f"interleaved full single-source solves, {args.reps} reps (every order of the solvers in turn; "
           f"load {load_before} before, {load_after} after):")
     print(f"  teevtol (1 thread, in-process time of the --serve bench): median {med(ours_w):.3f} s wall "
           f"(min {min(ours_w):.3f}, max {max(ours_w):.3f}), median {med(ours_c):.3f} thread-CPU-s")
     print(f"  scipy solve: median {med(th_w):.3f} s wall (min {min(th_w):.3f}, max {max(th_w):.3f}), "
           f"median {med(th_c):.3f} CPU-s")
-    print(f"  per-pair ratio scipy/teevtol: wall median {med(ratio_w):.2f}x "
+    print(f"  per-pair ratio scipy/teevtol (1 thread): wall median {med(ratio_w):.2f}x "
           f"(min {min(ratio_w):.2f}, max {max(ratio_w):.2f}), CPU median {med(ratio_c):.2f}x "
           f"(target >= 4x, wall, solve alone); vs scipy build + solve "
           f"{(t_build + med(th_w)) / med(ours_w):.2f}x (medians)")
+    if split:
+        sp_w = [o[0] for o in split]
+        ratio_s = [t / o for t, o in zip(th_w, sp_w)]
+        print(f"  teevtol ({threads} threads, split buckets, scipy on one): median {med(sp_w):.3f} s wall "
+              f"(min {min(sp_w):.3f}, max {max(sp_w):.3f}); per-pair ratio scipy/teevtol wall median "
+              f"{med(ratio_s):.2f}x (min {min(ratio_s):.2f}, max {max(ratio_s):.2f}); "
+              f"speed-up over 1 thread {med([o / p for o, p in zip(ours_w, sp_w)]):.2f}x")
     print(f"  pairs (teevtol s, scipy s): "
           + ", ".join(f"({o:.3f}, {t:.3f})" for o, t in zip(ours_w, th_w)))
     print(f"agreement: served solves equal the exported distances bit for bit {served_same}, "

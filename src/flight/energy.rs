@@ -199,6 +199,15 @@ pub struct MoveCost {
 
 /// [`EnergyConfig`] with the per-action geometry of one grid spacing
 /// precomputed; cheap to copy into every environment and planner.
+/// THE wind of a move between two cells: the mean of both cells' winds, in
+/// f64. The first wind comes widened (every f32 is exactly an f64) so that a
+/// search widens a settled node's wind once, not once per edge; the sum
+/// commutes exactly, so either cell may come first.
+#[inline(always)]
+pub fn move_wind(wind_a: [f64; 3], wind_b: [f32; 3]) -> [f64; 3] {
+    [0, 1, 2].map(|i| 0.5 * (wind_a[i] + wind_b[i] as f64))
+}
+
 #[derive(Clone, Debug)]
 pub struct EnergyModel {
     config: EnergyConfig,
@@ -365,8 +374,7 @@ impl EnergyModel {
     /// stay action pass the same wind twice: it costs hover at airspeed |w|.
     #[inline(always)]
     pub fn move_cost(&self, a: usize, wind_a: [f32; 3], wind_b: [f32; 3]) -> MoveCost {
-        let w = [0, 1, 2].map(|i| 0.5 * (wind_a[i] as f64 + wind_b[i] as f64));
-        self.move_cost_in_wind(a, w)
+        self.move_cost_in_wind(a, move_wind(wind_a.map(f64::from), wind_b))
     }
 
     /// The move cost in an already averaged (possibly gust-perturbed) wind

@@ -36,7 +36,7 @@ pub use assets::{load_world, load_world_with, pools_of, AssetWorld, LoadOptions}
 pub use batch::{Autoreset, BatchEnv, CauseCounts, EvalEpisode, StepBuffers};
 pub use config::{CurriculumConfig, EnvConfig, FlightConfig, RewardConfig, Strategy};
 pub use curriculum::{Curriculum, OdDraw, OdPools, ShapingTable, STAGE_NAMES};
-pub use energy::{AirspeedLimit, EnergyConfig, EnergyMode, EnergyModel, MoveCost};
+pub use energy::{move_wind, AirspeedLimit, EnergyConfig, EnergyMode, EnergyModel, MoveCost};
 pub use env::{FlightEnv, Transition};
 pub use episode::{strategy_cost, EpisodeInfo, Progress, Termination};
 pub use error::FlightError;

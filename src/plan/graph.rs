@@ -1,7 +1,7 @@
 //! The implicit 26-neighbour graph of free cells: no edge list, only the
 //! precomputed action offsets and THE move cost for edge weights.
 
-use crate::flight::{move_actions, EnergyModel, Scene, ACTION_OFFSETS};
+use crate::flight::{move_actions, move_wind, EnergyModel, Scene, ACTION_OFFSETS};
 
 /// Two path times closer than this are one time value: sums of the same
 /// move times in another order differ by rounding only (see lexi.rs for
@@ -132,10 +132,24 @@ impl<'a> CellGraph<'a> {
     #[inline(always)]
     /// Infinite for a move the airspeed rule forbids (no search relaxes it).
     pub fn weight_in(&self, obj: Objective, a: usize, wind_from: [f32; 3], wind_to: [f32; 3]) -> f64 {
+        self.weight_from(obj, a, wind_from.map(f64::from), wind_to)
+    }
+
+    /// [`CellGraph::weight_in`] with one cell's wind already widened to f64
+    /// ([`move_wind`]: either cell may be the widened one), so a search
+    /// widens a settled node's wind once instead of once per edge.
+    #[inline(always)]
+    pub(crate) fn weight_from(
+        &self,
+        obj: Objective,
+        a: usize,
+        wind_from: [f64; 3],
+        wind_to: [f32; 3],
+    ) -> f64 {
         if matches!(obj, Objective::Time) && !self.model.time_depends_on_wind() {
             return self.model.time_s(a);
         }
-        let c = self.model.move_cost(a, wind_from, wind_to);
+        let c = self.model.move_cost_in_wind(a, move_wind(wind_from, wind_to));
         if !self.model.allows(&c) {
             return f64::INFINITY;
         }

@@ -38,7 +38,7 @@ mod path;
 mod radix_heap;
 
 pub use astar::{astar, LowerBound, Workspace};
-pub use dijkstra::{dijkstra, dijkstra_until, shortest_path, ShortestPaths};
+pub use dijkstra::{dijkstra, dijkstra_threads, dijkstra_until, shortest_path, ShortestPaths};
 pub use expert::CostToGo;
 pub use export::{path_json, path_vtp, PATH_SCHEMA};
 pub use graph::{CellGraph, Objective, TIME_EPS_S};
