@@ -200,7 +200,13 @@ def recipe_and_check(pol: Path) -> list[str]:
         "masked, `energy` reached 99.2 / 94.5 / 95.3 % success (trained / held-out / unseen) with mean energy "
         "gaps 13.2 / 39.0 / 45.9 %, against 99.5 / 94.8 / 97.3 % and 11.9 / 42.8 / 45.0 % without it (both "
         "with 5 DAgger rounds, same budget): the failures in strong wind (battery depleted, step limit) are not a shift in the wind "
-        "magnitudes seen, since they persist when those magnitudes are trained on.",
+        "magnitudes seen, since they persist when those magnitudes are trained on. A doubled budget for `energy` "
+        "(1680 s, same recipe) gave 99.7 / 97.8 / 97.8 % masked on the check of seed 7 (30 pairs per class, all 22 "
+        "fields) against 99.6 / 98.5 / 97.2 % at 840 s: more PPO time does not close the held-out gap. Forbidding "
+        "the stay action after training (its logit set to -inf) lowered the previous `time` policy's mean time gaps "
+        "1.08 / 0.59 / 0.97 % to 0.97 / 0.51 / 0.37 % and left `energy` and `all` unchanged; it is not a training "
+        "fix and is not applied: the 180 single-pair expert destinations per field for `time` (the recipe's "
+        "default since 2026-12-20) remove the same loops in training.",
         "",
         "## Quick held-out check (`teevtol_train.check`, greedy, onnxruntime through the Rust env)",
         "",

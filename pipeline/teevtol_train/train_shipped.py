@@ -110,13 +110,24 @@ def fresh_recipe(strategy: str, base: dict, runs: Path, a) -> Args:
     return Args(strategy=strategy, variant="ours", out=str(runs / strategy), time_budget_s=a.budget_s,
                 budget_includes_warm_start=True, mask_actions=True, rel_features=True, curriculum=False,
                 fresh_pairs_per_class=a.fresh_pairs_per_class, eval_pair_fraction=0.05,
-                expert_dests_per_field=-(-a.expert_dests_per_field // max(1, len(a.wind_scales))),
-                expert_pairs_per_dest=a.expert_pairs_per_dest, wind_scales=list(a.wind_scales),
+                expert_dests_per_field=-(-expert_dests(strategy, a) // max(1, len(a.wind_scales))),
+                expert_pairs_per_dest=expert_pairs(strategy, a), wind_scales=list(a.wind_scales),
                 expert_detour_prob=a.expert_detour_prob,
                 dagger_rounds=a.energy_dagger_rounds if strategy == "energy" else a.dagger_rounds,
                 bc_epochs=a.fresh_bc_epochs,
                 bc_coef=a.bc_coef, bc_until=0.0, hidden=a.expert_hidden, warm_start_frac=a.warm_start_frac,
                 **base).apply_variant()
+
+
+def expert_dests(strategy: str, a) -> int:
+    """Expert destinations per training field for ``strategy`` (``--<strategy>-expert-dests-per-field`` wins)."""
+    own = getattr(a, f"{strategy}_expert_dests_per_field", None)
+    return a.expert_dests_per_field if own is None else own
+
+
+def expert_pairs(strategy: str, a) -> int:
+    own = getattr(a, f"{strategy}_expert_pairs_per_dest", None)
+    return a.expert_pairs_per_dest if own is None else own
 
 
 def demonstrations(strategy: str, base: dict, runs: Path, pairs_per_field: int, detour_prob: float,
@@ -295,6 +306,17 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--expert-dests-per-field", type=int, default=30,
                     help="fresh recipe: expert destinations per training field (one reverse Dijkstra each)")
     ap.add_argument("--expert-pairs-per-dest", type=int, default=6)
+    ap.add_argument("--time-expert-dests-per-field", type=int, default=180,
+                    help="fresh recipe: expert destinations per field for `time` (its label tables are cheap, "
+                         "2.8 s for 180; measured 2026-12-20 on the population, masked: 180 x 1 pair gives "
+                         "own time gaps 0.25 / 0.29 / 0.26 %% trained / held-out / unseen against 1.1 / 0.6 / "
+                         "1.0 %% with 30 x 6: more destinations teach the detours around more buildings)")
+    ap.add_argument("--time-expert-pairs-per-dest", type=int, default=1)
+    ap.add_argument("--energy-expert-dests-per-field", type=int, default=None,
+                    help="fresh recipe: as --time-expert-dests-per-field, for `energy` (default: --expert-dests-per-field)")
+    ap.add_argument("--energy-expert-pairs-per-dest", type=int, default=None)
+    ap.add_argument("--all-expert-dests-per-field", type=int, default=None)
+    ap.add_argument("--all-expert-pairs-per-dest", type=int, default=None)
     ap.add_argument("--bc-coef", type=float, default=0.5, help="weight of the cloning term in PPO (DAPG)")
     ap.add_argument("--fresh-bc-epochs", type=int, default=15,
                     help="fresh recipe: cloning epochs of the first round (a third of it per DAgger round)")

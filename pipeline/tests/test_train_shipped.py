@@ -92,3 +92,18 @@ def test_fresh_recipe_gives_energy_its_own_dagger_rounds(tmp_path, monkeypatch):
     a = seen["energy"]
     assert a.dagger_rounds == 4 and a.wind_scales == [1.0, 1.5]
     assert a.expert_dests_per_field == 15  # 30 per field shared by the two factors
+
+
+def test_fresh_recipe_sizes_each_strategys_expert(tmp_path, monkeypatch):
+    for name in train_shipped.TRAIN_FIELDS:
+        (tmp_path / f"{name}.h5").write_text("")
+    seen = {}
+    monkeypatch.setattr(train_shipped, "run_one", lambda args, dest: seen.setdefault(args.strategy, args) and {})
+    common = ["--winds-dir", str(tmp_path), "--runs", str(tmp_path / "runs"), "--dest", str(tmp_path / "dest")]
+    train_shipped.main(["--strategies", "energy", "time", "all", *common])
+    sizes = {s: (a.expert_dests_per_field, a.expert_pairs_per_dest) for s, a in seen.items()}
+    assert sizes == {"energy": (30, 6), "time": (180, 1), "all": (30, 6)}
+    seen.clear()
+    train_shipped.main(["--strategies", "all", "--all-expert-dests-per-field", "90", "--all-expert-pairs-per-dest",
+                        "2", "--expert-dests-per-field", "10", *common])
+    assert (seen["all"].expert_dests_per_field, seen["all"].expert_pairs_per_dest) == (90, 2)
