@@ -8,6 +8,8 @@
 # make paper      eval + eval-population + figures + results/report.md (Table I, Table II, t-tests,
 #                 Pareto, population per field class, crash analysis, training figure)
 # make bench-ort  Rust ort vs Python onnxruntime at 1/64/1024 observations, and the full evaluation wall time
+# make bench-population  wall time of the population evaluation with Dijkstra references (masked, no Pareto
+#                 fronts), against issue 15's 30 s for 3 policies x 22 fields x 300 pairs -> build/bench-population/
 
 POLICIES := $(wildcard assets/policies/energy.onnx assets/policies/time.onnx assets/policies/all.onnx)
 EVAL_WINDS = $(sort $(wildcard assets/winds/D*-S*.h5))
@@ -16,7 +18,7 @@ EVAL_WINDS = $(sort $(wildcard assets/winds/D*-S*.h5))
 # per field and pair on one core; every pair gets its energy and lexicographic time optimum).
 POP_PARETO_PAIRS ?= 30
 
-.PHONY: eval eval-population paper paper-figures bench-ort
+.PHONY: eval eval-population paper paper-figures bench-ort bench-population
 
 eval: build
 	@test -n "$(POLICIES)" || { echo "no policies in assets/policies (make train)"; exit 1; }
@@ -51,6 +53,18 @@ bench-ort: build build/.venv-stamp
 			--out build/bench-eval | tail -5 || echo "full-evaluation timing needs policies and winds"
 
 BENCH_TARGETS += bench-ort
+
+bench-population: build
+	@test -n "$(POLICIES)" || { echo "no policies in assets/policies (make train)"; exit 1; }
+	@echo "population evaluation, $(words $(POLICIES)) policies x $(words $(EVAL_WINDS)) fields, load $$(cut -d' ' -f1-3 /proc/loadavg)"
+	@start=$$(date +%s.%N); \
+	$(TEEVTOL) eval --policy $(POLICIES) --wind $(EVAL_WINDS) --od assets/od/helsinki.json --greedy \
+		--pairs population --mask on --no-pareto --out build/bench-population | grep -E "episodes reached|total"; \
+	end=$$(date +%s.%N); \
+	echo "$$start $$end" | awk '{ w = $$2 - $$1; printf "population evaluation wall %.2f s (target <= 30 s for 3 policies x 22 fields x 300 pairs): %s\n", w, (w <= 30 ? "met" : "not met") }'
+
+BENCH_TARGETS += bench-population
+
 # The demo runs the report after the baselines; mk/flight.mk is included after this file, so the
 # order comes from an order-only prerequisite rather than from the position in DEMO_TARGETS.
 DEMO_TARGETS += paper

@@ -206,7 +206,12 @@ def recipe_and_check(pol: Path) -> list[str]:
         "the stay action after training (its logit set to -inf) lowered the previous `time` policy's mean time gaps "
         "1.08 / 0.59 / 0.97 % to 0.97 / 0.51 / 0.37 % and left `energy` and `all` unchanged; it is not a training "
         "fix and is not applied: the 180 single-pair expert destinations per field for `time` (the recipe's "
-        "default since 2026-12-20) remove the same loops in training.",
+        "default since 2026-12-20) remove the same loops in training (largest time gap on the population 6.8 %, against 100-450 % on one mid "
+        "pair before). The same 180 x 1 expert for `energy` (1 367 label tables, warm start 95 s) lowered its mean "
+        "energy gaps to 10.3 / 41.6 / 34.1 % but also its masked success to 99.6 / 95.5 / 97.3 % (population, "
+        "against 99.8 / 97.9 / 99.3 %), so `energy` keeps 30 destinations of six pairs. For `all` it gave 99.9 / 99.5 / 99.3 % masked success and "
+        "mean front gaps 11.4 / 32.3 / 21.6 % (30-pair sample) against 100.0 / 99.8 / 99.7 % and 7.5 / 29.4 / "
+        "25.5 %: not better, `all` keeps 30 x 6 too.",
         "",
         "## Quick held-out check (`teevtol_train.check`, greedy, onnxruntime through the Rust env)",
         "",
