@@ -211,7 +211,11 @@ def recipe_and_check(pol: Path) -> list[str]:
         "energy gaps to 10.3 / 41.6 / 34.1 % but also its masked success to 99.6 / 95.5 / 97.3 % (population, "
         "against 99.8 / 97.9 / 99.3 %), so `energy` keeps 30 destinations of six pairs. For `all` it gave 99.9 / 99.5 / 99.3 % masked success and "
         "mean front gaps 11.4 / 32.3 / 21.6 % (30-pair sample) against 100.0 / 99.8 / 99.7 % and 7.5 / 29.4 / "
-        "25.5 %: not better, `all` keeps 30 x 6 too.",
+        "25.5 %: not better, `all` keeps 30 x 6 too. A wider network for `energy` (`--expert-hidden 512`): cloning "
+        "agreement 76 % instead of 73 %, population masked 99.8 / 97.1 / 99.3 % with gaps 10.3 / 43.2 / 39.2 % "
+        "(against 99.8 / 97.9 / 99.3 % and 12.0 / 45.3 / 37.2 %): capacity is not what limits `energy`; the "
+        "observation is (obs v1 shows the wind of the current cell only, so the energy of the next move "
+        "is not in it).",
         "",
         "## Quick held-out check (`teevtol_train.check`, greedy, onnxruntime through the Rust env)",
         "",
