@@ -8,7 +8,8 @@
 
 # The shipped policies (issue 10's recipe, teevtol_train.train_shipped --recipe fresh): per strategy one
 # run of TRAIN_BUDGET_S wall seconds in all (Dijkstra-expert warm start on fresh pairs over the 12 training
-# fields (180 destinations of one pair each per field for time, 30 of six for the others), DAgger (1 round for
+# fields (180 destinations of one pair each per field for time, 30 of six for the others; energy's expert the
+# weighted-sum optimum at w = 1e-3, all's at 5e-4), DAgger (1 round for
 # energy, 5 for time and all), then masked PPO with the cloning term), then the
 # quick held-out check of each shipped policy (teevtol_train.check, CHECK_PAIRS fresh pairs per class) -> assets/policies/<strategy>/check.json.
 # TRAIN_RECIPE=paper runs the previous recipe (780 s PPO per strategy on Table I's six fields).

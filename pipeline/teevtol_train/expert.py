@@ -156,12 +156,22 @@ def dagger_states(world, pairs: list[tuple[int, tuple, tuple]], strategy: str, a
 # the energy optimum. 5e-4 sits at the knee of the (L-shaped) front: a weighted-sum optimum lies on
 # the exact front by construction, between the energy and time optima on both costs.
 ALL_WEIGHT = 5e-4
+# The `energy` expert: the weighted-sum optimum at w = 1e-3 rather than the pure energy optimum
+# (+0.6 / +0.5 % energy on the pairs above), whose paths meander through the weak wind near the
+# ground for fractions of a percent and are hard to imitate from obs v1. Measured 2026-12-20 on the
+# population (masked, trained / held-out / unseen, same recipe and budget): pure energy expert
+# 99.8 / 97.9 / 99.3 % success, mean energy gaps 12.0 / 45.3 / 37.2 %; w = 1e-3 99.9 / 99.0 / 99.2 %,
+# 9.9 / 33.9 / 31.5 % (gaps against the pure energy optimum; PPO's reward stays energy-only).
+ENERGY_WEIGHT = 1e-3
 
 
 def expert_objective(strategy: str) -> tuple[str, float | None]:
-    """The Dijkstra objective the strategy's expert follows (``all``: the knee, ALL_WEIGHT)."""
+    """The Dijkstra objective the strategy's expert follows (``all``: the knee, ALL_WEIGHT;
+    ``energy``: ENERGY_WEIGHT, next to the energy optimum)."""
     if strategy == "all":
         return "weighted", ALL_WEIGHT
+    if strategy == "energy":
+        return "weighted", ENERGY_WEIGHT
     return objective_of(strategy)
 
 

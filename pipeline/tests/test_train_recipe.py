@@ -122,8 +122,13 @@ def test_expert_tables_fly_the_dijkstra_optimum(inputs, world, strategy):
     objective, weight = expert.expert_objective(strategy)
     for (f, o, d), p in zip(pairs, paths):
         ref = world.dijkstra(f, o, d, objective=objective, weight=weight)
-        cost = {"energy": "total_energy_j", "time": "total_time_s"}.get(objective)
-        if cost:
+        if objective == "weighted":
+            def weighted(r):
+                return weight * r["total_energy_j"] + (1.0 - weight) * r["total_time_s"]
+
+            assert weighted(p) == pytest.approx(weighted(ref), rel=1e-9)
+        else:
+            cost = {"energy": "total_energy_j", "time": "total_time_s"}[objective]
             assert p[cost] == pytest.approx(ref[cost], rel=1e-9)
 
 
