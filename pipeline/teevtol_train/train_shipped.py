@@ -110,8 +110,10 @@ def fresh_recipe(strategy: str, base: dict, runs: Path, a) -> Args:
     return Args(strategy=strategy, variant="ours", out=str(runs / strategy), time_budget_s=a.budget_s,
                 budget_includes_warm_start=True, mask_actions=True, rel_features=True, curriculum=False,
                 fresh_pairs_per_class=a.fresh_pairs_per_class, eval_pair_fraction=0.05,
-                expert_dests_per_field=-(-expert_dests(strategy, a) // max(1, len(a.wind_scales))),
-                expert_pairs_per_dest=expert_pairs(strategy, a), wind_scales=list(a.wind_scales),
+                expert_dests_per_field=-(-own_or_shared(a, strategy, "expert_dests_per_field")
+                                         // max(1, len(a.wind_scales))),
+                expert_pairs_per_dest=own_or_shared(a, strategy, "expert_pairs_per_dest"),
+                wind_scales=list(a.wind_scales),
                 expert_detour_prob=a.expert_detour_prob,
                 dagger_rounds=a.energy_dagger_rounds if strategy == "energy" else a.dagger_rounds,
                 bc_epochs=a.fresh_bc_epochs,
@@ -119,15 +121,10 @@ def fresh_recipe(strategy: str, base: dict, runs: Path, a) -> Args:
                 **base).apply_variant()
 
 
-def expert_dests(strategy: str, a) -> int:
-    """Expert destinations per training field for ``strategy`` (``--<strategy>-expert-dests-per-field`` wins)."""
-    own = getattr(a, f"{strategy}_expert_dests_per_field", None)
-    return a.expert_dests_per_field if own is None else own
-
-
-def expert_pairs(strategy: str, a) -> int:
-    own = getattr(a, f"{strategy}_expert_pairs_per_dest", None)
-    return a.expert_pairs_per_dest if own is None else own
+def own_or_shared(a, strategy: str, name: str) -> int:
+    """Option ``name`` for ``strategy``: ``--<strategy>-<name>`` when given, else the shared ``--<name>``."""
+    own = getattr(a, f"{strategy}_{name}", None)
+    return getattr(a, name) if own is None else own
 
 
 def demonstrations(strategy: str, base: dict, runs: Path, pairs_per_field: int, detour_prob: float,

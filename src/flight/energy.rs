@@ -197,8 +197,6 @@ pub struct MoveCost {
     pub capped: bool,
 }
 
-/// [`EnergyConfig`] with the per-action geometry of one grid spacing
-/// precomputed; cheap to copy into every environment and planner.
 /// THE wind of a move between two cells: the mean of both cells' winds, in
 /// f64. The first wind comes widened (every f32 is exactly an f64) so that a
 /// search widens a settled node's wind once, not once per edge; the sum
@@ -208,6 +206,8 @@ pub fn move_wind(wind_a: [f64; 3], wind_b: [f32; 3]) -> [f64; 3] {
     [0, 1, 2].map(|i| 0.5 * (wind_a[i] + wind_b[i] as f64))
 }
 
+/// [`EnergyConfig`] with the per-action geometry of one grid spacing
+/// precomputed; cheap to copy into every environment and planner.
 #[derive(Clone, Debug)]
 pub struct EnergyModel {
     config: EnergyConfig,
