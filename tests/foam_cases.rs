@@ -131,3 +131,27 @@ fn cases_without_grid_use_the_citys_shipped_grid_next_to_the_obj() {
     assert_eq!(plain, given, "a plain `teevtol cases` must use city.grid.json next to the OBJ");
     assert_ne!(without, given, "the test grid must widen the domain");
 }
+
+#[test]
+fn abl_cases_relax_u_harder_and_may_run_twice_the_preset_cap() {
+    let dir = tempfile::tempdir().unwrap();
+    let (cs, _) = case_set(dir.path());
+    let c = Condition::parse("D090-S08").unwrap();
+    let cap = cs.params.max_iterations;
+    let uniform = cs.case_files(&c);
+    let abl = cs.with_inflow(teevtol::foam::Inflow::Abl { z0_m: 0.5, zref_m: 10.0 });
+    assert_eq!(abl.params.max_iterations, 2 * cap);
+    // Setting the same inflow again does not double the cap twice.
+    let again = abl.clone().with_inflow(teevtol::foam::Inflow::Abl { z0_m: 0.3, zref_m: 10.0 });
+    assert_eq!(again.params.max_iterations, 2 * cap);
+    let files = abl.case_files(&c);
+    let relax = |text: &str| {
+        let factors = &text[text.find("relaxationFactors").expect("relaxationFactors")..];
+        let line = factors.lines().find(|l| l.trim_start().starts_with("U ")).expect("a U relaxation line");
+        line.split_whitespace().nth(1).unwrap().trim_end_matches(';').parse::<f64>().unwrap()
+    };
+    assert_eq!(relax(&uniform["system/fvSolution"]), 0.9);
+    assert_eq!(relax(&files["system/fvSolution"]), 0.7);
+    assert!(files["system/controlDict"].contains(&format!("endTime         {};", 2 * cap)));
+    assert!(uniform["system/controlDict"].contains(&format!("endTime         {cap};")));
+}

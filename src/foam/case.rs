@@ -17,7 +17,7 @@ impl CaseSet {
         let mut m = self.mesh_files();
         m.insert("system/controlDict", dicts::control_dict(self, "simpleFoam"));
         m.insert("system/fvSchemes", dicts::fv_schemes());
-        m.insert("system/fvSolution", dicts::fv_solution());
+        m.insert("system/fvSolution", dicts::fv_solution_relaxed(self.u_relaxation()));
         m.insert("system/decomposeParDict", dicts::decompose_par_dict(self.n_procs));
         m.insert("constant/transportProperties", dicts::transport_properties());
         m.insert("constant/turbulenceProperties", dicts::turbulence_properties(&self.inflow));
@@ -37,7 +37,7 @@ impl CaseSet {
         m.insert("system/snappyHexMeshDict", dicts::snappy_hex_mesh_dict(self));
         m.insert("system/controlDict", dicts::control_dict(self, "snappyHexMesh"));
         m.insert("system/fvSchemes", dicts::fv_schemes());
-        m.insert("system/fvSolution", dicts::fv_solution());
+        m.insert("system/fvSolution", dicts::fv_solution_relaxed(self.u_relaxation()));
         m.insert("system/decomposeParDict", dicts::decompose_par_dict(self.n_procs));
         m
     }

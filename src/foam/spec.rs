@@ -333,6 +333,9 @@ impl Inflow {
     }
 }
 
+/// How many times the preset's iteration cap an ABL case may run.
+pub const ABL_CAP_FACTOR: usize = 2;
+
 /// von Kármán constant of the ABL profile and the rough-wall functions.
 pub const KAPPA: f64 = 0.41;
 
@@ -393,9 +396,23 @@ impl CaseSet {
     }
 
     /// The same cases with another inlet profile.
+    /// Under the ABL inflow U is relaxed harder and the iteration cap is
+    /// doubled: the city case at 0.9 had not passed the gate by the preset's
+    /// cap, and slower relaxation needs more iterations to get as far.
     pub fn with_inflow(mut self, inflow: Inflow) -> CaseSet {
+        if matches!(inflow, Inflow::Abl { .. }) && !matches!(self.inflow, Inflow::Abl { .. }) {
+            self.params.max_iterations *= ABL_CAP_FACTOR;
+        }
         self.inflow = inflow;
         self
+    }
+
+    /// U's relaxation factor in fvSolution for this inflow.
+    pub fn u_relaxation(&self) -> f64 {
+        match self.inflow {
+            Inflow::Uniform => super::dicts::U_RELAXATION,
+            Inflow::Abl { .. } => super::dicts::U_RELAXATION_ABL,
+        }
     }
 
     /// Attributes every asset of this case set records: the inflow, the
