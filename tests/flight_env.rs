@@ -195,3 +195,106 @@ fn evaluation_mode_records_paths_and_freezes_finished_envs() {
     let bad = [EvalEpisode { field: 0, origin: [3, 1, 1], dest: [0, 0, 0] }];
     assert!(BatchEnv::evaluation(world, &cfg, &bad).unwrap_err().to_string().contains("solid"));
 }
+
+/// Layout 2: the first 22 entries are layout 1's; each action's energy entry
+/// is what stepping it costs, its legal flag says whether the step rule lets
+/// it fly; the previous move is shown. Checked on every step of random legal
+/// walks over a synthetic city (buildings, grid edges, wind varying by cell).
+#[test]
+fn layout_two_shows_each_moves_cost_and_legality_with_layout_one_as_prefix() {
+    use rand::{Rng, SeedableRng};
+    let spec = SyntheticSpec { n_fields: 2, n_pairs: 8, ..Default::default() };
+    let world = synthetic_world(&spec, &EnergyConfig::default());
+    let cfg1 = EnvConfig::default();
+    let cfg2 = EnvConfig { obs_version: 2, ..EnvConfig::default() };
+    let worst = (world.model.max_move_energy_j() * 1e-3) as f32;
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+    let (mut legal_seen, mut illegal_seen) = (0, 0);
+    for seed in 0..6u64 {
+        let mut e1 = FlightEnv::new(world.clone(), &cfg1, seed);
+        let mut e2 = FlightEnv::new(world.clone(), &cfg2, seed);
+        let (mut o1, mut o2) = (e1.observation(), e2.observation());
+        for _ in 0..40 {
+            assert_eq!((o1.len(), o2.len()), (OBS_DIM, obs::OBS_DIM_V2));
+            assert_eq!(o2[..OBS_DIM], o1[..]);
+            let mask = e2.action_mask();
+            for a in 0..27usize {
+                let legal = o2[obs::MOVE_LEGAL.start + a];
+                assert_eq!(legal == 1.0, (mask >> a) & 1 == 1, "action {a}");
+                let t = e2.clone().step(a as i64).unwrap();
+                let e = o2[obs::MOVE_ENERGY.start + a];
+                if legal == 1.0 {
+                    legal_seen += 1;
+                    let cost = t.cost.expect("a legal move moves");
+                    assert_eq!(e, (cost.energy_j * 1e-3) as f32, "action {a}");
+                    assert!(!matches!(
+                        t.info.map(|i| i.cause),
+                        Some(Termination::Collision | Termination::OutOfBounds)
+                    ));
+                } else {
+                    illegal_seen += 1;
+                    assert_eq!(e, worst);
+                    assert!(matches!(
+                        t.info.map(|i| i.cause),
+                        Some(Termination::Collision | Termination::OutOfBounds)
+                    ));
+                }
+            }
+            let legal: Vec<usize> = (0..27).filter(|&a| (mask >> a) & 1 == 1).collect();
+            let a = legal[rng.random_range(0..legal.len())];
+            let (t1, t2) = (e1.step(a as i64).unwrap(), e2.step(a as i64).unwrap());
+            assert_eq!(t1.reward, t2.reward);
+            if t2.info.is_some() {
+                break;
+            }
+            let off = teevtol::flight::action_offset(a).unwrap();
+            assert_eq!(t2.obs[obs::LAST_MOVE], off.map(f32::from));
+            (o1, o2) = (t1.obs, t2.obs);
+        }
+    }
+    assert!(
+        legal_seen > 1000 && illegal_seen > 20,
+        "{legal_seen} legal, {illegal_seen} illegal moves checked"
+    );
+}
+
+/// A batch of layout 2 writes the single env's observations, row for row.
+#[test]
+fn batched_layout_two_equals_the_single_env() {
+    let spec = SyntheticSpec { n_fields: 2, n_pairs: 8, ..Default::default() };
+    let world = synthetic_world(&spec, &EnergyConfig::default());
+    let cfg = EnvConfig { obs_version: 2, ..EnvConfig::default() };
+    let episodes: Vec<EvalEpisode> = world.pools.stages[0]
+        .iter()
+        .take(6)
+        .enumerate()
+        .map(|(i, p)| EvalEpisode { field: i % 2, origin: p.origin, dest: p.dest })
+        .collect();
+    let mut batch = BatchEnv::evaluation(world.clone(), &cfg, &episodes).unwrap();
+    assert_eq!(batch.obs_dim(), obs::OBS_DIM_V2);
+    let mut buf = StepBuffers::for_env(&batch);
+    batch.reset(None, &mut buf.obs).unwrap();
+    let mut singles: Vec<FlightEnv> = episodes
+        .iter()
+        .map(|e| {
+            let mut s = FlightEnv::new(world.clone(), &cfg, 0);
+            s.reset_to(e.field, e.origin, e.dest).unwrap();
+            s
+        })
+        .collect();
+    let od = obs::OBS_DIM_V2;
+    for step in 0..15usize {
+        for (i, s) in singles.iter().enumerate() {
+            if !batch.is_finished(i) {
+                assert_eq!(buf.obs[i * od..(i + 1) * od], s.observation()[..], "env {i} step {step}");
+            }
+        }
+        let acts: Vec<i64> = (0..episodes.len()).map(|i| ((step * 5 + i * 7) % 27) as i64).collect();
+        for (i, s) in singles.iter_mut().enumerate() {
+            if !batch.is_finished(i) {
+                s.step(acts[i]).unwrap();
+            }
+        }
+        batch.step(&acts, &mut buf).unwrap();
+    }
+}

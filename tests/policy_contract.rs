@@ -138,3 +138,21 @@ fn sb3_recipe_with_fixed_batch_one_runs_row_by_row() {
     let want = OnnxPolicy::load(&fixture("good.onnx")).unwrap().infer(&obs).unwrap().greedy;
     assert_eq!(p.infer(&obs).unwrap().greedy, want);
 }
+
+#[test]
+fn layout_two_models_are_read_by_width_and_their_metadata_must_agree() {
+    let p = OnnxPolicy::load(&fixture("good.onnx")).unwrap();
+    assert_eq!((p.obs_width(), p.obs_version()), (22, 1));
+    let p = OnnxPolicy::load(&fixture("good_v2.onnx")).unwrap();
+    assert_eq!((p.obs_width(), p.obs_version()), (79, 2));
+    // No metadata (an SB3 export): the width says which layout.
+    let p = OnnxPolicy::load(&fixture("sb3_actions_v2.onnx")).unwrap();
+    assert_eq!((p.obs_width(), p.obs_version()), (79, 2));
+    let msg = refusal("v2_width_v1_meta.onnx");
+    assert!(msg.contains("teevtol.obs_version"), "{msg}");
+    assert!(msg.contains("2 (the layout of its input width 79)") && msg.contains("found 1"), "{msg}");
+    // A layout-1 batch is not a layout-2 batch.
+    let mut p = OnnxPolicy::load(&fixture("good_v2.onnx")).unwrap();
+    assert!(p.infer(&vec![0.0; 3 * 22]).is_err());
+    assert_eq!(p.infer(&vec![0.0; 3 * 79]).unwrap().greedy.len(), 3);
+}

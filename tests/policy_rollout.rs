@@ -207,3 +207,50 @@ fn parallel_inference_samples_exactly_as_the_policies_called_in_turn() {
         assert_eq!(Some(&o.path), env.path(i), "case {i}");
     }
 }
+
+/// One rollout may fly layouts 1 and 2 side by side: the env writes layout 2
+/// and the layout-1 policy gets each row's first 22 entries, so it flies
+/// exactly as it does alone; the layout-2 policy flies as in a single env of
+/// that layout.
+#[test]
+fn layout_one_and_two_policies_share_a_rollout() {
+    let (world, cases) = setup();
+    let config = EnvConfig::default();
+    let load = |n: &str| OnnxPolicy::load(&fixture(n)).unwrap();
+    let alone = rollout(
+        world.clone(),
+        &config,
+        &mut [load("good.onnx"), load("good.onnx")],
+        &cases,
+        RolloutConfig::default(),
+        |_, _| {},
+    )
+    .unwrap();
+    let mut mixed_policies = [load("good.onnx"), load("good_v2.onnx")];
+    let mixed =
+        rollout(world.clone(), &config, &mut mixed_policies, &cases, RolloutConfig::default(), |_, _| {})
+            .unwrap();
+    for (a, m) in alone.iter().zip(&mixed).filter(|(a, _)| a.case.policy == 0) {
+        assert_eq!((a.cause, a.energy_j, a.time_s), (m.cause, m.energy_j, m.time_s));
+        assert_eq!(a.path.cells, m.path.cells);
+        assert_eq!((a.last_obs.len(), m.last_obs.len()), (22, 79));
+        assert_eq!(a.last_obs[..], m.last_obs[..22]);
+    }
+    let cfg2 = EnvConfig { obs_version: 2, ..EnvConfig::default() };
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0);
+    for o in mixed.iter().filter(|o| o.case.policy == 1) {
+        let mut env = FlightEnv::new(world.clone(), &cfg2, 0);
+        let e = o.case.episode;
+        let mut obs = env.reset_to(e.field, e.origin, e.dest).unwrap();
+        loop {
+            let a = mixed_policies[1].act(&obs, ActionMode::Greedy, &mut rng).unwrap()[0];
+            let t = env.step(a as i64).unwrap();
+            obs = t.obs;
+            if let Some(info) = t.info {
+                assert_eq!((info.cause, info.energy_j), (o.cause, o.energy_j), "case {:?}", o.case);
+                break;
+            }
+        }
+        assert_eq!(env.path().cells, o.path.cells);
+    }
+}

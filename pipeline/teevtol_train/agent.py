@@ -129,39 +129,63 @@ def mask_logits(logits: torch.Tensor, mask: torch.Tensor | None) -> torch.Tensor
     return logits if mask is None else logits.masked_fill(~mask, MASKED_LOGIT)
 
 
-def obs_columns() -> tuple[slice, slice]:
+def obs_columns(obs_dim: int | None = None) -> tuple:
     """Slices of the current cell and the destination cell in the raw observation: the named
     ranges the bindings publish from ``flight::obs`` (``teevtol.OBS_SLICES``), so no offset is
-    spelled here."""
+    spelled here. For layout 2's width also the move energy and legality slices and the action
+    offsets (the :class:`RelFeatures` arguments)."""
     import teevtol
 
-    return teevtol.OBS_SLICES["cell"], teevtol.OBS_SLICES["dest"]
+    cols = (teevtol.OBS_SLICES["cell"], teevtol.OBS_SLICES["dest"])
+    if obs_dim is not None and obs_dim == teevtol.OBS_DIMS.get(2):
+        cols += (teevtol.OBS_SLICES["move_energy"], teevtol.OBS_SLICES["move_legal"], teevtol.ACTION_OFFSETS)
+    return cols
 
 
 class RelFeatures(nn.Module):
-    """Raw observation → [raw, dest − cell, |dest − cell|, (dest − cell)/|dest − cell|] (+7 columns).
+    """Raw observation → [raw, dest − cell, |dest − cell|, (dest − cell)/|dest − cell|] (+7 columns);
+    for observation layout 2 (``move_energy`` given) also, per action a, the progress it makes
+    (|dest − cell| − |dest − cell − offset_a|, cells) and its energy above the cheapest legal move
+    (kJ) (+54 columns).
 
     The observation carries absolute cell and destination indices, so without
     this a network must learn the relative vector for every pair; computed
     here it is part of the exported graph and the ONNX input stays the raw
-    observation (obs v1).
+    observation. Layout 2 shows each move's energy; what decides a move is
+    energy per progress, which is this layer's work rather than the network's.
     """
 
     EXTRA = 7
 
-    def __init__(self, cell: slice, dest: slice):
+    def __init__(self, cell: slice, dest: slice, move_energy: slice | None = None,
+                 move_legal: slice | None = None, offsets: np.ndarray | None = None):
         super().__init__()
         self.cell, self.dest = (cell.start, cell.stop), (dest.start, dest.stop)
+        self.moves = None
+        self.extra = self.EXTRA
+        if move_energy is not None:
+            self.moves = (move_energy.start, move_energy.stop, move_legal.start, move_legal.stop)
+            self.register_buffer("offsets", torch.as_tensor(np.asarray(offsets, np.float32)))
+            self.extra += 2 * (move_energy.stop - move_energy.start)
 
     def forward(self, obs: torch.Tensor) -> torch.Tensor:
         rel = obs[:, self.dest[0]:self.dest[1]] - obs[:, self.cell[0]:self.cell[1]]
         dist = torch.sqrt((rel * rel).sum(1, keepdim=True))
-        return torch.cat([obs, rel, dist, rel / torch.clamp(dist, min=1e-6)], 1)
+        parts = [obs, rel, dist, rel / torch.clamp(dist, min=1e-6)]
+        if self.moves is not None:
+            e0, e1, l0, l1 = self.moves
+            after = rel.unsqueeze(1) - self.offsets.unsqueeze(0)
+            progress = dist - torch.sqrt((after * after).sum(2))
+            energy, legal = obs[:, e0:e1], obs[:, l0:l1]
+            cheapest = torch.where(legal > 0.5, energy, torch.full_like(energy, 1e9)).min(1, keepdim=True).values
+            parts += [progress, energy - cheapest]
+        return torch.cat(parts, 1)
 
 
 class Agent(nn.Module):
     """Separate actor and critic MLPs over the normalised observation (with ``rel_columns`` =
-    (cell slice, dest slice): over the observation extended by :class:`RelFeatures`)."""
+    (cell slice, dest slice[, move_energy slice, move_legal slice, action offsets]): over the
+    observation extended by :class:`RelFeatures`)."""
 
     def __init__(
         self,
@@ -175,8 +199,9 @@ class Agent(nn.Module):
         rel_columns: tuple[slice, slice] | None = None,
     ):
         super().__init__()
+        self.obs_dim = obs_dim
         self.features = RelFeatures(*rel_columns) if rel_columns is not None else nn.Identity()
-        feat_dim = obs_dim + (RelFeatures.EXTRA if rel_columns is not None else 0)
+        feat_dim = obs_dim + (self.features.extra if rel_columns is not None else 0)
         self.obs_norm = ObsNorm(feat_dim)
         kw = dict(layer_norm=layer_norm, batch_norm=batch_norm, dropout=dropout)
         self.actor = mlp(feat_dim, hidden, n_actions, 0.01, **kw)

@@ -24,7 +24,7 @@ def make_agent(args, obs_dim: int, n_actions: int) -> Agent:
     a = _fields(args)
     rel = None
     if getattr(a, "rel_features", False):
-        rel = obs_columns()
+        rel = obs_columns(obs_dim)
     return Agent(obs_dim, n_actions, a.hidden, layer_norm=a.layer_norm, batch_norm=a.batch_norm, dropout=a.dropout,
                  rel_columns=rel)
 

@@ -32,8 +32,9 @@ def as_demos(obs: np.ndarray, act: np.ndarray, mask: np.ndarray | None = None) -
 def load_expert(path: str) -> Demos:
     d = np.load(path)
     obs, act = d["obs"], d["action"]
-    if obs.ndim != 2 or obs.shape[1] != teevtol.OBS_DIM or obs.shape[0] != act.shape[0] or obs.shape[0] == 0:
-        raise SystemExit(f"--expert {path}: expected obs [N, {teevtol.OBS_DIM}] and action [N] with N > 0, "
+    widths = sorted(teevtol.OBS_DIMS.values())
+    if obs.ndim != 2 or obs.shape[1] not in widths or obs.shape[0] != act.shape[0] or obs.shape[0] == 0:
+        raise SystemExit(f"--expert {path}: expected obs [N, W] (W one of {widths}) and action [N] with N > 0, "
                          f"found {tuple(obs.shape)} and {tuple(act.shape)}")
     return as_demos(obs, act, d["mask"] if "mask" in d.files else None)
 

@@ -94,6 +94,22 @@ def build_all() -> dict[str, onnx.ModelProto]:
     models["sb3_recipe"] = _model(
         n + [am] + n2 + [lp], i + i2, [vi("input", f32, [1, OBS])],
         [vi("actions", TensorProto.INT64, [1]), vi("values", f32, [1, 1]), vi("log_prob", f32, [1])], {})
+    # Observation layout 2 (79 entries): the contract model at that width, its
+    # metadata saying so; the same graph with metadata claiming layout 1; and
+    # an SB3 action export without metadata (read by its width).
+    obs2 = teevtol.OBS_DIMS[2]
+    meta2 = {**META, "teevtol.obs_version": "2"}
+    n1, i1 = _linear("obs", obs2, ACTIONS, 3, "logits")
+    n2, i2 = _linear("obs", obs2, 1, 4, "value")
+    models["good_v2"] = _model(
+        n1 + n2, i1 + i2, [vi("obs", f32, ["N", obs2])],
+        [vi("logits", f32, ["N", ACTIONS]), vi("value", f32, ["N", 1])], meta2)
+    models["v2_width_v1_meta"] = _model(
+        n1, i1, [vi("obs", f32, ["N", obs2])], [vi("logits", f32, ["N", ACTIONS])], META)
+    n, i = _linear("obs", obs2, ACTIONS, 3, "scores")
+    am = helper.make_node("ArgMax", ["scores"], ["actions"], axis=1, keepdims=0)
+    models["sb3_actions_v2"] = _model(
+        n + [am], i, [vi("obs", f32, ["N", obs2])], [vi("actions", TensorProto.INT64, ["N"])], {})
     return models
 
 

@@ -32,6 +32,7 @@ def env_config(args) -> dict:
             cfg = json.loads(path.read_text())
     cfg.setdefault("env", {}).setdefault("curriculum", {})["enabled"] = bool(args.curriculum)
     cfg["env"].setdefault("reward", {})["alpha_distance"] = float(args.alpha_distance)
+    cfg["env"]["obs_version"] = int(getattr(args, "obs_version", teevtol.OBS_VERSION))
     return cfg
 
 
@@ -184,7 +185,7 @@ class TrainEnv:
             self.world, num_envs=args.num_envs, strategy=args.strategy, seed=args.seed, config=cfg,
             autoreset_mode=AutoresetMode.SAME_STEP,
         )
-        self.obs_dim, self.n_actions = teevtol.OBS_DIM, teevtol.N_ACTIONS
+        self.obs_dim, self.n_actions = int(self.venv.single_observation_space.shape[0]), teevtol.N_ACTIONS
         self.spacing = np.asarray(self.world.spacing, np.float32)
         self.start_dist = np.ones(args.num_envs, np.float32)
         self.success_code = teevtol.TERMINATION_NAMES.index("success")

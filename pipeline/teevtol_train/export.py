@@ -1,6 +1,6 @@
 """Export a trained Agent to the policy ONNX contract of DESIGN.md.
 
-``obs`` float32 [N, 22] (raw) → ``logits`` float32 [N, 27] and ``value``
+``obs`` float32 [N, 22] or [N, 79] (raw, observation layout 1 or 2) → ``logits`` float32 [N, 27] and ``value``
 float32 [N, 1], dynamic batch; the observation normaliser is inside the
 graph. ``metadata_props``: ``teevtol.obs_version``, ``teevtol.strategy``,
 ``teevtol.wind_fields`` (and the variant, seed, steps as extra keys).
@@ -23,9 +23,14 @@ from .checkpoint import load_agent_from_checkpoint
 OPSET = 18
 
 
-def export_agent(agent: Agent, path: str | Path, metadata: dict[str, str], obs_dim: int = teevtol.OBS_DIM) -> Path:
-    """Writes ``path`` atomically and returns it; the agent is left in eval mode."""
+def export_agent(agent: Agent, path: str | Path, metadata: dict[str, str], obs_dim: int | None = None) -> Path:
+    """Writes ``path`` atomically and returns it; the agent is left in eval mode. The input width
+    is the agent's (``obs_dim`` overrides it) and ``teevtol.obs_version`` the layout of that width."""
     path = Path(path)
+    obs_dim = int(obs_dim if obs_dim is not None else getattr(agent, "obs_dim", teevtol.OBS_DIM))
+    versions = {d: v for v, d in teevtol.OBS_DIMS.items()}
+    if obs_dim not in versions:
+        raise ValueError(f"observation width {obs_dim}: expected one of {sorted(versions)}")
     agent.eval()
     module = ExportedPolicy(agent).eval()
     # torch's current (dynamo, torch.export-based) exporter; the batch dimension
@@ -42,7 +47,7 @@ def export_agent(agent: Agent, path: str | Path, metadata: dict[str, str], obs_d
         verbose=False,
     )
     model = program.model_proto
-    meta = {"teevtol.obs_version": str(teevtol.OBS_VERSION), **metadata}
+    meta = {"teevtol.obs_version": str(versions[obs_dim]), **metadata}
     return write_policy_model(model, path, meta)
 
 

@@ -209,6 +209,10 @@ class Args:
     cloning and evaluation; the mask comes from the scene (env.action_masks())"""
     rel_features: bool = False
     """dest - cell, its length and direction computed in the first layer (inside the exported graph)"""
+    obs_version: int = 1
+    """observation layout (flight::obs): 1, DESIGN.md's 22 entries; 2, + each move's energy and legality
+    and the previous move (79 entries; with rel_features also each move's progress and energy above
+    the cheapest move in the first layer)"""
     fresh_pairs_per_class: int = 0
     """> 0: the env's OD pools are this many fresh random pairs per distance class over all free cells of
     the flight band (never a population pair nor OD1-3), plus the city's pools; no stage training"""

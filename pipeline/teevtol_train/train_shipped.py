@@ -18,8 +18,10 @@ energy/time front, expert.ALL_WEIGHT) flown over fresh random pairs on every
 training field, cloned and refined by DAgger over the same pairs, then
 fine-tuned by masked PPO with the cloning term, on OD pools of fresh random
 pairs over the whole flight band; invalid-action masking throughout and the
-relative features in the graph; the whole run (warm start included) within
-``--budget-s``. ``--recipe paper`` is the previous one (Table I's six fields,
+relative features in the graph; ``energy`` and ``all`` take observation
+layout 2 (each move's energy and legality, the previous move: OBS_VERSIONS) and
+train on every field also at 1.6 times its wind (WIND_SCALES); the whole run
+(warm start included) within ``--budget-s``. ``--recipe paper`` is the previous one (Table I's six fields,
 PPO from scratch with stage training, the warm-started energy run beside it).
 """
 
@@ -111,14 +113,38 @@ def fresh_recipe(strategy: str, base: dict, runs: Path, a) -> Args:
                 budget_includes_warm_start=True, mask_actions=True, rel_features=True, curriculum=False,
                 fresh_pairs_per_class=a.fresh_pairs_per_class, eval_pair_fraction=0.05,
                 expert_dests_per_field=-(-own_or_shared(a, strategy, "expert_dests_per_field")
-                                         // max(1, len(a.wind_scales))),
+                                         // max(1, len(wind_scales_of(a, strategy)))),
                 expert_pairs_per_dest=own_or_shared(a, strategy, "expert_pairs_per_dest"),
-                wind_scales=list(a.wind_scales),
+                wind_scales=wind_scales_of(a, strategy),
                 expert_detour_prob=a.expert_detour_prob,
                 dagger_rounds=a.energy_dagger_rounds if strategy == "energy" else a.dagger_rounds,
                 bc_epochs=a.fresh_bc_epochs,
                 bc_coef=a.bc_coef, bc_until=0.0, hidden=a.expert_hidden, warm_start_frac=a.warm_start_frac,
-                **base).apply_variant()
+                obs_version=obs_version_of(a, strategy), **base).apply_variant()
+
+
+# Observation layout each strategy ships with (flight::obs), unless --obs-version or
+# --<strategy>-obs-version say otherwise. Layout 2 shows each move's energy; with the
+# 1.6x wind copies below it lowered energy's population gaps from 9.9 / 33.9 / 31.5 % to
+# 8.6 / 22.9 / 27.1 % and all's from 7.5 / 23.2 / 22.8 % to 5.9 / 18.4 / 20.0 % (2026-12-20,
+# assets/policies/README.md); time's 0.2 % gaps need neither.
+OBS_VERSIONS = {"energy": 2, "time": 1, "all": 2}
+# Wind-speed randomisation each strategy ships with, unless --wind-scales or
+# --<strategy>-wind-scales say otherwise (an empty list: each field as solved). Layout 2
+# alone was worse at 20 m/s (move energies outside all it trained on); 1.6x covers them.
+WIND_SCALES = {"energy": [1.0, 1.6], "time": [], "all": [1.0, 1.6]}
+
+
+def wind_scales_of(a, strategy: str) -> list[float]:
+    """``--<strategy>-wind-scales``, else ``--wind-scales``, else the strategy's shipped factors."""
+    v = own_or_shared(a, strategy, "wind_scales")
+    return list(WIND_SCALES[strategy] if v is None else v)
+
+
+def obs_version_of(a, strategy: str) -> int:
+    """``--<strategy>-obs-version``, else ``--obs-version``, else the strategy's shipped layout."""
+    v = own_or_shared(a, strategy, "obs_version")
+    return OBS_VERSIONS[strategy] if v is None else v
 
 
 def own_or_shared(a, strategy: str, name: str) -> int:
@@ -309,6 +335,12 @@ def main(argv: list[str] | None = None) -> None:
                          "own time gaps 0.25 / 0.29 / 0.26 %% trained / held-out / unseen against 1.1 / 0.6 / "
                          "1.0 %% with 30 x 6: more destinations teach the detours around more buildings)")
     ap.add_argument("--time-expert-pairs-per-dest", type=int, default=1)
+    ap.add_argument("--obs-version", type=int, default=None, choices=[1, 2],
+                    help="fresh recipe: observation layout the policies take (flight::obs; 2 adds each move's "
+                         "energy and legality and the previous move; default: each strategy's, OBS_VERSIONS)")
+    for s in ("energy", "time", "all"):
+        ap.add_argument(f"--{s}-obs-version", type=int, default=None, choices=[1, 2],
+                        help=f"fresh recipe: as --obs-version, for `{s}` only")
     ap.add_argument("--energy-expert-dests-per-field", type=int, default=None,
                     help="fresh recipe: as --time-expert-dests-per-field, for `energy` (default: --expert-dests-per-field)")
     ap.add_argument("--energy-expert-pairs-per-dest", type=int, default=None)
@@ -320,10 +352,14 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--warm-start-frac", type=float, default=0.85,
                     help="fresh recipe: cloning + DAgger stop at this fraction of --budget-s; PPO gets the rest "
                          "(measured on 4 fields: 168 s of PPO after cloning changed neither success nor gaps)")
-    ap.add_argument("--wind-scales", type=float, nargs="*", default=[],
+    ap.add_argument("--wind-scales", type=float, nargs="*", default=None,
                     help="fresh recipe: wind-speed randomisation, each training field once per factor (wind and "
                          "gust sigma times it; the expert destinations per field divided among the factors so "
-                         "the warm start's size stays); none: each field as solved")
+                         "the warm start's size stays); given without factors: each field as solved; default: "
+                         "each strategy's, WIND_SCALES")
+    for s in ("energy", "time", "all"):
+        ap.add_argument(f"--{s}-wind-scales", type=float, nargs="*", default=None,
+                        help=f"fresh recipe: as --wind-scales, for `{s}` only")
     ap.add_argument("--check-pairs-per-class", type=int, default=0,
                     help="after training: teevtol_train.check on this many fresh pairs per class on a trained, "
                          "held-out and unseen-direction sample of fields -> <dest>/<strategy>/check.json")

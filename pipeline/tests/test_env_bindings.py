@@ -27,10 +27,17 @@ def test_constants_come_from_rust():
         assert teevtol.action_index(int(ax), int(ay), int(az)) == a == (ax + 1) * 9 + (ay + 1) * 3 + (az + 1)
     assert teevtol.STRATEGIES == ("energy", "time", "all")
     assert teevtol.OBS_NAMES[18] == "E_rem"
-    # The named ranges tile the observation in order and agree with the names.
+    # The named ranges tile the newest layout in order (layout 1's ending at OBS_DIM) and agree
+    # with the names.
     slices = list(teevtol.OBS_SLICES.items())
     assert [s.start for _, s in slices] == [0] + [s.stop for _, s in slices[:-1]]
-    assert slices[-1][1].stop == teevtol.OBS_DIM
+    assert slices[-1][1].stop == teevtol.OBS_DIMS[2] == teevtol.OBS_DIM_V2 == 79
+    assert teevtol.OBS_SLICES["energy_history"].stop == teevtol.OBS_DIM == teevtol.OBS_DIMS[1]
+    assert teevtol.OBS_NAMES_OF[1] == teevtol.OBS_NAMES
+    names2 = teevtol.OBS_NAMES_OF[2]
+    assert names2[:22] == teevtol.OBS_NAMES and len(names2) == 79
+    assert names2[teevtol.OBS_SLICES["move_energy"]][0] == "E_a0"
+    assert names2[teevtol.OBS_SLICES["last_move"]] == ("last_dx", "last_dy", "last_dz")
     names = teevtol.OBS_NAMES
     assert names[teevtol.OBS_SLICES["cell"]] == ("cx", "cy", "cz")
     assert names[teevtol.OBS_SLICES["dest"]] == ("dx_", "dy_", "dz_")

@@ -241,3 +241,26 @@ def test_unconverged_assets_are_refused_unless_allowed(inputs, tmp_path):
         teevtol.World.from_assets([bad], od)
     w = teevtol.World.from_assets([bad], od, allow_unconverged=True)
     assert pickle.loads(pickle.dumps(w)).field_names == w.field_names  # the permission travels with the recipe
+
+
+def test_layout_two_envs_declare_their_width_and_stay_in_bounds(syn):
+    """env.obs_version 2 (flight::obs): both envs and their spaces are 79 wide, every observation
+    random flight visits lies in the space, and its first 22 entries are layout 1's."""
+    cfg = {"env": {"obs_version": 2}}
+    env = teevtol.UrbanWindEnv(world=syn, strategy="energy", config=cfg, seed=3)
+    assert env.observation_space.shape == (teevtol.OBS_DIMS[2],)
+    venv = teevtol.UrbanWindVectorEnv(world=syn, num_envs=8, strategy="energy", config=cfg, seed=3)
+    venv1 = teevtol.UrbanWindVectorEnv(world=syn, num_envs=8, strategy="energy", seed=3)
+    assert venv.single_observation_space.shape == (79,) and venv1.single_observation_space.shape == (22,)
+    obs, _ = venv.reset(seed=3)
+    obs1, _ = venv1.reset(seed=3)
+    rng = np.random.default_rng(0)
+    for _ in range(30):
+        assert all(venv.single_observation_space.contains(o) for o in obs)
+        assert np.array_equal(obs[:, :22], obs1)
+        a = rng.integers(0, teevtol.N_ACTIONS, 8)
+        obs, *_ = venv.step(a)
+        obs1, *_ = venv1.step(a)
+        obs, obs1 = obs.copy(), obs1.copy()
+    with pytest.raises(ValueError, match="obs_version"):
+        teevtol.UrbanWindVectorEnv(world=syn, num_envs=2, config={"env": {"obs_version": 7}})

@@ -132,7 +132,40 @@ def test_expert_tables_fly_the_dijkstra_optimum(inputs, world, strategy):
             assert p[cost] == pytest.approx(ref[cost], rel=1e-9)
 
 
-def test_masked_fresh_recipe_end_to_end(inputs, tmp_path):
+def test_layout_two_features_are_in_the_exported_graph(inputs, tmp_path):
+    """Observation layout 2: each move's progress and its energy above the cheapest legal move are
+    computed in the first layer, the export takes [N, 79] and says obs_version 2."""
+    wind, od = inputs
+    world2 = teevtol.World.from_assets([str(wind)], od=str(od), config={"env": {"obs_version": 2}})
+    obs = random_observations(world2, 20)
+    width = teevtol.OBS_DIMS[2]
+    assert obs.shape[1] == width
+    torch.manual_seed(3)
+    agent = trained_like(Agent(width, teevtol.N_ACTIONS, 32, dropout=0.02, rel_columns=obs_columns(width)), obs)
+    feats = agent.featurize(obs)
+    cell, dest = obs_columns()
+    rel = obs[:, dest] - obs[:, cell]
+    offsets = teevtol.ACTION_OFFSETS.astype(np.float32)
+    progress = np.linalg.norm(rel, axis=1)[:, None] - np.linalg.norm(rel[:, None, :] - offsets[None], axis=2)
+    base = width + 7
+    np.testing.assert_allclose(feats[:, base:base + 27], progress, atol=1e-5)
+    energy = obs[:, teevtol.OBS_SLICES["move_energy"]]
+    legal = obs[:, teevtol.OBS_SLICES["move_legal"]] > 0.5
+    above = energy - np.where(legal, energy, np.inf).min(1, keepdims=True)
+    np.testing.assert_allclose(feats[:, base + 27:base + 54], above, atol=1e-6)
+    assert (above[legal] >= 0).all() and np.isclose(above[legal], 0).any()
+    path = export_agent(agent, tmp_path / "v2.onnx", {"teevtol.strategy": "energy"})
+    m = onnx.load(path)
+    assert [d.dim_value for d in m.graph.input[0].type.tensor_type.shape.dim][1] == width
+    assert {p.key: p.value for p in m.metadata_props}["teevtol.obs_version"] == "2"
+    logits = ort.InferenceSession(str(path)).run(["logits"], {"obs": obs})[0]
+    with torch.no_grad():
+        want = agent.logits(torch.as_tensor(obs)).numpy()
+    assert np.abs(logits - want).max() < 1e-4
+
+
+@pytest.mark.parametrize("obs_version", [1, 2])
+def test_masked_fresh_recipe_end_to_end(inputs, tmp_path, obs_version):
     from teevtol_train.ppo import Args, train
 
     wind, od = inputs
@@ -141,9 +174,13 @@ def test_masked_fresh_recipe_end_to_end(inputs, tmp_path):
                 checkpoint_every_s=0, progress=False, seed=2, mask_actions=True, rel_features=True,
                 fresh_pairs_per_class=10, expert_dests_per_field=3, expert_pairs_per_dest=3, dagger_rounds=1,
                 bc_epochs=2, hidden=32, curriculum=False, budget_includes_warm_start=True,
-                wind_scales=[1.0, 1.4]).apply_variant()
+                wind_scales=[1.0, 1.4], obs_version=obs_version).apply_variant()
     path = train(args)
-    meta = {p.key: p.value for p in onnx.load(path).metadata_props}
+    model = onnx.load(path)
+    meta = {p.key: p.value for p in model.metadata_props}
+    assert meta["teevtol.obs_version"] == str(obs_version)
+    width = [d.dim_value for d in model.graph.input[0].type.tensor_type.shape.dim][1]
+    assert width == teevtol.OBS_DIMS[obs_version]
     assert meta["teevtol.train_fields"] == "D000-S08" and meta["teevtol.masked_training"] == "true"
     # The scaled copy is trained on, but the policy's field classes still name the solved asset.
     assert meta["teevtol.wind_scales"] == "1,1.4"

@@ -102,8 +102,28 @@ def test_fresh_recipe_sizes_each_strategys_expert(tmp_path, monkeypatch):
     common = ["--winds-dir", str(tmp_path), "--runs", str(tmp_path / "runs"), "--dest", str(tmp_path / "dest")]
     train_shipped.main(["--strategies", "energy", "time", "all", *common])
     sizes = {s: (a.expert_dests_per_field, a.expert_pairs_per_dest) for s, a in seen.items()}
-    assert sizes == {"energy": (30, 6), "time": (180, 1), "all": (30, 6)}
+    # energy and all train on two wind scales (WIND_SCALES): their 30 destinations are shared among them.
+    assert sizes == {"energy": (15, 6), "time": (180, 1), "all": (15, 6)}
     seen.clear()
     train_shipped.main(["--strategies", "all", "--all-expert-dests-per-field", "90", "--all-expert-pairs-per-dest",
                         "2", "--expert-dests-per-field", "10", *common])
-    assert (seen["all"].expert_dests_per_field, seen["all"].expert_pairs_per_dest) == (90, 2)
+    assert (seen["all"].expert_dests_per_field, seen["all"].expert_pairs_per_dest) == (45, 2)
+
+
+def test_fresh_recipe_takes_each_strategys_observation_layout_and_wind_scales(tmp_path, monkeypatch):
+    for name in train_shipped.TRAIN_FIELDS:
+        (tmp_path / f"{name}.h5").write_text("")
+    seen = {}
+    monkeypatch.setattr(train_shipped, "run_one", lambda args, dest: seen.setdefault(args.strategy, args) and {})
+    common = ["--winds-dir", str(tmp_path), "--runs", str(tmp_path / "runs"), "--dest", str(tmp_path / "dest"),
+              "--strategies", "energy", "time", "all"]
+    train_shipped.main(common)
+    assert {s: a.obs_version for s, a in seen.items()} == train_shipped.OBS_VERSIONS
+    assert {s: a.wind_scales for s, a in seen.items()} == train_shipped.WIND_SCALES
+    seen.clear()
+    train_shipped.main([*common, "--obs-version", "2", "--time-obs-version", "1", "--wind-scales", "1", "1.5",
+                        "--all-wind-scales"])
+    assert {s: a.obs_version for s, a in seen.items()} == {"energy": 2, "time": 1, "all": 2}
+    assert {s: a.wind_scales for s, a in seen.items()} == {"energy": [1.0, 1.5], "time": [1.0, 1.5], "all": []}
+    # The expert's destinations per field are shared among the factors (30 over 2 -> 15 each).
+    assert seen["energy"].expert_dests_per_field == 15 and seen["all"].expert_dests_per_field == 30

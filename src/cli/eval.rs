@@ -154,9 +154,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         let policy = OnnxPolicy::load(p).with_context(|| format!("loading policy {}", p.display()))?;
         let trained = policy.meta().training_fields();
         eprintln!(
-            "policy {}: {} (strategy {}, trained on {})",
+            "policy {}: {}, obs_version {} ([N, {}]) (strategy {}, trained on {})",
             p.display(),
             policy.form(),
+            policy.obs_version(),
+            policy.obs_width(),
             policy.meta().strategy.as_deref().unwrap_or("?"),
             if trained.is_empty() { "?".to_string() } else { trained.join(",") }
         );

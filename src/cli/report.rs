@@ -34,6 +34,10 @@ pub struct Args {
     /// when the file does not exist.
     #[arg(long, default_value = "results/eval-population/eval.json")]
     population: PathBuf,
+    /// Folder of the wind assets the evaluations flew (their recorded mesh
+    /// uncertainty goes beside the policy gaps).
+    #[arg(long, default_value = "assets/winds")]
+    winds: PathBuf,
     /// Output Markdown file.
     #[arg(long, default_value = "results/report.md")]
     out: PathBuf,
@@ -49,7 +53,7 @@ fn paper_rows(rows: &[teevtol::report::EvalRow]) -> (Vec<teevtol::report::EvalRo
     }
 }
 
-fn population_section(s: &mut String, path: &Path) -> anyhow::Result<()> {
+fn population_section(s: &mut String, path: &Path, winds: &Path) -> anyhow::Result<()> {
     s.push_str("## Population: per policy × field class\n\n");
     if !path.exists() {
         let _ = writeln!(s, "*(no population run at {}: `make eval-population` flies it)*\n", path.display());
@@ -74,10 +78,59 @@ fn population_section(s: &mut String, path: &Path) -> anyhow::Result<()> {
         let _ = writeln!(s, "- note: {n}");
     }
     s.push_str(&population::summary_markdown(&population::summarise(&run.rows)));
+    let fields: Vec<&str> = fields.into_iter().collect();
+    mesh_uncertainty_note(s, winds, &fields);
     s.push_str("\n### Why they crash\n\n");
     s.push_str(&population::crash_markdown(&run.rows, run.spacing[0]));
     s.push('\n');
     Ok(())
+}
+
+/// The wind fields' own uncertainty (the Dijkstra-energy change against a
+/// finer mesh that each asset records, openfoam_cases/README.md), so a reader
+/// sees the policy gaps beside the error of the fields they are measured on.
+fn mesh_uncertainty_note(s: &mut String, winds: &Path, fields: &[&str]) {
+    let mut mean = Vec::new();
+    let mut p95 = Vec::new();
+    for f in fields {
+        let Ok(h) = teevtol::wind::read_header(&winds.join(format!("{f}.h5"))) else { continue };
+        let num = |k: &str| h.strings.get(k).and_then(|v| v.parse::<f64>().ok());
+        if let (Some(m), Some(p)) = (
+            num("mesh_uncertainty_dijkstra_energy_mean_pct"),
+            num("mesh_uncertainty_dijkstra_energy_p95_pct"),
+        ) {
+            mean.push(m);
+            p95.push(p);
+        }
+    }
+    if mean.is_empty() {
+        let _ = writeln!(
+            s,
+            "\n*(no mesh uncertainty recorded in the wind assets under {}: the gaps above have no CFD error beside them)*",
+            winds.display()
+        );
+        return;
+    }
+    let range = |v: &[f64]| {
+        let (lo, hi) = v.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
+        if (hi - lo).abs() < 1e-9 {
+            format!("{lo:.2}")
+        } else {
+            format!("{lo:.2}–{hi:.2}")
+        }
+    };
+    let _ = writeln!(
+        s,
+        "\n**Beside the gaps: the wind fields' own mesh uncertainty.** {} of {} fields record it \
+         (asset attributes `mesh_uncertainty_dijkstra_energy_{{mean,p95}}_pct`, measured against a finer \
+         mesh, `openfoam_cases/README.md`): the Dijkstra-energy optimum moves by mean {} %, p95 {} % \
+         when the mesh is refined. An energy gap smaller than that is within the CFD error of the \
+         fields it is measured on.",
+        mean.len(),
+        fields.len(),
+        range(&mean),
+        range(&p95)
+    );
 }
 
 /// `target` relative to `from_dir` (both made absolute), for links in the report.
@@ -212,7 +265,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     s.push('\n');
 
-    population_section(&mut s, &args.population)?;
+    population_section(&mut s, &args.population, &args.winds)?;
 
     training_section(&mut s, &args.policies);
     figure(

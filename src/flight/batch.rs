@@ -1,5 +1,6 @@
 //! [`BatchEnv`]: N episodes stepped in parallel (rayon) into
-//! structure-of-arrays buffers: observations `[N, 22]`, rewards, terminated
+//! structure-of-arrays buffers: observations `[N, obs_dim]` (22 in layout
+//! version 1, 79 in version 2: [`super::obs`]), rewards, terminated
 //! and truncated flags. Training mode auto-resets a finished env in the same
 //! step (its last observation goes to [`BatchEnv::final_obs`]); evaluation
 //! mode runs an explicit list of episodes once and records their paths.
@@ -38,9 +39,19 @@ pub struct StepBuffers {
 }
 
 impl StepBuffers {
+    /// Buffers for `n` envs of observation layout version 1.
     pub fn new(n: usize) -> Self {
+        Self::with_obs_dim(n, OBS_DIM)
+    }
+
+    /// Buffers sized for `env` (its count and observation length).
+    pub fn for_env(env: &BatchEnv) -> Self {
+        Self::with_obs_dim(env.num_envs(), env.obs_dim())
+    }
+
+    fn with_obs_dim(n: usize, obs_dim: usize) -> Self {
         StepBuffers {
-            obs: vec![0.0; n * OBS_DIM],
+            obs: vec![0.0; n * obs_dim],
             reward: vec![0.0; n],
             terminated: vec![false; n],
             truncated: vec![false; n],
@@ -121,7 +132,7 @@ impl BatchEnv {
             return Err(FlightError::Empty("training mode needs OD pools; none given".into()));
         }
         let mut env = Self::empty(world, config, n, seed, false);
-        env.reset(Some(seed), &mut vec![0.0; n * OBS_DIM])?;
+        env.reset(Some(seed), &mut vec![0.0; n * env.obs_dim()])?;
         Ok(env)
     }
 
@@ -155,6 +166,7 @@ impl BatchEnv {
 
     fn empty(world: Arc<World>, config: &EnvConfig, n: usize, seed: u64, evaluation: bool) -> Self {
         let rules = Rules::new(config, world.model.config().battery_j);
+        let obs_dim = rules.obs_dim;
         let c = [0usize; 3];
         let proto = Episode::start(&world, 0, OdDraw::explicit(c, c));
         let slots = (0..n)
@@ -174,7 +186,7 @@ impl BatchEnv {
             rules,
             config: config.clone(),
             slots,
-            final_obs: vec![0.0; n * OBS_DIM],
+            final_obs: vec![0.0; n * obs_dim],
             evaluation,
             autoreset: Autoreset::SameStep,
             counts: [0; Termination::NAMES.len()],
@@ -185,6 +197,11 @@ impl BatchEnv {
 
     pub fn num_envs(&self) -> usize {
         self.slots.len()
+    }
+
+    /// Observation length of this env's layout (`env.obs_version`).
+    pub fn obs_dim(&self) -> usize {
+        self.rules.obs_dim
     }
 
     pub fn world(&self) -> &Arc<World> {
@@ -214,13 +231,14 @@ impl BatchEnv {
     }
 
     /// Starts every env afresh (training: new draws; evaluation: the same
-    /// episodes again) and writes the observations into `obs` (`[N, 22]`).
+    /// episodes again) and writes the observations into `obs` (`[N, obs_dim]`).
     /// `seed` reseeds every env's generator.
     ///
     /// # Errors
     /// `obs` of the wrong length.
     pub fn reset(&mut self, seed: Option<u64>, obs: &mut [f32]) -> Result<(), FlightError> {
-        check_len("obs", obs.len(), self.slots.len() * OBS_DIM)?;
+        let od = self.rules.obs_dim;
+        check_len("obs", obs.len(), self.slots.len() * od)?;
         if let Some(s) = seed {
             self.seed = s;
             for (i, slot) in self.slots.iter_mut().enumerate() {
@@ -230,7 +248,8 @@ impl BatchEnv {
         let world = &*self.world;
         let curriculum = self.progress.curriculum();
         let evaluation = self.evaluation;
-        self.slots.par_iter_mut().zip(obs.par_chunks_mut(OBS_DIM)).for_each(|(slot, o)| {
+        let rules = &self.rules;
+        self.slots.par_iter_mut().zip(obs.par_chunks_mut(od)).for_each(|(slot, o)| {
             if evaluation {
                 let draw = slot.episode.draw;
                 slot.episode = Episode::start(world, slot.episode.field, draw);
@@ -240,7 +259,7 @@ impl BatchEnv {
                 redraw(world, curriculum, slot);
             }
             slot.pending_reset = false;
-            slot.episode.write_obs(world, world.model.config().battery_j, o);
+            slot.episode.write_obs(world, rules, o);
         });
         Ok(())
     }
@@ -275,7 +294,8 @@ impl BatchEnv {
         if actions.len() != n {
             return Err(FlightError::ActionCount { found: actions.len(), expected: n });
         }
-        check_len("obs", obs.len(), n * OBS_DIM)?;
+        let od = self.rules.obs_dim;
+        check_len("obs", obs.len(), n * od)?;
         check_len("reward", reward.len(), n)?;
         check_len("terminated", terminated.len(), n)?;
         check_len("truncated", truncated.len(), n)?;
@@ -293,8 +313,8 @@ impl BatchEnv {
         let min_chunks = (n / CHUNK / (4 * rayon::current_num_threads().max(1))).clamp(1, 64);
         self.slots
             .par_chunks_mut(CHUNK)
-            .zip(obs.par_chunks_mut(CHUNK * OBS_DIM))
-            .zip(self.final_obs.par_chunks_mut(CHUNK * OBS_DIM))
+            .zip(obs.par_chunks_mut(CHUNK * od))
+            .zip(self.final_obs.par_chunks_mut(CHUNK * od))
             .zip(reward.par_chunks_mut(CHUNK))
             .zip(terminated.par_chunks_mut(CHUNK))
             .zip(truncated.par_chunks_mut(CHUNK))
@@ -307,8 +327,8 @@ impl BatchEnv {
                     }
                 }
                 for (j, (slot, &a)) in slots.iter_mut().zip(acts).enumerate() {
-                    let o = &mut obs[j * OBS_DIM..(j + 1) * OBS_DIM];
-                    let fo = &mut fobs[j * OBS_DIM..(j + 1) * OBS_DIM];
+                    let o = &mut obs[j * od..(j + 1) * od];
+                    let fo = &mut fobs[j * od..(j + 1) * od];
                     step_one(
                         world,
                         rules,
@@ -427,7 +447,7 @@ fn step_one(
     if slot.pending_reset {
         slot.pending_reset = false;
         redraw(world, curriculum, slot);
-        slot.episode.write_obs(world, rules.battery_j, o);
+        slot.episode.write_obs(world, rules, o);
         *r = 0.0;
         *te = false;
         *tr = false;
@@ -442,7 +462,7 @@ fn step_one(
     *r = res.reward as f32;
     *te = res.cause.is_terminal();
     *tr = res.cause.is_truncation();
-    slot.episode.write_obs(world, rules.battery_j, o);
+    slot.episode.write_obs(world, rules, o);
     if res.cause != Termination::Running {
         slot.cold.last_info = slot.episode.info(res.cause);
         fo.copy_from_slice(o);
@@ -452,7 +472,7 @@ fn step_one(
             slot.pending_reset = true;
         } else {
             redraw(world, curriculum, slot);
-            slot.episode.write_obs(world, rules.battery_j, o);
+            slot.episode.write_obs(world, rules, o);
         }
     }
 }

@@ -130,6 +130,10 @@ pub struct EnvConfig {
     /// σ = √(2k/3) of the RANS k field (isotropic turbulence). Off by
     /// default: the paper's fields are steady and the planners ignore gusts.
     pub gusts: bool,
+    /// Observation layout ([`super::obs`]): 1, DESIGN.md's 22 entries (the
+    /// default), or 2, which adds each move's energy, its legality and the
+    /// previous move (79 entries).
+    pub obs_version: u32,
 }
 
 impl Default for EnvConfig {
@@ -140,6 +144,7 @@ impl Default for EnvConfig {
             curriculum: CurriculumConfig::default(),
             max_steps: 1000,
             gusts: false,
+            obs_version: super::obs::OBS_VERSION,
         }
     }
 }
@@ -196,6 +201,13 @@ impl FlightConfig {
         if c.window == 0 {
             return Err(bad("env.curriculum.window", "0".into(), "at least 1"));
         }
+        if super::obs::obs_dim(self.env.obs_version).is_none() {
+            return Err(bad(
+                "env.obs_version",
+                self.env.obs_version.to_string(),
+                &format!("one of {:?}", super::obs::OBS_VERSIONS),
+            ));
+        }
         if self.env.max_steps == 0 {
             return Err(bad("env.max_steps", "0".into(), "at least 1"));
         }
@@ -235,6 +247,11 @@ mod tests {
         std::fs::write(&p, "[energy]\neta_esc = 2.0\n").unwrap();
         let err = FlightConfig::load(&p).unwrap_err().to_string();
         assert!(err.contains("energy.eta_esc") && err.contains("(0, 1]"), "{err}");
+        std::fs::write(&p, "[env]\nobs_version = 3\n").unwrap();
+        let err = FlightConfig::load(&p).unwrap_err().to_string();
+        assert!(err.contains("env.obs_version") && err.contains("[1, 2]"), "{err}");
+        std::fs::write(&p, "[env]\nobs_version = 2\n").unwrap();
+        assert_eq!(FlightConfig::load(&p).unwrap().env.obs_version, 2);
     }
 
     #[test]

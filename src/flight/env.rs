@@ -11,7 +11,6 @@ use super::curriculum::OdDraw;
 use super::energy::MoveCost;
 use super::episode::{Episode, EpisodeInfo, Progress, Rules, Termination};
 use super::error::FlightError;
-use super::obs::OBS_DIM;
 use super::path::PathRecord;
 use super::rng::EnvRng;
 use super::scene::World;
@@ -19,7 +18,8 @@ use super::scene::World;
 /// What one step returns.
 #[derive(Clone, Debug)]
 pub struct Transition {
-    pub obs: [f32; OBS_DIM],
+    /// The observation (layout `env.obs_version`: 22 or 79 entries).
+    pub obs: Vec<f32>,
     pub reward: f64,
     pub terminated: bool,
     pub truncated: bool,
@@ -77,7 +77,7 @@ impl FlightEnv {
 
     /// Starts an episode on a random field with a pair from the curriculum;
     /// `seed` reseeds the generator (same seed, same episode).
-    pub fn reset(&mut self, seed: Option<u64>) -> [f32; OBS_DIM] {
+    pub fn reset(&mut self, seed: Option<u64>) -> Vec<f32> {
         if let Some(s) = seed {
             self.rng = EnvRng::new(s, 0);
         }
@@ -97,7 +97,7 @@ impl FlightEnv {
         field: usize,
         origin: [usize; 3],
         dest: [usize; 3],
-    ) -> Result<[f32; OBS_DIM], FlightError> {
+    ) -> Result<Vec<f32>, FlightError> {
         if field >= self.world.scenes.len() {
             return Err(FlightError::FieldIndex { found: field, n: self.world.scenes.len() });
         }
@@ -105,16 +105,16 @@ impl FlightEnv {
         Ok(self.start(field as u32, OdDraw::explicit(origin, dest)))
     }
 
-    fn start(&mut self, field: u32, draw: OdDraw) -> [f32; OBS_DIM] {
+    fn start(&mut self, field: u32, draw: OdDraw) -> Vec<f32> {
         self.episode = Episode::start(&self.world, field, draw);
         self.running = true;
         self.path = PathRecord::starting_at(draw.origin);
         self.observation()
     }
 
-    pub fn observation(&self) -> [f32; OBS_DIM] {
-        let mut obs = [0f32; OBS_DIM];
-        self.episode.write_obs(&self.world, self.rules.battery_j, &mut obs);
+    pub fn observation(&self) -> Vec<f32> {
+        let mut obs = vec![0f32; self.rules.obs_dim];
+        self.episode.write_obs(&self.world, &self.rules, &mut obs);
         obs
     }
 

@@ -90,6 +90,10 @@ pub(crate) struct Rules {
     pub max_steps: u32,
     pub gusts: bool,
     pub battery_j: f64,
+    /// Layout written by [`Episode::write_obs`].
+    pub obs_version: u32,
+    /// Its length.
+    pub obs_dim: usize,
 }
 
 impl Rules {
@@ -102,6 +106,12 @@ impl Rules {
             max_steps: cfg.max_steps,
             gusts: cfg.gusts,
             battery_j,
+            obs_version: cfg.obs_version,
+            obs_dim: obs::obs_dim(cfg.obs_version).unwrap_or_else(|| {
+                // Configs from files and the bindings are validated first
+                // (FlightConfig::validate); this is a caller's bug.
+                panic!("env.obs_version {} is none of {:?}", cfg.obs_version, obs::OBS_VERSIONS)
+            }),
         }
     }
 
@@ -187,6 +197,8 @@ pub(crate) struct Episode {
     /// Energy of the last three moves, kJ, newest first.
     pub last_e_kj: [f32; 3],
     pub capped_moves: u32,
+    /// Offset of the previous move (0 before the first and after a hover).
+    pub last_move: [i8; 3],
 }
 
 /// Result of one step.
@@ -224,6 +236,7 @@ impl Episode {
             dist_m: dist_m(o.map(|c| c as i32), draw.dest, &grid.spacing),
             last_e_kj: [0.0; 3],
             capped_moves: 0,
+            last_move: [0; 3],
         }
     }
 
@@ -284,6 +297,7 @@ impl Episode {
         self.dist_m = new_dist;
         self.cell = nc;
         self.cell_idx = nidx as u32;
+        self.last_move = d;
         self.last_e_kj = [(cost.energy_j * 1e-3) as f32, self.last_e_kj[0], self.last_e_kj[1]];
         let cause = if nidx as u32 == self.dest_idx {
             reward += rules.success;
@@ -301,15 +315,17 @@ impl Episode {
         StepResult { reward, cause, cost: Some(cost) }
     }
 
-    /// Writes the observation (layout: [`super::obs`]) into `out`.
+    /// Writes the observation of layout `rules.obs_version` ([`super::obs`])
+    /// into `out[..rules.obs_dim]`.
     #[inline]
-    pub fn write_obs(&self, world: &World, battery_j: f64, out: &mut [f32]) {
+    pub fn write_obs(&self, world: &World, rules: &Rules, out: &mut [f32]) {
         let scene = &world.scenes[self.field as usize];
         let g = &scene.grid;
         let rec = &scene.cells[self.cell_idx as usize];
         let dest = self.draw.dest;
         let (o, w) = (rec.obstacle_m, rec.wind);
-        let out: &mut [f32; OBS_DIM] = (&mut out[..OBS_DIM]).try_into().expect("obs slot of OBS_DIM floats");
+        let (v1, rest) = out.split_at_mut(OBS_DIM);
+        let out: &mut [f32; OBS_DIM] = v1.try_into().expect("obs slot of OBS_DIM floats");
         for a in 0..3 {
             out[obs::CELL.start + a] = self.cell[a] as f32;
             out[obs::DEST.start + a] = dest[a] as f32;
@@ -318,7 +334,38 @@ impl Episode {
         }
         out[obs::ENERGY_HISTORY].copy_from_slice(&self.last_e_kj);
         out[obs::OBSTACLE].copy_from_slice(&o);
-        out[obs::ENERGY_REMAINING] = (1.0 - self.energy_j / battery_j).max(0.0) as f32;
+        out[obs::ENERGY_REMAINING] = (1.0 - self.energy_j / rules.battery_j).max(0.0) as f32;
+        if rules.obs_version >= 2 {
+            self.write_obs_v2(world, &mut rest[..obs::OBS_DIM_V2 - OBS_DIM]);
+        }
+    }
+
+    /// Version 2's entries after the first 22: move energies, legality, previous move.
+    fn write_obs_v2(&self, world: &World, out: &mut [f32]) {
+        let field = self.field as usize;
+        let scene = &world.scenes[field];
+        let here = self.cell.map(|c| c as usize);
+        let legal = world.action_mask(field, here);
+        let wind = scene.cells[self.cell_idx as usize].wind;
+        let worst = (world.model.max_move_energy_j() * 1e-3) as f32;
+        let (e0, l0, m0) = (
+            obs::MOVE_ENERGY.start - OBS_DIM,
+            obs::MOVE_LEGAL.start - OBS_DIM,
+            obs::LAST_MOVE.start - OBS_DIM,
+        );
+        for a in 0..ACTION_OFFSETS.len() {
+            let ok = (legal >> a) & 1 == 1;
+            out[l0 + a] = f32::from(u8::from(ok));
+            out[e0 + a] = match (ok, self.target(world, a)) {
+                (true, Some(to)) => {
+                    (world.model.move_cost(a, wind, scene.cells[to].wind).energy_j * 1e-3) as f32
+                }
+                _ => worst,
+            };
+        }
+        for i in 0..3 {
+            out[m0 + i] = f32::from(self.last_move[i]);
+        }
     }
 
     pub fn info(&self, cause: Termination) -> EpisodeInfo {

@@ -1,7 +1,17 @@
-//! THE observation layout (DESIGN.md order, `teevtol.obs_version` 1): 22
-//! raw floats as named ranges, their names and their bounds. Every other
-//! place (the step rule, the ONNX contract, the bindings, the crash
-//! analysis) takes offsets from here.
+//! THE observation layouts as named ranges, their names and their bounds.
+//! Every other place (the step rule, the ONNX contract, the bindings, the
+//! crash analysis) takes offsets from here.
+//!
+//! - Version 1 (DESIGN.md order): 22 raw floats, the wind at the current
+//!   cell only.
+//! - Version 2: version 1 unchanged as its first 22 entries, then per action
+//!   (in [`super::ACTION_OFFSETS`] order, stay included) the energy that
+//!   move would cost in the steady field and whether it is legal, then the
+//!   previous move. Version 1 showed the wind where the aircraft is but not
+//!   where a move goes; the energy-optimal choice depends on both (the
+//!   crash and gap analysis in `assets/policies/README.md`). Because
+//!   version 1 is a prefix, an env writing version 2 serves a version-1
+//!   policy with the first 22 columns of each row.
 
 use std::ops::Range;
 
@@ -23,8 +33,72 @@ pub const ENERGY_REMAINING: usize = 18;
 /// Energy of the last three moves `E_t, E_t−1, E_t−2` (kJ, newest first).
 pub const ENERGY_HISTORY: Range<usize> = 19..22;
 
-/// Observation length.
+/// Observation length of version 1.
 pub const OBS_DIM: usize = ENERGY_HISTORY.end;
+
+/// Version 2: energy (kJ, steady field, [`super::EnergyModel::move_cost`])
+/// of each of the 27 actions from the current cell; an illegal action
+/// (out of the grid, into a solid cell, or forbidden by the airspeed rule)
+/// shows the largest move energy the model can charge, so it never looks cheap.
+pub const MOVE_ENERGY: Range<usize> = 22..49;
+/// Version 2: 1 for each action [`super::World::action_mask`] allows, else 0.
+pub const MOVE_LEGAL: Range<usize> = 49..76;
+/// Version 2: the cell offset (dx, dy, dz in −1..=1) of the previous move;
+/// 0 before the first and after a hover.
+pub const LAST_MOVE: Range<usize> = 76..79;
+
+/// Observation length of version 2.
+pub const OBS_DIM_V2: usize = LAST_MOVE.end;
+
+/// The longest layout (buffers sized for any version).
+pub const OBS_DIM_MAX: usize = OBS_DIM_V2;
+
+/// Every layout version this build writes and reads.
+pub const OBS_VERSIONS: [u32; 2] = [1, 2];
+
+/// Length of layout `version`, or `None` for an unknown version.
+pub const fn obs_dim(version: u32) -> Option<usize> {
+    match version {
+        1 => Some(OBS_DIM),
+        2 => Some(OBS_DIM_V2),
+        _ => None,
+    }
+}
+
+/// The layout version whose length is `width`, or `None`.
+pub const fn version_of_width(width: usize) -> Option<u32> {
+    match width {
+        OBS_DIM => Some(1),
+        OBS_DIM_V2 => Some(2),
+        _ => None,
+    }
+}
+
+/// Version 2's ranges after version 1's, in order.
+pub const OBS_RANGES_V2_EXTRA: [(&str, Range<usize>); 3] =
+    [("move_energy", MOVE_ENERGY), ("move_legal", MOVE_LEGAL), ("last_move", LAST_MOVE)];
+
+/// Every named range of layout `version` in order (version 1's, then for
+/// version 2 [`OBS_RANGES_V2_EXTRA`]).
+pub fn obs_ranges(version: u32) -> Vec<(&'static str, Range<usize>)> {
+    let mut r = OBS_RANGES.to_vec();
+    if version >= 2 {
+        r.extend(OBS_RANGES_V2_EXTRA);
+    }
+    r
+}
+
+/// Entry names of layout `version`: [`OBS_NAMES`], then for version 2
+/// `E_a0..E_a26`, `legal_a0..legal_a26`, `last_dx, last_dy, last_dz`.
+pub fn obs_names(version: u32) -> Vec<String> {
+    let mut v: Vec<String> = OBS_NAMES.iter().map(|s| s.to_string()).collect();
+    if version >= 2 {
+        v.extend(MOVE_ENERGY.map(|i| format!("E_a{}", i - MOVE_ENERGY.start)));
+        v.extend(MOVE_LEGAL.map(|i| format!("legal_a{}", i - MOVE_LEGAL.start)));
+        v.extend(["last_dx", "last_dy", "last_dz"].map(String::from));
+    }
+    v
+}
 
 /// Every named range in order, as the bindings publish them
 /// (`teevtol.OBS_SLICES`); `energy_remaining` is the one-entry range.
@@ -44,7 +118,7 @@ pub const OBS_NAMES: [&str; OBS_DIM] = [
     "py", "pz", "u", "v", "w", "E_rem", "E_t", "E_t-1", "E_t-2",
 ];
 
-/// Version of this layout, written into policy metadata.
+/// Version of the DESIGN.md layout ([`OBS_DIM`] entries), the default.
 pub const OBS_VERSION: u32 = 1;
 
 /// Offset of the obstacle distance along axis `axis` (0 = x, 1 = y, 2 = z)
@@ -89,6 +163,27 @@ pub fn obs_bounds(world: &World) -> ([f32; OBS_DIM], [f32; OBS_DIM]) {
     (lo, hi)
 }
 
+/// [`obs_bounds`] for layout `version`: version 2's move energies lie in
+/// [0, largest move energy] kJ, legal flags in [0, 1], the previous move's
+/// offsets in [−1, 1].
+///
+/// # Panics
+/// On a version not in [`OBS_VERSIONS`] (callers validate it first).
+pub fn obs_bounds_of(world: &World, version: u32) -> (Vec<f32>, Vec<f32>) {
+    let n = obs_dim(version).expect("a known observation version");
+    let (lo1, hi1) = obs_bounds(world);
+    let (mut lo, mut hi) = (lo1.to_vec(), hi1.to_vec());
+    lo.resize(n, 0.0);
+    hi.resize(n, 0.0);
+    if version >= 2 {
+        hi[MOVE_ENERGY].fill((world.model.max_move_energy_j() * 1e-3) as f32);
+        hi[MOVE_LEGAL].fill(1.0);
+        lo[LAST_MOVE].fill(-1.0);
+        hi[LAST_MOVE].fill(1.0);
+    }
+    (lo, hi)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -122,5 +217,28 @@ mod tests {
         assert_eq!(OBS_NAMES[ENERGY_REMAINING], "E_rem");
         assert_eq!(OBS_NAMES[WIND.start], "u");
         assert_eq!(OBS_NAMES[POSITION.start], "px");
+    }
+
+    #[test]
+    fn version_two_extends_version_one_and_tiles_its_length() {
+        let r2 = obs_ranges(2);
+        assert_eq!(r2[..OBS_RANGES.len()], OBS_RANGES[..]);
+        let mut next = 0;
+        for (_, r) in &r2 {
+            assert_eq!(r.start, next);
+            next = r.end;
+        }
+        assert_eq!(next, OBS_DIM_V2);
+        assert_eq!(MOVE_ENERGY.len(), crate::flight::N_ACTIONS);
+        assert_eq!(MOVE_LEGAL.len(), crate::flight::N_ACTIONS);
+        assert_eq!(obs_names(2).len(), OBS_DIM_V2);
+        assert_eq!(obs_names(1), OBS_NAMES.map(String::from).to_vec());
+        assert_eq!(obs_names(2)[MOVE_ENERGY.start], "E_a0");
+        assert_eq!(obs_names(2)[LAST_MOVE.end - 1], "last_dz");
+        for v in OBS_VERSIONS {
+            assert_eq!(version_of_width(obs_dim(v).unwrap()), Some(v));
+        }
+        assert_eq!(obs_dim(3), None);
+        assert_eq!(version_of_width(23), None);
     }
 }

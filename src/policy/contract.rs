@@ -1,6 +1,7 @@
 //! The policy ONNX contract of DESIGN.md, checked against a loaded model.
 //!
-//! Input `obs` float32 [N, 22]; output `logits` float32 [N, 27] with an
+//! Input `obs` float32 [N, 22] (observation layout 1) or [N, 79] (layout
+//! 2, [`crate::flight::obs`]); output `logits` float32 [N, 27] with an
 //! optional `value` float32 [N, 1]. A Stable-Baselines3 export (its documented
 //! recipe wraps `policy(obs, deterministic=True)`, so the first output is the
 //! integer action, [N] or [N, 1]) is accepted in place of `logits`; that
@@ -11,16 +12,20 @@ use std::fmt;
 
 use ort::value::{Outlet, TensorElementType, ValueType};
 
-/// Width of the raw observation: [`crate::flight::obs`] owns the layout.
+/// Width of the raw observation of layout 1: [`crate::flight::obs`] owns the layouts.
 pub const OBS_WIDTH: usize = crate::flight::OBS_DIM;
 /// Number of discrete actions, {−1,0,1}³ ([`crate::flight::N_ACTIONS`]).
 pub const N_ACTIONS: usize = crate::flight::N_ACTIONS;
 /// Observation layout version expected in the metadata (`teevtol.obs_version`).
 pub use crate::flight::OBS_VERSION;
 
-/// `obs` float32 [N, 22], for messages.
+/// `obs` float32 [N, 22] or [N, 79], for messages.
 fn obs_spec() -> String {
-    format!("`obs` float32 [N, {OBS_WIDTH}]")
+    let widths: Vec<String> = crate::flight::OBS_VERSIONS
+        .iter()
+        .map(|&v| format!("[N, {}] (obs_version {v})", crate::flight::obs_dim(v).unwrap_or(0)))
+        .collect();
+    format!("`obs` float32 {}", widths.join(" or "))
 }
 
 /// float32 [N, 27], for messages.
@@ -61,6 +66,10 @@ pub struct Contract {
     pub input_name: String,
     /// Batch size the graph fixes (`None` when dynamic, the contract case).
     pub fixed_batch: Option<usize>,
+    /// Observation width the graph takes (22 or 79) and the layout version
+    /// that width is ([`crate::flight::obs::version_of_width`]).
+    pub obs_width: usize,
+    pub obs_version: u32,
     pub form: OutputForm,
     /// Output names in graph order (to pick the outputs by index).
     pub output_names: Vec<String>,
@@ -151,9 +160,13 @@ pub fn check(inputs: &[Outlet], outputs: &[Outlet]) -> Result<Contract, Violatio
     if in_ty != TensorElementType::Float32 {
         return Err(violation("input dtype", obs_spec(), describe(input)));
     }
-    if in_shape.len() != 2 || in_shape[1] != OBS_WIDTH as i64 {
+    let version = match in_shape.as_slice() {
+        [_, w] if *w > 0 => crate::flight::obs::version_of_width(*w as usize),
+        _ => None,
+    };
+    let Some(obs_version) = version else {
         return Err(violation("input width", obs_spec(), describe(input)));
-    }
+    };
     // Input types first (the outputs usually follow them); the output form
     // then decides which input names are acceptable.
     let form = output_form(outputs)?;
@@ -173,6 +186,8 @@ pub fn check(inputs: &[Outlet], outputs: &[Outlet]) -> Result<Contract, Violatio
     Ok(Contract {
         input_name: input.name().to_string(),
         fixed_batch,
+        obs_width: in_shape[1] as usize,
+        obs_version,
         form,
         output_names: outputs.iter().map(|o| o.name().to_string()).collect(),
     })

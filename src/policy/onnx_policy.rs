@@ -8,7 +8,7 @@ use ort::session::Session;
 use ort::value::{TensorElementType, TensorRef};
 use rand::Rng;
 
-use super::contract::{self, Contract, OutputForm, N_ACTIONS, OBS_WIDTH};
+use super::contract::{self, Contract, OutputForm, N_ACTIONS};
 use super::error::PolicyError;
 use super::runtime;
 
@@ -118,12 +118,17 @@ impl OnnxPolicy {
             },
             Err(_) => PolicyMeta::default(),
         };
+        // The metadata, where present, must name the layout the input's
+        // width is; a model without it (a bare SB3 export) is read by width.
         if let Some(v) = &meta.obs_version {
-            if *v != contract::OBS_VERSION.to_string() {
+            if *v != contract.obs_version.to_string() {
                 return Err(PolicyError::Contract {
                     path: path.to_path_buf(),
                     what: "metadata teevtol.obs_version".into(),
-                    expected: contract::OBS_VERSION.to_string(),
+                    expected: format!(
+                        "{} (the layout of its input width {})",
+                        contract.obs_version, contract.obs_width
+                    ),
                     found: v.clone(),
                 });
             }
@@ -133,6 +138,16 @@ impl OnnxPolicy {
 
     pub fn path(&self) -> &Path {
         &self.path
+    }
+
+    /// Observation width the model takes (22: layout 1, 79: layout 2).
+    pub fn obs_width(&self) -> usize {
+        self.contract.obs_width
+    }
+
+    /// Observation layout version the model takes.
+    pub fn obs_version(&self) -> u32 {
+        self.contract.obs_version
     }
 
     pub fn contract(&self) -> &Contract {
@@ -156,17 +171,19 @@ impl OnnxPolicy {
         }
     }
 
-    /// Runs the model on `obs`, row-major [N, 22].
+    /// Runs the model on `obs`, row-major [N, width] with the width of its
+    /// observation layout ([`OnnxPolicy::obs_width`]: 22 or 79).
     ///
     /// # Errors
-    /// [`PolicyError::ObsWidth`] if `obs.len()` is not a multiple of 22,
+    /// [`PolicyError::ObsWidth`] if `obs.len()` is not a multiple of the width,
     /// [`PolicyError::Inference`] / [`PolicyError::BadOutput`] from the run.
     pub fn infer(&mut self, obs: &[f32]) -> Result<Inference, PolicyError> {
-        if !obs.len().is_multiple_of(OBS_WIDTH) {
-            return Err(PolicyError::ObsWidth { expected: OBS_WIDTH, found: obs.len() % OBS_WIDTH });
+        let width = self.contract.obs_width;
+        if !obs.len().is_multiple_of(width) {
+            return Err(PolicyError::ObsWidth { expected: width, found: obs.len() % width });
         }
-        let n = obs.len() / OBS_WIDTH;
-        let view = ArrayView2::from_shape((n, OBS_WIDTH), obs)
+        let n = obs.len() / width;
+        let view = ArrayView2::from_shape((n, width), obs)
             .map_err(|e| PolicyError::Inference { path: self.path.clone(), message: e.to_string() })?;
         let chunk = self.contract.fixed_batch.unwrap_or(n.max(1));
         let mut out = Inference {
@@ -183,7 +200,7 @@ impl OnnxPolicy {
             } else {
                 // A graph with a fixed batch gets its last chunk zero-padded;
                 // the padding rows' outputs are dropped.
-                let mut padded = ndarray::Array2::<f32>::zeros((chunk, OBS_WIDTH));
+                let mut padded = ndarray::Array2::<f32>::zeros((chunk, width));
                 padded.slice_mut(ndarray::s![..rows.nrows(), ..]).assign(&rows);
                 self.run_chunk(padded.view(), rows.nrows(), &mut out)?;
             }

@@ -8,7 +8,7 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
 use crate::flight::{
-    BatchEnv, EnvConfig, EvalEpisode, PathRecord, Termination, World, N_ACTIONS, OBS_DIM, STAY_ACTION,
+    BatchEnv, EnvConfig, EvalEpisode, PathRecord, Termination, World, N_ACTIONS, STAY_ACTION,
 };
 
 use super::error::PolicyError;
@@ -36,7 +36,8 @@ pub struct Outcome {
     /// The action of the step that ended the episode (for a failure: the
     /// move that crashed or left the grid).
     pub last_action: usize,
-    /// The observation the policy saw before that action.
+    /// The observation before that action, in the rollout's layout (the
+    /// newest any of its policies takes; a layout-1 policy saw its first 22).
     pub last_obs: Vec<f32>,
     /// Whether the action mask was applied (asked for and the policy has
     /// logits; an SB3 action output cannot be masked).
@@ -87,9 +88,16 @@ pub fn rollout(
         )));
     }
     let episodes: Vec<EvalEpisode> = cases.iter().map(|c| c.episode).collect();
-    let mut env = BatchEnv::evaluation(world, config, &episodes)?;
+    // One env for every policy, writing the newest layout any of them takes:
+    // older layouts are its prefixes, so each policy gets its own width of
+    // every row.
+    let mut config = config.clone();
+    config.obs_version = policies.iter().map(OnnxPolicy::obs_version).max().unwrap_or(config.obs_version);
+    let mut env = BatchEnv::evaluation(world, &config, &episodes)?;
+    let od = env.obs_dim();
+    let widths: Vec<usize> = policies.iter().map(OnnxPolicy::obs_width).collect();
     let n = cases.len();
-    let mut obs = vec![0.0f32; n * OBS_DIM];
+    let mut obs = vec![0.0f32; n * od];
     env.reset(Some(options.seed), &mut obs)?;
     let mut reward = vec![0.0f32; n];
     let mut terminated = vec![false; n];
@@ -105,7 +113,7 @@ pub fn rollout(
     let mut all_masks = vec![0u8; if options.mask { n * N_ACTIONS } else { 0 }];
     let mut batch_masks: Vec<Vec<u8>> = vec![Vec::new(); n_pol];
     let masked: Vec<bool> = policies.iter().map(|p| options.mask && p.maskable()).collect();
-    let mut last_obs = vec![0.0f32; n * OBS_DIM];
+    let mut last_obs = vec![0.0f32; n * od];
     let mut step = 0u32;
     while !env.all_finished() {
         if options.mask {
@@ -118,7 +126,7 @@ pub fn rollout(
             batch.clear();
             bm.clear();
             for &i in active.iter() {
-                batch.extend_from_slice(&obs[i * OBS_DIM..(i + 1) * OBS_DIM]);
+                batch.extend_from_slice(&obs[i * od..i * od + widths[p]]);
                 if masked[p] {
                     bm.extend_from_slice(&all_masks[i * N_ACTIONS..(i + 1) * N_ACTIONS]);
                 }
@@ -144,7 +152,7 @@ pub fn rollout(
         }
         let n_active = (0..n).filter(|&i| !env.is_finished(i)).count();
         for i in (0..n).filter(|&i| !env.is_finished(i)) {
-            last_obs[i * OBS_DIM..(i + 1) * OBS_DIM].copy_from_slice(&obs[i * OBS_DIM..(i + 1) * OBS_DIM]);
+            last_obs[i * od..(i + 1) * od].copy_from_slice(&obs[i * od..(i + 1) * od]);
         }
         // A finished env ignores its action, so `actions[i]` keeps the one
         // that ended episode i.
@@ -164,7 +172,7 @@ pub fn rollout(
                 steps: info.steps,
                 capped_moves: info.capped_moves,
                 last_action: actions[i] as usize,
-                last_obs: last_obs[i * OBS_DIM..(i + 1) * OBS_DIM].to_vec(),
+                last_obs: last_obs[i * od..(i + 1) * od].to_vec(),
                 masked: masked[cases[i].policy],
             }
         })

@@ -13,9 +13,9 @@ use pyo3::types::{PyDict, PyList, PySlice, PyTuple};
 use teevtol::city::OdPair;
 use teevtol::flight::synthetic::{synthetic_world, SyntheticSpec};
 use teevtol::flight::{
-    obs, obs_bounds, Autoreset, BatchEnv, EpisodeInfo, EvalEpisode, FlightConfig, FlightEnv, PathRecord,
-    Strategy, Termination, World, ACTION_OFFSETS, N_ACTIONS, OBS_DIM, OBS_NAMES, OBS_VERSION, STAGE_NAMES,
-    STAY_ACTION,
+    obs, obs_bounds, obs_bounds_of, Autoreset, BatchEnv, EpisodeInfo, EvalEpisode, FlightConfig, FlightEnv,
+    PathRecord, Strategy, Termination, World, ACTION_OFFSETS, N_ACTIONS, OBS_DIM, OBS_DIM_V2, OBS_NAMES,
+    OBS_VERSION, OBS_VERSIONS, STAGE_NAMES, STAY_ACTION,
 };
 
 mod assets;
@@ -277,6 +277,19 @@ impl PyWorld {
         PyArray1::from_slice(py, &obs_bounds(&self.world).1)
     }
 
+    /// `(low, high)` of observation layout `version` (`flight::obs::obs_bounds_of`).
+    #[pyo3(signature = (version=1))]
+    #[allow(clippy::type_complexity)]
+    fn obs_bounds<'py>(
+        &self,
+        py: Python<'py>,
+        version: u32,
+    ) -> PyResult<(Bound<'py, PyArray1<f32>>, Bound<'py, PyArray1<f32>>)> {
+        check_obs_version(version)?;
+        let (lo, hi) = obs_bounds_of(&self.world, version);
+        Ok((PyArray1::from_vec(py, lo), PyArray1::from_vec(py, hi)))
+    }
+
     /// THE Rust move cost of `action` from `cell` on `field` (None when the
     /// move leaves the grid or enters a solid cell).
     fn move_cost<'py>(
@@ -340,6 +353,13 @@ fn config_of(
         cfg.energy = world.config.energy.clone();
         Ok(cfg)
     }
+}
+
+fn check_obs_version(version: u32) -> PyResult<()> {
+    if obs::obs_dim(version).is_none() {
+        return Err(value_err(format!("observation version {version}: expected one of {OBS_VERSIONS:?}")));
+    }
+    Ok(())
 }
 
 fn cell3(c: (usize, usize, usize)) -> [usize; 3] {
@@ -434,6 +454,17 @@ impl PyFlightEnv {
         path_dict(py, self.env.path())
     }
 
+    /// Observation length of this env's layout (`env.obs_version`: 22 or 79).
+    #[getter]
+    fn obs_dim(&self) -> usize {
+        obs::obs_dim(self.env.config().obs_version).unwrap_or(OBS_DIM)
+    }
+
+    #[getter]
+    fn obs_version(&self) -> u32 {
+        self.env.config().obs_version
+    }
+
     /// Legal actions from the current cell, bool [27] (sb3-contrib's MaskablePPO name).
     fn action_masks<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<bool>> {
         let m = self.env.action_mask();
@@ -451,9 +482,9 @@ struct StepArrays {
 }
 
 impl StepArrays {
-    fn new(py: Python<'_>, n: usize) -> Self {
+    fn new(py: Python<'_>, n: usize, obs_dim: usize) -> Self {
         StepArrays {
-            obs: PyArray2::zeros(py, [n, OBS_DIM], false).unbind(),
+            obs: PyArray2::zeros(py, [n, obs_dim], false).unbind(),
             reward: PyArray1::zeros(py, n, false).unbind(),
             terminated: PyArray1::zeros(py, n, false).unbind(),
             truncated: PyArray1::zeros(py, n, false).unbind(),
@@ -546,11 +577,12 @@ pub struct PyBatchEnv {
 impl PyBatchEnv {
     fn wrap(py: Python<'_>, env: BatchEnv) -> PyResult<Self> {
         let n = env.num_envs();
-        let sets = (0..if env.is_evaluation() { 1 } else { 2 }).map(|_| StepArrays::new(py, n)).collect();
+        let od = env.obs_dim();
+        let sets = (0..if env.is_evaluation() { 1 } else { 2 }).map(|_| StepArrays::new(py, n, od)).collect();
         let me = PyBatchEnv {
             sets,
             current: 0,
-            final_obs: PyArray2::zeros(py, [n, OBS_DIM], false).unbind(),
+            final_obs: PyArray2::zeros(py, [n, od], false).unbind(),
             done: PyArray1::zeros(py, n, false).unbind(),
             episode: EpisodeArrays::new(py, n)?,
             ended: Vec::with_capacity(n),
@@ -578,8 +610,9 @@ impl PyBatchEnv {
         let mut fo = self.final_obs.bind(py).readwrite();
         let fo = fo.as_slice_mut()?;
         let src = self.env.final_obs();
+        let od = self.env.obs_dim();
         for &i in &self.ended {
-            let row = i * OBS_DIM..(i + 1) * OBS_DIM;
+            let row = i * od..(i + 1) * od;
             fo[row.clone()].copy_from_slice(&src[row]);
         }
         self.episode.fill(py, &self.env, &self.ended)
@@ -628,6 +661,17 @@ impl PyBatchEnv {
     #[getter]
     fn num_envs(&self) -> usize {
         self.env.num_envs()
+    }
+
+    /// Observation length of this env's layout (`env.obs_version`: 22 or 79).
+    #[getter]
+    fn obs_dim(&self) -> usize {
+        self.env.obs_dim()
+    }
+
+    #[getter]
+    fn obs_version(&self) -> u32 {
+        self.env.config().obs_version
     }
 
     #[getter]
@@ -869,14 +913,26 @@ fn default_config_json() -> PyResult<String> {
 fn _teevtol(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
     m.add("OBS_DIM", OBS_DIM)?;
+    m.add("OBS_DIM_V2", OBS_DIM_V2)?;
     m.add("N_ACTIONS", N_ACTIONS)?;
     m.add("OBS_VERSION", OBS_VERSION)?;
+    m.add("OBS_VERSIONS", OBS_VERSIONS.to_vec())?;
+    let dims = PyDict::new(py);
+    let names = PyDict::new(py);
+    for v in OBS_VERSIONS {
+        dims.set_item(v, obs::obs_dim(v))?;
+        names.set_item(v, obs::obs_names(v))?;
+    }
+    // OBS_DIMS[v], OBS_NAMES_OF[v]: each layout's length and entry names.
+    m.add("OBS_DIMS", dims)?;
+    m.add("OBS_NAMES_OF", names)?;
     m.add("STAY_ACTION", STAY_ACTION)?;
     m.add("OBS_NAMES", OBS_NAMES.to_vec())?;
-    // The layout's named ranges (flight::obs::OBS_RANGES) as Python slices:
-    // Python reads columns through these, never by number.
+    // The layouts' named ranges (flight::obs::obs_ranges of the newest
+    // version: older ones are its prefixes) as Python slices: Python reads
+    // columns through these, never by number.
     let slices = PyDict::new(py);
-    for (name, r) in obs::OBS_RANGES {
+    for (name, r) in obs::obs_ranges(OBS_VERSIONS[OBS_VERSIONS.len() - 1]) {
         slices.set_item(name, PySlice::new(py, r.start as isize, r.end as isize, 1))?;
     }
     m.add("OBS_SLICES", slices)?;

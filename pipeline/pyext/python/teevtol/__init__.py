@@ -14,9 +14,13 @@ from ._teevtol import (
     ACTION_OFFSETS,
     N_ACTIONS,
     OBS_DIM,
+    OBS_DIM_V2,
+    OBS_DIMS,
     OBS_NAMES,
+    OBS_NAMES_OF,
     OBS_SLICES,
     OBS_VERSION,
+    OBS_VERSIONS,
     PAPER_FIELDS,
     STAGE_NAMES,
     STAY_ACTION,
@@ -37,8 +41,14 @@ from .worlds import assets_dir, load_config, load_world
 
 OBS_NAMES = tuple(OBS_NAMES)
 # The observation's named ranges (flight::obs): cell, dest, obstacle, position,
-# wind, energy_remaining, energy_history -> slice. Read columns through these.
+# wind, energy_remaining, energy_history (layout 1, 22 entries), then layout
+# 2's move_energy, move_legal, last_move (79 entries) -> slice. Layout 1 is
+# layout 2's prefix. Read columns through these.
 OBS_SLICES = _MappingProxyType(dict(OBS_SLICES))
+OBS_VERSIONS = tuple(OBS_VERSIONS)
+# Length and entry names of each layout version.
+OBS_DIMS = _MappingProxyType(dict(OBS_DIMS))
+OBS_NAMES_OF = _MappingProxyType({v: tuple(n) for v, n in OBS_NAMES_OF.items()})
 STRATEGIES = tuple(STRATEGIES)
 STAGE_NAMES = tuple(STAGE_NAMES)
 TERMINATION_NAMES = tuple(TERMINATION_NAMES)
@@ -62,9 +72,13 @@ __all__ = [
     "ACTION_OFFSETS",
     "N_ACTIONS",
     "OBS_DIM",
+    "OBS_DIM_V2",
+    "OBS_DIMS",
     "OBS_NAMES",
+    "OBS_NAMES_OF",
     "OBS_SLICES",
     "OBS_VERSION",
+    "OBS_VERSIONS",
     "PAPER_FIELDS",
     "STAGE_NAMES",
     "STAY_ACTION",

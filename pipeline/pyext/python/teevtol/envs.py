@@ -23,8 +23,10 @@ INFO_KEY = "flight"
 _MODES = {AutoresetMode.SAME_STEP: "same_step", AutoresetMode.NEXT_STEP: "next_step"}
 
 
-def _spaces(world):
-    obs = gym.spaces.Box(world.obs_low, world.obs_high, shape=(_teevtol.OBS_DIM,), dtype=np.float32)
+def _spaces(world, obs_version=_teevtol.OBS_VERSION):
+    """Observation and action spaces of layout ``obs_version`` (the env's ``env.obs_version``)."""
+    low, high = world.obs_bounds(obs_version)
+    obs = gym.spaces.Box(low, high, shape=(_teevtol.OBS_DIMS[obs_version],), dtype=np.float32)
     return obs, gym.spaces.Discrete(_teevtol.N_ACTIONS)
 
 
@@ -73,7 +75,7 @@ class UrbanWindEnv(_CurriculumView, gym.Env):
         self.world = _world(world, wind, od, config)
         self.strategy = strategy
         self._env = _teevtol.FlightEnv(self.world, seed=seed, strategy=strategy, config=config)
-        self.observation_space, self.action_space = _spaces(self.world)
+        self.observation_space, self.action_space = _spaces(self.world, self._env.obs_version)
 
     def reset(self, *, seed=None, options=None):
         super().reset(seed=seed)
@@ -134,7 +136,7 @@ class UrbanWindVectorEnv(_CurriculumView, VectorEnv):
         self._same_step = autoreset_mode == AutoresetMode.SAME_STEP
         self.num_envs = self._env.num_envs
         self.render_mode = None
-        self.single_observation_space, self.single_action_space = _spaces(self.world)
+        self.single_observation_space, self.single_action_space = _spaces(self.world, self._env.obs_version)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         # The Rust env's reused arrays, fetched once.
