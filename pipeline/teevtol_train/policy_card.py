@@ -192,7 +192,7 @@ def recipe_and_check(pol: Path) -> list[str]:
         "above the energy optimum, whose near-ground meanders it does not copy) flown over fresh random pairs on every training "
         "field, then DAgger over the same pairs, then masked PPO with the cloning term on OD pools of fresh "
         "random pairs over the whole flight band (never a population pair nor OD1-3); (3) `dest - cell`, its "
-        "length and direction computed in the first layer inside the ONNX graph (the input stays obs v1); "
+        "length and direction computed in the first layer inside the ONNX graph; "
         "(4) training fields: all four directions at 4, 8 and 12 m/s (`teevtol.train_fields` in the ONNX "
         "metadata); 16 and 20 m/s are held out, D030-S14 and D225-S18 are unseen directions. Tried and not "
         "adopted (2026-12-20): wind-speed randomisation (`train_shipped --wind-scales 1 1.6`: every training "
@@ -219,7 +219,21 @@ def recipe_and_check(pol: Path) -> list[str]:
         "agreement 76 % instead of 73 %, population masked 99.8 / 97.1 / 99.3 % with gaps 10.3 / 43.2 / 39.2 % "
         "(against 99.8 / 97.9 / 99.3 % and 12.0 / 45.3 / 37.2 %): capacity is not what limits `energy`; the "
         "observation is (obs v1 shows the wind of the current cell only, so the energy of the next move "
-        "is not in it).",
+        "is not in it). Adopted (2026-12-20, later): observation layout 2 for `energy` and `all` (`flight::obs`, "
+        "79 entries: layout 1, then each action's energy in the steady field and its legality, then the previous "
+        "move; the first layer adds each move's progress towards the destination and its energy above the "
+        "cheapest legal move) together with wind-speed randomisation (every training field also at 1.6 times its "
+        "wind; train_shipped's OBS_VERSIONS and WIND_SCALES; `time` keeps layout 1). Population, masked, "
+        "`energy`: success 99.97 / 99.33 / 99.17 % (trained / held-out / unseen), mean energy gaps 8.6 / 22.9 / "
+        "27.1 %, unmasked 52.5 / 27.5 / 34.3 %, against 99.9 / 99.0 / 99.2 %, 9.9 / 33.9 / 31.5 % and 46.6 / "
+        "24.7 / 26.2 % with layout 1 and no scaling; `all`: success 99.97 / 99.88 / 99.5 %, own gaps 5.9 / 18.4 / "
+        "20.0 % against 7.5 / 23.2 / 22.8 %, front gaps (30-pair sample) 6.1 / 17.1 / 28.2 % against 7.5 / 29.4 / "
+        "25.5 %. Layout 2 without the scaled copies (`energy`) gave 99.97 / 95.6 / 94.8 % and gaps 8.6 / 43.0 / "
+        "31.3 %: better on the trained and 16 m/s fields, much worse on the 20 m/s ones (mean gap 52-90 %, 86 "
+        "flights out of battery), whose move energies lie outside everything it had seen; the 1.6x copies "
+        "cover them. Cloning agreement after the first round: 85 % (layout 2) against 82 % (layout 1). The gaps "
+        "still grow with the wind speed on trained fields too (`energy` 4 % at 4 m/s, 13 % at 12 m/s): a "
+        "policy that sees one move ahead cannot see where the weak-wind corridors of a strong-wind field are.",
         "",
         "## Quick held-out check (`teevtol_train.check`, greedy, onnxruntime through the Rust env)",
         "",
