@@ -186,8 +186,15 @@ pub const U_RELAXATION: f64 = 0.9;
 /// the gate (openfoam_cases/README.md).
 pub const U_RELAXATION_ABL: f64 = 0.7;
 
-/// fvSolution with U relaxed by `u_relax` (k and ε stay at 0.5).
+/// fvSolution with U relaxed by `u_relax` (k and ε stay at 0.5). At
+/// [`U_RELAXATION`] the text is byte for byte what the shipped assets were
+/// solved from (their `inputs_sha256` covers it).
 pub fn fv_solution_relaxed(u_relax: f64) -> String {
+    let abl_note = if u_relax == U_RELAXATION {
+        ""
+    } else {
+        "// U relaxed harder here: the ABL inflow's city case locked Uz into a 2-cycle at 0.9.\n"
+    };
     header("dictionary", "system", "fvSolution")
         + "solvers\n{\n    p\n    {\n        solver          GAMG;\n        smoother        GaussSeidel;\n        \
 tolerance       1e-7;\n        relTol          0.1;\n    }\n    \"(U|k|epsilon)\"\n    {\n        \
@@ -196,7 +203,9 @@ relTol          0.1;\n    }\n}\n\n\
 SIMPLE\n{\n    nNonOrthogonalCorrectors 0;\n    consistent      yes;\n    \
 // Criterion 1 of the gate: every scaled initial residual below 1e-5.\n    \
 residualControl\n    {\n        p               1e-5;\n        U               1e-5;\n        \"(k|epsilon)\"   1e-5;\n    }\n}\n\n\
-// SIMPLEC (consistent) tolerates light relaxation of U: 0.9 reached residuals\n// < 1e-5 in 183 iterations on the tiny case where 0.7 had not after 500 (the ABL\n// inflow needs 0.7 on the city). k and epsilon at 0.9 ran away on the Helsinki\n// mesh (D090-S04, iteration ~40); 0.5 holds.\nrelaxationFactors\n{\n    equations\n    {\n        U               "
+// SIMPLEC (consistent) tolerates light relaxation of U: 0.9 reached residuals\n// < 1e-5 in 183 iterations on the tiny case where 0.7 had not after 500. k and\n// epsilon at 0.9 ran away on the Helsinki mesh (D090-S04, iteration ~40); 0.5 holds.\n"
+        + abl_note
+        + "relaxationFactors\n{\n    equations\n    {\n        U               "
         + &fmt_num(u_relax)
         + ";\n        \"(k|epsilon)\"   0.5;\n    }\n}\n"
 }
