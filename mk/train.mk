@@ -10,7 +10,8 @@
 # run of TRAIN_BUDGET_S wall seconds in all (Dijkstra-expert warm start on fresh pairs over the 12 training
 # fields (180 destinations of one pair each per field for time, 30 of six for the others; energy's expert the
 # weighted-sum optimum at w = 1e-3, all's at 5e-4), DAgger (1 round for
-# energy, 5 for time and all), then masked PPO with the cloning term), then the
+# energy, 5 for time and all), then masked PPO with the cloning term; energy and all on observation
+# layout 2 and every field also at 1.6x its wind, time on layout 1), then the
 # quick held-out check of each shipped policy (teevtol_train.check, CHECK_PAIRS fresh pairs per class) -> assets/policies/<strategy>/check.json.
 # TRAIN_RECIPE=paper runs the previous recipe (780 s PPO per strategy on Table I's six fields).
 TRAIN_BUDGET_S ?= 840
