@@ -231,7 +231,9 @@ def recipe_and_check(pol: Path) -> list[str]:
         "25.5 %. Layout 2 without the scaled copies (`energy`) gave 99.97 / 95.6 / 94.8 % and gaps 8.6 / 43.0 / "
         "31.3 %: better on the trained and 16 m/s fields, much worse on the 20 m/s ones (mean gap 52-90 %, 86 "
         "flights out of battery), whose move energies lie outside everything it had seen; the 1.6x copies "
-        "cover them. Cloning agreement after the first round: 85 % (layout 2) against 82 % (layout 1). The gaps "
+        "cover them. Three scales (1, 1.4, 1.8, covering 20 m/s) instead of two: 99.97 / 99.46 / 99.0 % and gaps "
+        "8.5 / 22.7 / 28.6 % against 99.97 / 99.33 / 99.17 % and 8.6 / 22.9 / 27.1 %: no clear difference, two "
+        "kept. Cloning agreement after the first round: 85 % (layout 2) against 82 % (layout 1). The gaps "
         "still grow with the wind speed on trained fields too (`energy` 4 % at 4 m/s, 13 % at 12 m/s): a "
         "policy that sees one move ahead cannot see where the weak-wind corridors of a strong-wind field are.",
         "",
