@@ -2,7 +2,9 @@
 //! (`BatchEnv`, 1 and 2 threads, several batch sizes) on a seeded synthetic
 //! city of the shipped grid's size. The reference figures (Gymnasium's
 //! SyncVectorEnv over the single env, and the vector env through Python) are
-//! printed by pipeline/bench/bench_env.py in the same make target.
+//! printed by pipeline/bench/bench_env.py in the same make target. Last, the
+//! batch in observation layout 2 (each move's energy: 26 move costs per step)
+//! against layout 1 at the same size and threads.
 
 use std::time::Instant;
 
@@ -51,31 +53,42 @@ fn main() {
         steps as f64 / episodes.max(1) as f64
     );
 
-    for threads in [1, 2] {
+    let batched = |cfg: &EnvConfig, n: usize, threads: usize, table: &[Vec<u8>]| -> (f64, f64, f64) {
+        let rounds = (40_000_000 / n).max(50);
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("thread pool");
+        pool.install(|| {
+            let mut env = BatchEnv::new(world.clone(), cfg, n, 7).expect("batch env");
+            let mut buf = StepBuffers::for_env(&env);
+            for r in 0..20 {
+                env.step(&table[r % 64], &mut buf).expect("step");
+            }
+            let (t0, c0) = (Instant::now(), cpu_s());
+            let mut done = 0usize;
+            for r in 0..rounds {
+                done += env.step(&table[r % 64], &mut buf).expect("step");
+            }
+            let (dt, dc) = (t0.elapsed().as_secs_f64(), cpu_s() - c0);
+            let total = (rounds * n) as f64;
+            (total / dt / 1e6, total / dc.max(1e-9) / 1e6, total / done.max(1) as f64)
+        })
+    };
+    for threads in [1, 2] {
         for n in [1024, 4096, 16384] {
-            let rounds = (40_000_000 / n).max(50);
             let table: Vec<Vec<u8>> = (0..64).map(|_| actions(n)).collect();
-            pool.install(|| {
-                let mut env = BatchEnv::new(world.clone(), &cfg, n, 7).expect("batch env");
-                let mut buf = StepBuffers::new(n);
-                for r in 0..20 {
-                    env.step(&table[r % 64], &mut buf).expect("step");
-                }
-                let (t0, c0) = (Instant::now(), cpu_s());
-                let mut done = 0usize;
-                for r in 0..rounds {
-                    done += env.step(&table[r % 64], &mut buf).expect("step");
-                }
-                let (dt, dc) = (t0.elapsed().as_secs_f64(), cpu_s() - c0);
-                let total = (rounds * n) as f64;
-                println!(
-                    "env batched  BatchEnv n={n:<6} threads={threads}  {:>7.2} M steps/s wall, {:>7.2} M steps per CPU-s  ({:.1} steps/episode)",
-                    total / dt / 1e6,
-                    total / dc.max(1e-9) / 1e6,
-                    total / done.max(1) as f64
-                );
-            });
+            let (wall, cpu, per_ep) = batched(&cfg, n, threads, &table);
+            println!(
+                "env batched  BatchEnv n={n:<6} threads={threads}  {wall:>7.2} M steps/s wall, {cpu:>7.2} M steps per CPU-s  ({per_ep:.1} steps/episode)"
+            );
         }
+    }
+    let cfg2 = EnvConfig { obs_version: 2, ..EnvConfig::default() };
+    let table: Vec<Vec<u8>> = (0..64).map(|_| actions(4096)).collect();
+    for threads in [1, 2] {
+        let (w1, ..) = batched(&cfg, 4096, threads, &table);
+        let (w2, c2, _) = batched(&cfg2, 4096, threads, &table);
+        println!(
+            "env batched  layout 2 n=4096   threads={threads}  {w2:>7.2} M steps/s wall, {c2:>7.2} M steps per CPU-s  ({:.2}x layout 1's {w1:.2} M, same run)",
+            w2 / w1
+        );
     }
 }
