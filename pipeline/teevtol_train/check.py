@@ -69,11 +69,11 @@ def main(argv: list[str] | None = None) -> dict:
     train_fields = set(filter(None, meta.get("teevtol.train_fields", meta.get("teevtol.wind_fields", "")).split(",")))
     session = ort.InferenceSession(a.policy, providers=["CPUExecutionProvider"])
     # The env writes the layout the policy's input takes (its width, as `teevtol eval` reads it).
-    width = session.get_inputs()[0].shape[1]
-    versions = {d: v for v, d in teevtol.OBS_DIMS.items()}
-    if width not in versions:
-        raise SystemExit(f"{a.policy}: input width {width}, expected one of {sorted(versions)}")
-    world = teevtol.World.from_assets(list(a.winds), od=a.od, config={"env": {"obs_version": versions[width]}})
+    try:
+        version = teevtol.obs_version_of_width(session.get_inputs()[0].shape[1])
+    except ValueError as e:
+        raise SystemExit(f"{a.policy}: {e}") from e
+    world = teevtol.World.from_assets(list(a.winds), od=a.od, config={"env": {"obs_version": version}})
     pairs = fresh_pairs(a.od, world, a.pairs_per_class, 10_000 + a.seed)
     cases = [(f, tuple(p["origin"]), tuple(p["dest"])) for f in range(world.n_fields)
              for cls in ("near", "mid", "far") for p in pairs[cls]]

@@ -28,9 +28,7 @@ def export_agent(agent: Agent, path: str | Path, metadata: dict[str, str], obs_d
     is the agent's (``obs_dim`` overrides it) and ``teevtol.obs_version`` the layout of that width."""
     path = Path(path)
     obs_dim = int(obs_dim if obs_dim is not None else getattr(agent, "obs_dim", teevtol.OBS_DIM))
-    versions = {d: v for v, d in teevtol.OBS_DIMS.items()}
-    if obs_dim not in versions:
-        raise ValueError(f"observation width {obs_dim}: expected one of {sorted(versions)}")
+    version = teevtol.obs_version_of_width(obs_dim)
     agent.eval()
     module = ExportedPolicy(agent).eval()
     # torch's current (dynamo, torch.export-based) exporter; the batch dimension
@@ -47,7 +45,7 @@ def export_agent(agent: Agent, path: str | Path, metadata: dict[str, str], obs_d
         verbose=False,
     )
     model = program.model_proto
-    meta = {"teevtol.obs_version": str(versions[obs_dim]), **metadata}
+    meta = {"teevtol.obs_version": str(version), **metadata}
     return write_policy_model(model, path, meta)
 
 

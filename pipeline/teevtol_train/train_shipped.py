@@ -136,15 +136,17 @@ WIND_SCALES = {"energy": [1.0, 1.6], "time": [], "all": [1.0, 1.6]}
 
 
 def wind_scales_of(a, strategy: str) -> list[float]:
-    """``--<strategy>-wind-scales``, else ``--wind-scales``, else the strategy's shipped factors."""
-    v = own_or_shared(a, strategy, "wind_scales")
-    return list(WIND_SCALES[strategy] if v is None else v)
+    return list(own_shared_or_shipped(a, strategy, "wind_scales", WIND_SCALES))
 
 
 def obs_version_of(a, strategy: str) -> int:
-    """``--<strategy>-obs-version``, else ``--obs-version``, else the strategy's shipped layout."""
-    v = own_or_shared(a, strategy, "obs_version")
-    return OBS_VERSIONS[strategy] if v is None else v
+    return own_shared_or_shipped(a, strategy, "obs_version", OBS_VERSIONS)
+
+
+def own_shared_or_shipped(a, strategy: str, name: str, shipped: dict):
+    """``--<strategy>-<name>``, else ``--<name>``, else the strategy's entry of ``shipped``."""
+    v = own_or_shared(a, strategy, name)
+    return shipped[strategy] if v is None else v
 
 
 def own_or_shared(a, strategy: str, name: str) -> int:

@@ -166,7 +166,7 @@ impl BatchEnv {
 
     fn empty(world: Arc<World>, config: &EnvConfig, n: usize, seed: u64, evaluation: bool) -> Self {
         let rules = Rules::new(config, world.model.config().battery_j);
-        let obs_dim = rules.obs_dim;
+        let obs_dim = rules.obs_dim();
         let c = [0usize; 3];
         let proto = Episode::start(&world, 0, OdDraw::explicit(c, c));
         let slots = (0..n)
@@ -201,7 +201,7 @@ impl BatchEnv {
 
     /// Observation length of this env's layout (`env.obs_version`).
     pub fn obs_dim(&self) -> usize {
-        self.rules.obs_dim
+        self.rules.obs_dim()
     }
 
     pub fn world(&self) -> &Arc<World> {
@@ -237,7 +237,7 @@ impl BatchEnv {
     /// # Errors
     /// `obs` of the wrong length.
     pub fn reset(&mut self, seed: Option<u64>, obs: &mut [f32]) -> Result<(), FlightError> {
-        let od = self.rules.obs_dim;
+        let od = self.rules.obs_dim();
         check_len("obs", obs.len(), self.slots.len() * od)?;
         if let Some(s) = seed {
             self.seed = s;
@@ -294,7 +294,7 @@ impl BatchEnv {
         if actions.len() != n {
             return Err(FlightError::ActionCount { found: actions.len(), expected: n });
         }
-        let od = self.rules.obs_dim;
+        let od = self.rules.obs_dim();
         check_len("obs", obs.len(), n * od)?;
         check_len("reward", reward.len(), n)?;
         check_len("terminated", terminated.len(), n)?;

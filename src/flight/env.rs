@@ -75,6 +75,11 @@ impl FlightEnv {
         &self.config
     }
 
+    /// Observation length of this env's layout (`env.obs_version`).
+    pub fn obs_dim(&self) -> usize {
+        self.rules.obs_dim()
+    }
+
     /// Starts an episode on a random field with a pair from the curriculum;
     /// `seed` reseeds the generator (same seed, same episode).
     pub fn reset(&mut self, seed: Option<u64>) -> Vec<f32> {
@@ -113,7 +118,7 @@ impl FlightEnv {
     }
 
     pub fn observation(&self) -> Vec<f32> {
-        let mut obs = vec![0f32; self.rules.obs_dim];
+        let mut obs = vec![0f32; self.obs_dim()];
         self.episode.write_obs(&self.world, &self.rules, &mut obs);
         obs
     }

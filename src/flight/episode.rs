@@ -90,10 +90,8 @@ pub(crate) struct Rules {
     pub max_steps: u32,
     pub gusts: bool,
     pub battery_j: f64,
-    /// Layout written by [`Episode::write_obs`].
+    /// Layout written by [`Episode::write_obs`] (a version in [`obs::OBS_VERSIONS`]).
     pub obs_version: u32,
-    /// Its length.
-    pub obs_dim: usize,
 }
 
 impl Rules {
@@ -107,12 +105,19 @@ impl Rules {
             gusts: cfg.gusts,
             battery_j,
             obs_version: cfg.obs_version,
-            obs_dim: obs::obs_dim(cfg.obs_version).unwrap_or_else(|| {
-                // Configs from files and the bindings are validated first
-                // (FlightConfig::validate); this is a caller's bug.
-                panic!("env.obs_version {} is none of {:?}", cfg.obs_version, obs::OBS_VERSIONS)
-            }),
         }
+    }
+
+    /// Length of the observation layout.
+    ///
+    /// # Panics
+    /// On an unknown version: configs from files and the bindings are
+    /// validated first (`FlightConfig::validate`), so this is a caller's bug;
+    /// every env asks at construction, so it fails there.
+    pub fn obs_dim(&self) -> usize {
+        obs::obs_dim(self.obs_version).unwrap_or_else(|| {
+            panic!("env.obs_version {} is none of {:?}", self.obs_version, obs::OBS_VERSIONS)
+        })
     }
 
     /// The strategy's episode cost C = −(α1·E_kJ + α2·T) used by the shaping.
@@ -316,7 +321,7 @@ impl Episode {
     }
 
     /// Writes the observation of layout `rules.obs_version` ([`super::obs`])
-    /// into `out[..rules.obs_dim]`.
+    /// into `out[..rules.obs_dim()]`.
     #[inline]
     pub fn write_obs(&self, world: &World, rules: &Rules, out: &mut [f32]) {
         let scene = &world.scenes[self.field as usize];

@@ -457,7 +457,7 @@ impl PyFlightEnv {
     /// Observation length of this env's layout (`env.obs_version`: 22 or 79).
     #[getter]
     fn obs_dim(&self) -> usize {
-        obs::obs_dim(self.env.config().obs_version).unwrap_or(OBS_DIM)
+        self.env.obs_dim()
     }
 
     #[getter]
@@ -903,6 +903,15 @@ fn action_index(ax: i64, ay: i64, az: i64) -> PyResult<usize> {
     Ok(teevtol::flight::action_index([ax as i8, ay as i8, az as i8]))
 }
 
+/// The observation layout version whose length is `width` (`flight::obs::version_of_width`).
+#[pyfunction]
+fn obs_version_of_width(width: usize) -> PyResult<u32> {
+    obs::version_of_width(width).ok_or_else(|| {
+        let widths: Vec<usize> = OBS_VERSIONS.iter().filter_map(|&v| obs::obs_dim(v)).collect();
+        value_err(format!("observation width {width}: expected one of {widths:?}"))
+    })
+}
+
 /// The default flight config as JSON (what `teevtol config show` prints, less `derived`).
 #[pyfunction]
 fn default_config_json() -> PyResult<String> {
@@ -943,6 +952,7 @@ fn _teevtol(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("ACTION_OFFSETS", PyArray1::from_vec(py, offsets).reshape([N_ACTIONS, 3])?)?;
     m.add_function(wrap_pyfunction!(action_index, m)?)?;
     m.add_function(wrap_pyfunction!(default_config_json, m)?)?;
+    m.add_function(wrap_pyfunction!(obs_version_of_width, m)?)?;
     rules::register(m)?;
     m.add_class::<PyWorld>()?;
     m.add_class::<PyFlightEnv>()?;

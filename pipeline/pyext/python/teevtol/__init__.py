@@ -34,6 +34,7 @@ from ._teevtol import (
     action_index,
     default_config_json,
     gap_pct,
+    obs_version_of_width,
     paper_name,
 )
 from .envs import INFO_KEY, UrbanWindEnv, UrbanWindVectorEnv
@@ -79,6 +80,7 @@ __all__ = [
     "OBS_SLICES",
     "OBS_VERSION",
     "OBS_VERSIONS",
+    "obs_version_of_width",
     "PAPER_FIELDS",
     "STAGE_NAMES",
     "STAY_ACTION",

@@ -171,15 +171,13 @@ def export_onnx(model, path, *, vec_normalize: VecNormalize | None = None, strat
     path = Path(path)
     module = _policy_module(model.policy, vec_normalize).to("cpu")
     width = int(model.observation_space.shape[0])
-    versions = {d: v for v, d in _teevtol.OBS_DIMS.items()}
-    if width not in versions:
-        raise ValueError(f"observation space of width {width}: expected one of {sorted(versions)}")
+    version = _teevtol.obs_version_of_width(width)
     dummy = torch.zeros(2, width, dtype=torch.float32)
     batch = torch.export.Dim("N", min=1)
     program = torch.onnx.export(module, (dummy,), None, input_names=["obs"], output_names=["logits", "value"],
                                 dynamic_shapes=({0: batch},), dynamo=True, verbose=False)
     proto = program.model_proto
-    meta = {"teevtol.obs_version": str(versions[width]), "teevtol.strategy": strategy,
+    meta = {"teevtol.obs_version": str(version), "teevtol.strategy": strategy,
             "teevtol.train_fields": ",".join(train_fields), "teevtol.trainer": "stable-baselines3",
             **(metadata or {})}
     return write_policy_model(proto, path, meta)
