@@ -298,3 +298,85 @@ fn batched_layout_two_equals_the_single_env() {
         batch.step(&acts, &mut buf).unwrap();
     }
 }
+
+/// Layout 3: the first 79 entries are layout 2's; each action's look-ahead
+/// energies are the mean energy of stepping it 2, 4 and 8 times (a stopped
+/// move and every one after it at the largest move energy), its free length
+/// how many of 8 repeats the step rule flies. Checked against repeated
+/// stepping of a cloned env on random legal walks over a synthetic city.
+#[test]
+fn layout_three_looks_ahead_by_repeating_each_move() {
+    use rand::{Rng, SeedableRng};
+    let spec = SyntheticSpec { n_fields: 2, n_pairs: 8, ..Default::default() };
+    let world = synthetic_world(&spec, &EnergyConfig::default());
+    let cfg2 = EnvConfig { obs_version: 2, ..EnvConfig::default() };
+    let cfg3 = EnvConfig { obs_version: 3, ..EnvConfig::default() };
+    let worst = world.model.max_move_energy_j() * 1e-3;
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+    let (mut stopped_seen, mut full_seen) = (0, 0);
+    for seed in 0..4u64 {
+        let mut e2 = FlightEnv::new(world.clone(), &cfg2, seed);
+        let mut e3 = FlightEnv::new(world.clone(), &cfg3, seed);
+        let mut o3 = e3.observation();
+        assert_eq!(o3.len(), obs::OBS_DIM_V3);
+        assert_eq!(o3[..obs::OBS_DIM_V2], e2.observation()[..]);
+        for _ in 0..25 {
+            for a in 0..27usize {
+                let mut probe = e3.clone();
+                let (mut sum, mut free, mut stopped) = (0.0f64, 0usize, false);
+                for j in 1..=obs::RAY_LEN {
+                    if !stopped {
+                        let t = probe.step(a as i64).unwrap();
+                        let flew = t.cost.is_some()
+                            && !matches!(
+                                t.info.map(|i| i.cause),
+                                Some(Termination::Collision | Termination::OutOfBounds)
+                            );
+                        match (flew, t.cost) {
+                            (true, Some(c)) => {
+                                free += 1;
+                                sum += c.energy_j * 1e-3;
+                                if t.info.is_some() {
+                                    // Success, battery or step limit end the episode but not
+                                    // the geometric look-ahead: leave this action.
+                                    break;
+                                }
+                            }
+                            _ => {
+                                stopped = true;
+                                sum += worst;
+                            }
+                        }
+                    } else {
+                        sum += worst;
+                    }
+                    if let Some(h) = obs::RAY_HORIZONS.iter().position(|&h| h == j) {
+                        let got = o3[obs::ray_energy_index(h, a)] as f64;
+                        assert!(
+                            (got - sum / j as f64).abs() <= 1e-5 * got.max(1.0),
+                            "action {a} horizon {j}"
+                        );
+                    }
+                }
+                if free == obs::RAY_LEN || stopped {
+                    assert_eq!(o3[obs::RAY_FREE.start + a], free as f32, "action {a}");
+                    if stopped {
+                        stopped_seen += 1;
+                    } else {
+                        full_seen += 1;
+                    }
+                }
+            }
+            let mask = e3.action_mask();
+            let legal: Vec<usize> = (0..27).filter(|&a| (mask >> a) & 1 == 1 && a != STAY_ACTION).collect();
+            let a = legal[rng.random_range(0..legal.len())];
+            let (t2, t3) = (e2.step(a as i64).unwrap(), e3.step(a as i64).unwrap());
+            if t3.info.is_some() {
+                break;
+            }
+            assert_eq!(t3.obs[..obs::OBS_DIM_V2], t2.obs[..]);
+            o3 = t3.obs;
+        }
+    }
+    assert!(stopped_seen > 100 && full_seen > 100, "{stopped_seen} stopped, {full_seen} full rays checked");
+}

@@ -133,12 +133,15 @@ def obs_columns(obs_dim: int | None = None) -> tuple:
     """Slices of the current cell and the destination cell in the raw observation: the named
     ranges the bindings publish from ``flight::obs`` (``teevtol.OBS_SLICES``), so no offset is
     spelled here. For layout 2's width also the move energy and legality slices and the action
-    offsets (the :class:`RelFeatures` arguments)."""
+    offsets, for layout 3's also the look-ahead energies (the :class:`RelFeatures` arguments)."""
     import teevtol
 
     cols = (teevtol.OBS_SLICES["cell"], teevtol.OBS_SLICES["dest"])
-    if obs_dim is not None and obs_dim == teevtol.OBS_DIMS.get(2):
+    version = teevtol.obs_version_of_width(obs_dim) if obs_dim is not None else 1
+    if version >= 2:
         cols += (teevtol.OBS_SLICES["move_energy"], teevtol.OBS_SLICES["move_legal"], teevtol.ACTION_OFFSETS)
+    if version >= 3:
+        cols += (teevtol.OBS_SLICES["ray_energy"],)
     return cols
 
 
@@ -146,7 +149,8 @@ class RelFeatures(nn.Module):
     """Raw observation → [raw, dest − cell, |dest − cell|, (dest − cell)/|dest − cell|] (+7 columns);
     for observation layout 2 (``move_energy`` given) also, per action a, the progress it makes
     (|dest − cell| − |dest − cell − offset_a|, cells) and its energy above the cheapest legal move
-    (kJ) (+54 columns).
+    (kJ) (+54 columns); for layout 3 (``ray_energy`` given) also each look-ahead energy above the
+    cheapest legal move (+81 columns).
 
     The observation carries absolute cell and destination indices, so without
     this a network must learn the relative vector for every pair; computed
@@ -158,7 +162,8 @@ class RelFeatures(nn.Module):
     EXTRA = 7
 
     def __init__(self, cell: slice, dest: slice, move_energy: slice | None = None,
-                 move_legal: slice | None = None, offsets: np.ndarray | None = None):
+                 move_legal: slice | None = None, offsets: np.ndarray | None = None,
+                 ray_energy: slice | None = None):
         super().__init__()
         self.cell, self.dest = (cell.start, cell.stop), (dest.start, dest.stop)
         self.moves = None
@@ -167,6 +172,9 @@ class RelFeatures(nn.Module):
             self.moves = (move_energy.start, move_energy.stop, move_legal.start, move_legal.stop)
             self.register_buffer("offsets", torch.as_tensor(np.asarray(offsets, np.float32)))
             self.extra += 2 * (move_energy.stop - move_energy.start)
+        self.rays = None if ray_energy is None else (ray_energy.start, ray_energy.stop)
+        if self.rays is not None:
+            self.extra += ray_energy.stop - ray_energy.start
 
     def forward(self, obs: torch.Tensor) -> torch.Tensor:
         rel = obs[:, self.dest[0]:self.dest[1]] - obs[:, self.cell[0]:self.cell[1]]
@@ -179,6 +187,8 @@ class RelFeatures(nn.Module):
             energy, legal = obs[:, e0:e1], obs[:, l0:l1]
             cheapest = torch.where(legal > 0.5, energy, torch.full_like(energy, 1e9)).min(1, keepdim=True).values
             parts += [progress, energy - cheapest]
+            if self.rays is not None:
+                parts.append(obs[:, self.rays[0]:self.rays[1]] - cheapest)
         return torch.cat(parts, 1)
 
 

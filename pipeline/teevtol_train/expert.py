@@ -205,10 +205,38 @@ def label_tables(world, pairs: list[tuple[int, tuple, tuple]], strategy: str, th
         return dict(zip(keys, ex.map(one, keys)))
 
 
+def regret_labels(world, pairs: list[tuple[int, tuple, tuple]], rows: np.ndarray, obs: np.ndarray, strategy: str,
+                  threads: int = 2) -> np.ndarray:
+    """Soft labels of the states ``fly`` returned: float32 [M, 27], each action's regret under the
+    strategy's expert objective (``World.expert_regrets``: in units of the cheapest legal move from
+    the state; 0 for the expert's action, inf for an illegal one). One reverse Dijkstra per
+    (field, destination) of the states, ``threads`` at once."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    objective, weight = expert_objective(strategy)
+    cells = np.rint(obs[:, teevtol.OBS_SLICES["cell"]]).astype(np.int64)
+    keys = [table_key(strategy, *pairs[r][::2]) for r in range(len(pairs))]
+    groups: dict = {}
+    for i, r in enumerate(rows):
+        groups.setdefault(keys[r], []).append(i)
+    out = np.full((len(obs), teevtol.N_ACTIONS), np.inf, np.float32)
+
+    def one(item):
+        (f, d), idx = item
+        idx = np.asarray(idx)
+        return idx, world.expert_regrets(f, d, np.ascontiguousarray(cells[idx]), objective=objective, weight=weight)
+
+    with ThreadPoolExecutor(max(threads, 1)) as ex:
+        for idx, reg in ex.map(one, groups.items()):
+            out[idx] = reg
+    return out
+
+
 def fly(world, pairs, strategy: str, tables: dict, act=None, detour_prob: float = 0.0, seed: int = 0,
         max_states: int = 300):
     """Flies every pair at once (evaluation vector env, masked) and returns the states visited
-    with the expert's labels: (obs float32 [M, 22], mask bool [M, 27], action int64 [M], paths).
+    with the expert's labels: (obs float32 [M, W], mask bool [M, 27], action int64 [M], paths,
+    rows int64 [M]: the index in ``pairs`` of the episode each state belongs to).
 
     ``act(obs, mask) -> actions`` is the policy flown (DAgger); ``None`` flies the expert itself,
     taking a random legal move instead with probability ``detour_prob`` per step (DART-style
@@ -225,7 +253,7 @@ def fly(world, pairs, strategy: str, tables: dict, act=None, detour_prob: float 
     rows = np.asarray([index[table_key(strategy, f, d)] for f, _, d in pairs])
     rng = np.random.default_rng(seed)
     obs, _ = ev.reset()
-    out_obs, out_mask, out_act = [], [], []
+    out_obs, out_mask, out_act, out_rows = [], [], [], []
     steps = 0
     while not ev.all_finished and steps < max_states:
         steps += 1
@@ -236,6 +264,7 @@ def fly(world, pairs, strategy: str, tables: dict, act=None, detour_prob: float 
         out_obs.append(np.asarray(obs, np.float32)[keep])
         out_mask.append(mask[keep])
         out_act.append(label[keep])
+        out_rows.append(np.flatnonzero(keep))
         if act is None:
             a = np.where(label >= 0, label, teevtol.STAY_ACTION)
             detour = np.flatnonzero(rng.random(len(a)) < detour_prob)
@@ -251,7 +280,8 @@ def fly(world, pairs, strategy: str, tables: dict, act=None, detour_prob: float 
     for p, done in zip(paths, np.asarray(ev.finished, bool)):
         if not done:
             p["cause"] = "unfinished"
-    return (np.concatenate(out_obs), np.concatenate(out_mask), np.concatenate(out_act), paths)
+    return (np.concatenate(out_obs), np.concatenate(out_mask), np.concatenate(out_act), paths,
+            np.concatenate(out_rows))
 
 
 def expert_pairs(od_path: str, world, strategy: str, dests_per_field: int, pairs_per_dest: int,
@@ -338,7 +368,7 @@ def training_pairs(train_od: str, world, n_per_field: int, seed: int) -> list[tu
 def save(data: dict, path: Path) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.stem}.tmp.npz")
-    extra = {"mask": data["mask"]} if data.get("mask") is not None else {}
+    extra = {k: data[k] for k in ("mask", "regrets") if data.get(k) is not None}
     np.savez_compressed(tmp, obs=data["obs"], action=data["action"], stats=json.dumps(data["stats"]), **extra)
     os.replace(tmp, path)
     return path

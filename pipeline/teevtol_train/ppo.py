@@ -195,6 +195,11 @@ class Args:
     """weight of the cloning loss added to each PPO minibatch"""
     bc_until: float = 1.0
     """fraction of the budget over which the cloning weight decays linearly to 0 (DAPG); 0: constant"""
+    bc_temperature: float = 0.0
+    """> 0: with the expert warm start (expert_dests_per_field), cloning and the DAPG term fit soft labels
+    softmax(-regret / T) over the moves (regret: how much worse each move is than the expert's under its
+    objective, in units of the cheapest legal move from the state; expert.regret_labels) instead of
+    the expert's single action"""
     dagger_rounds: int = 0
     """after cloning: rounds of DAgger (fly the cloned policy, label its states with the expert, refit)"""
     dagger_pairs_per_field: int = 200
@@ -212,7 +217,8 @@ class Args:
     obs_version: int = 1
     """observation layout (flight::obs): 1, DESIGN.md's 22 entries; 2, + each move's energy and legality
     and the previous move (79 entries; with rel_features also each move's progress and energy above
-    the cheapest move in the first layer)"""
+    the cheapest move in the first layer); 3, + each move's mean energy over 2, 4 and 8 repeats and how
+    many of 8 are possible (187 entries)"""
     fresh_pairs_per_class: int = 0
     """> 0: the env's OD pools are this many fresh random pairs per distance class over all free cells of
     the flight band (never a population pair nor OD1-3), plus the city's pools; no stage training"""
@@ -369,7 +375,7 @@ def train(args: Args) -> Path:
             deadline = t_begin + args.warm_start_frac * args.time_budget_s if args.budget_includes_warm_start else None
             expert = behaviour_clone(agent, expert, args, out, dagger, deadline)
             demos.save({"obs": expert[0].numpy(), "action": expert[1].numpy(), "mask": expert[2].numpy(),
-                        "stats": stats}, aggregated)
+                        "regrets": expert[3].numpy() if expert[3].shape[1] else None, "stats": stats}, aggregated)
             # The cloned policy before any PPO update, to measure what PPO adds.
             export_agent(agent, out / "policy_bc.onnx", export_metadata(args, 0))
     progress_log = CsvLog(out / "progress.csv", PROGRESS_FIELDS)
@@ -509,7 +515,8 @@ def train(args: Args) -> Path:
                 if expert is not None and args.bc_coef > 0:
                     e_inds = torch.randint(0, expert[1].shape[0], (minibatch_size // 4,))
                     decay = max(1.0 - progress_frac() / args.bc_until, 0.0) if args.bc_until > 0 else 1.0
-                    loss = loss + args.bc_coef * decay * bc_loss(agent, expert, e_inds, args.mask_actions)
+                    loss = loss + args.bc_coef * decay * bc_loss(agent, expert, e_inds, args.mask_actions,
+                                                                 args.bc_temperature)
                 actor_opt.zero_grad()
                 critic_opt.zero_grad()
                 loss.backward()
@@ -591,8 +598,11 @@ def warm_start_data(args: Args, env: TrainEnv, out: Path):
                                    args.expert_pairs_per_dest, args.seed)
         tables = demos.label_tables(env.world, pairs, args.strategy)
         t_tables = time.time() - t0
-        obs, mask, act, paths = demos.fly(env.world, pairs, args.strategy, tables, None, args.expert_detour_prob,
-                                          args.seed)
+        obs, mask, act, paths, rows = demos.fly(env.world, pairs, args.strategy, tables, None,
+                                                args.expert_detour_prob, args.seed)
+
+        def regrets_of(o, r):
+            return demos.regret_labels(env.world, pairs, r, o, args.strategy) if args.bc_temperature > 0 else None
         stats = {"pairs": len(pairs), "tables": len(tables), "tables_s": round(t_tables, 1),
                  "expert_success": float(np.mean([p["cause"] == "success" for p in paths])),
                  "states": int(len(act)), "wall_s": round(time.time() - t0, 1),
@@ -600,10 +610,10 @@ def warm_start_data(args: Args, env: TrainEnv, out: Path):
         print(f"expert {args.strategy}: {stats}", flush=True)
 
         def dagger(act_fn):
-            o, m, a, _ = demos.fly(env.world, pairs, args.strategy, tables, act_fn)
-            return o, a, m
+            o, m, a, _, r = demos.fly(env.world, pairs, args.strategy, tables, act_fn)
+            return o, a, m, regrets_of(o, r)
 
-        return as_demos(obs, act, mask), dagger, stats
+        return as_demos(obs, act, mask, regrets_of(obs, rows)), dagger, stats
     data = load_expert(args.expert)
     if args.dagger_rounds <= 0 or not env.od_path:
         return data, None, {"aggregated_from": args.expert}

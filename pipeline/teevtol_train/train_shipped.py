@@ -120,7 +120,9 @@ def fresh_recipe(strategy: str, base: dict, runs: Path, a) -> Args:
                 dagger_rounds=a.energy_dagger_rounds if strategy == "energy" else a.dagger_rounds,
                 bc_epochs=a.fresh_bc_epochs,
                 bc_coef=a.bc_coef, bc_until=0.0, hidden=a.expert_hidden, warm_start_frac=a.warm_start_frac,
-                obs_version=obs_version_of(a, strategy), **base).apply_variant()
+                obs_version=obs_version_of(a, strategy),
+                bc_temperature=float(own_shared_or_shipped(a, strategy, "bc_temperature", BC_TEMPERATURES)),
+                **base).apply_variant()
 
 
 # Observation layout each strategy ships with (flight::obs), unless --obs-version or
@@ -133,6 +135,9 @@ OBS_VERSIONS = {"energy": 2, "time": 1, "all": 2}
 # --<strategy>-wind-scales say otherwise (an empty list: each field as solved). Layout 2
 # alone was worse at 20 m/s (move energies outside all it trained on); 1.6x covers them.
 WIND_SCALES = {"energy": [1.0, 1.6], "time": [], "all": [1.0, 1.6]}
+# Soft cloning labels (ppo.Args.bc_temperature) each strategy ships with, unless --bc-temperature
+# or --<strategy>-bc-temperature say otherwise; 0: the expert's action alone.
+BC_TEMPERATURES = {"energy": 0.0, "time": 0.0, "all": 0.0}
 
 
 def wind_scales_of(a, strategy: str) -> list[float]:
@@ -337,11 +342,12 @@ def main(argv: list[str] | None = None) -> None:
                          "own time gaps 0.25 / 0.29 / 0.26 %% trained / held-out / unseen against 1.1 / 0.6 / "
                          "1.0 %% with 30 x 6: more destinations teach the detours around more buildings)")
     ap.add_argument("--time-expert-pairs-per-dest", type=int, default=1)
-    ap.add_argument("--obs-version", type=int, default=None, choices=[1, 2],
+    ap.add_argument("--obs-version", type=int, default=None, choices=[1, 2, 3],
                     help="fresh recipe: observation layout the policies take (flight::obs; 2 adds each move's "
-                         "energy and legality and the previous move; default: each strategy's, OBS_VERSIONS)")
+                         "energy and legality and the previous move; 3 adds each move's energy 2, 4 and 8 moves ahead; "
+                         "default: each strategy's, OBS_VERSIONS)")
     for s in ("energy", "time", "all"):
-        ap.add_argument(f"--{s}-obs-version", type=int, default=None, choices=[1, 2],
+        ap.add_argument(f"--{s}-obs-version", type=int, default=None, choices=[1, 2, 3],
                         help=f"fresh recipe: as --obs-version, for `{s}` only")
     ap.add_argument("--energy-expert-dests-per-field", type=int, default=None,
                     help="fresh recipe: as --time-expert-dests-per-field, for `energy` (default: --expert-dests-per-field)")
@@ -362,6 +368,13 @@ def main(argv: list[str] | None = None) -> None:
     for s in ("energy", "time", "all"):
         ap.add_argument(f"--{s}-wind-scales", type=float, nargs="*", default=None,
                         help=f"fresh recipe: as --wind-scales, for `{s}` only")
+    ap.add_argument("--bc-temperature", type=float, default=None,
+                    help="fresh recipe: > 0, cloning fits softmax(-regret / T) over the moves instead of the "
+                         "expert's action (regret in units of the cheapest legal move; default: each "
+                         "strategy's, BC_TEMPERATURES)")
+    for s in ("energy", "time", "all"):
+        ap.add_argument(f"--{s}-bc-temperature", type=float, default=None,
+                        help=f"fresh recipe: as --bc-temperature, for `{s}` only")
     ap.add_argument("--check-pairs-per-class", type=int, default=0,
                     help="after training: teevtol_train.check on this many fresh pairs per class on a trained, "
                          "held-out and unseen-direction sample of fields -> <dest>/<strategy>/check.json")

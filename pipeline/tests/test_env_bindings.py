@@ -31,13 +31,18 @@ def test_constants_come_from_rust():
     # with the names.
     slices = list(teevtol.OBS_SLICES.items())
     assert [s.start for _, s in slices] == [0] + [s.stop for _, s in slices[:-1]]
-    assert slices[-1][1].stop == teevtol.OBS_DIMS[2] == teevtol.OBS_DIM_V2 == 79
+    assert slices[-1][1].stop == teevtol.OBS_DIMS[3] == teevtol.OBS_DIM_V3 == 187
+    assert teevtol.OBS_SLICES["last_move"].stop == teevtol.OBS_DIMS[2] == teevtol.OBS_DIM_V2 == 79
     assert teevtol.OBS_SLICES["energy_history"].stop == teevtol.OBS_DIM == teevtol.OBS_DIMS[1]
     assert teevtol.OBS_NAMES_OF[1] == teevtol.OBS_NAMES
     names2 = teevtol.OBS_NAMES_OF[2]
     assert names2[:22] == teevtol.OBS_NAMES and len(names2) == 79
     assert names2[teevtol.OBS_SLICES["move_energy"]][0] == "E_a0"
     assert names2[teevtol.OBS_SLICES["last_move"]] == ("last_dx", "last_dy", "last_dz")
+    names3 = teevtol.OBS_NAMES_OF[3]
+    assert names3[:79] == names2 and len(names3) == 187
+    assert names3[teevtol.OBS_SLICES["ray_energy"]][0] == "E2_a0"
+    assert names3[teevtol.OBS_SLICES["ray_free"]][-1] == "free_a26"
     names = teevtol.OBS_NAMES
     assert names[teevtol.OBS_SLICES["cell"]] == ("cx", "cy", "cz")
     assert names[teevtol.OBS_SLICES["dest"]] == ("dx_", "dy_", "dz_")

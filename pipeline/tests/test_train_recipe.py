@@ -116,7 +116,7 @@ def test_expert_tables_fly_the_dijkstra_optimum(inputs, world, strategy):
     _, od = inputs
     pairs = expert.expert_pairs(str(od), world, strategy, dests_per_field=2, pairs_per_dest=3, seed=1)
     tables = expert.label_tables(world, pairs, strategy)
-    obs, mask, act, paths = expert.fly(world, pairs, strategy, tables)
+    obs, mask, act, paths, _ = expert.fly(world, pairs, strategy, tables)
     assert all(p["cause"] == "success" for p in paths)
     assert mask[np.arange(len(act)), act].all(), "the expert's action is always legal"
     objective, weight = expert.expert_objective(strategy)
@@ -132,13 +132,15 @@ def test_expert_tables_fly_the_dijkstra_optimum(inputs, world, strategy):
             assert p[cost] == pytest.approx(ref[cost], rel=1e-9)
 
 
-def test_layout_two_features_are_in_the_exported_graph(inputs, tmp_path):
-    """Observation layout 2: each move's progress and its energy above the cheapest legal move are
-    computed in the first layer, the export takes [N, 79] and says obs_version 2."""
+@pytest.mark.parametrize("version", [2, 3])
+def test_layout_features_are_in_the_exported_graph(inputs, tmp_path, version):
+    """Observation layouts 2 and 3: each move's progress and its energy above the cheapest legal
+    move are computed in the first layer (layout 3: also each look-ahead energy above it), the
+    export takes the layout's width and says its obs_version."""
     wind, od = inputs
-    world2 = teevtol.World.from_assets([str(wind)], od=str(od), config={"env": {"obs_version": 2}})
-    obs = random_observations(world2, 20)
-    width = teevtol.OBS_DIMS[2]
+    world_v = teevtol.World.from_assets([str(wind)], od=str(od), config={"env": {"obs_version": version}})
+    obs = random_observations(world_v, 20)
+    width = teevtol.OBS_DIMS[version]
     assert obs.shape[1] == width
     torch.manual_seed(3)
     agent = trained_like(Agent(width, teevtol.N_ACTIONS, 32, dropout=0.02, rel_columns=obs_columns(width)), obs)
@@ -151,21 +153,98 @@ def test_layout_two_features_are_in_the_exported_graph(inputs, tmp_path):
     np.testing.assert_allclose(feats[:, base:base + 27], progress, atol=1e-5)
     energy = obs[:, teevtol.OBS_SLICES["move_energy"]]
     legal = obs[:, teevtol.OBS_SLICES["move_legal"]] > 0.5
-    above = energy - np.where(legal, energy, np.inf).min(1, keepdims=True)
+    cheapest = np.where(legal, energy, np.inf).min(1, keepdims=True)
+    above = energy - cheapest
     np.testing.assert_allclose(feats[:, base + 27:base + 54], above, atol=1e-6)
     assert (above[legal] >= 0).all() and np.isclose(above[legal], 0).any()
-    path = export_agent(agent, tmp_path / "v2.onnx", {"teevtol.strategy": "energy"})
+    if version >= 3:
+        rays = obs[:, teevtol.OBS_SLICES["ray_energy"]]
+        np.testing.assert_allclose(feats[:, base + 54:base + 54 + rays.shape[1]], rays - cheapest, atol=1e-5)
+    assert feats.shape[1] == base + 54 + (81 if version >= 3 else 0)
+    path = export_agent(agent, tmp_path / f"v{version}.onnx", {"teevtol.strategy": "energy"})
     m = onnx.load(path)
     assert [d.dim_value for d in m.graph.input[0].type.tensor_type.shape.dim][1] == width
-    assert {p.key: p.value for p in m.metadata_props}["teevtol.obs_version"] == "2"
+    assert {p.key: p.value for p in m.metadata_props}["teevtol.obs_version"] == str(version)
     logits = ort.InferenceSession(str(path)).run(["logits"], {"obs": obs})[0]
     with torch.no_grad():
         want = agent.logits(torch.as_tensor(obs)).numpy()
     assert np.abs(logits - want).max() < 1e-4
 
 
-@pytest.mark.parametrize("obs_version", [1, 2])
-def test_masked_fresh_recipe_end_to_end(inputs, tmp_path, obs_version):
+@pytest.mark.parametrize("strategy", ["energy", "all"])
+def test_regret_labels_rank_every_move_against_the_experts(inputs, world, strategy):
+    """Soft labels: the expert's own action has regret 0, every move the mask forbids is infinite,
+    the rest are finite and not negative; a move's regret matches flying it and then the
+    expert's optimum from where it lands (weighted objective, in units of the cheapest move)."""
+    _, od = inputs
+    pairs = expert.expert_pairs(str(od), world, strategy, dests_per_field=2, pairs_per_dest=3, seed=4)
+    tables = expert.label_tables(world, pairs, strategy)
+    obs, mask, act, paths, rows = expert.fly(world, pairs, strategy, tables)
+    assert rows.shape == act.shape and rows.max() < len(pairs)
+    reg = expert.regret_labels(world, pairs, rows, obs, strategy)
+    assert reg.shape == (len(act), teevtol.N_ACTIONS)
+    assert (reg[np.arange(len(act)), act] == 0).all()
+    assert np.isinf(reg[~mask]).all()
+    finite = np.isfinite(reg)
+    assert (reg[finite] >= 0).all() and (finite.sum(1) >= 2).all()
+    objective, weight = expert.expert_objective(strategy)
+
+    def cost(r):
+        return weight * r["total_energy_j"] + (1.0 - weight) * r["total_time_s"]
+
+    cells = np.rint(obs[:, teevtol.OBS_SLICES["cell"]]).astype(int)
+    checked = 0
+    for i in range(0, len(act), max(len(act) // 15, 1)):
+        f, _, dest = pairs[rows[i]]
+        c = tuple(int(x) for x in cells[i])
+        a = int(np.flatnonzero(finite[i] & (reg[i] > 0))[0])
+        n = tuple(int(x) for x in cells[i] + teevtol.ACTION_OFFSETS[a])
+        best = world.dijkstra(f, c, tuple(dest), objective=objective, weight=weight)
+        via = world.dijkstra(f, n, tuple(dest), objective=objective, weight=weight)
+        move = world.move_cost(f, c, a)
+        step = weight * move["energy_j"] + (1.0 - weight) * move["time_s"]
+        cheapest = min(weight * m["energy_j"] + (1.0 - weight) * m["time_s"]
+                       for b in np.flatnonzero(finite[i])
+                       if (m := world.move_cost(f, c, int(b))) is not None)
+        want = (step + (cost(via) if n != tuple(dest) else 0.0) - cost(best)) / cheapest
+        assert reg[i, a] == pytest.approx(want, rel=1e-4, abs=1e-6), (i, a)
+        checked += 1
+    assert checked >= 10
+
+
+def test_soft_targets_weigh_moves_by_regret_and_reduce_to_the_experts_action():
+    from teevtol_train.cloning import as_demos, bc_loss, soft_targets
+
+    reg = torch.tensor([[0.0, 0.05, np.inf, 1.0], [0.3, 0.0, 0.0, np.inf]])
+    p = soft_targets(reg, 0.05)
+    assert torch.allclose(p.sum(1), torch.ones(2))
+    assert p[0, 2] == 0 and p[1, 3] == 0
+    assert p[0, 0] > p[0, 1] > p[0, 3] and p[1, 1] == p[1, 2]
+    assert torch.allclose(p[0, 1] / p[0, 0], torch.tensor(np.exp(-1.0), dtype=torch.float32))
+    # A tiny temperature is the cross-entropy on the zero-regret action.
+    torch.manual_seed(0)
+    agent = Agent(teevtol.OBS_DIM, teevtol.N_ACTIONS, 16).eval()
+    torch.nn.init.normal_(agent.actor[-1].weight, std=1.0)  # logits far from uniform
+    obs = np.random.default_rng(0).normal(size=(32, teevtol.OBS_DIM)).astype(np.float32)
+    act = np.random.default_rng(1).integers(1, teevtol.N_ACTIONS, 32)
+    regrets = np.full((32, teevtol.N_ACTIONS), 2.0, np.float32)
+    regrets[np.arange(32), act] = 0.0
+    regrets[:, 0] = np.inf
+    demos = as_demos(obs, act, None, regrets)
+    idx = torch.arange(32)
+    with torch.no_grad():
+        hard = bc_loss(agent, as_demos(obs, act), idx, False)
+        soft = bc_loss(agent, demos, idx, False, temperature=1e-3)
+        warm = bc_loss(agent, demos, idx, False, temperature=1e6)
+        logp = torch.log_softmax(agent.logits(torch.as_tensor(obs)), 1)
+    assert float(soft) == pytest.approx(float(hard), rel=1e-4)
+    # A hot one is the cross-entropy against all moves with a finite regret alike.
+    assert float(warm) == pytest.approx(float(-logp[:, 1:].mean()), rel=1e-4)
+    assert float(bc_loss(agent, demos, idx, False, temperature=0.0)) == pytest.approx(float(hard))
+
+
+@pytest.mark.parametrize("obs_version,bc_temperature", [(1, 0.0), (2, 0.0), (3, 0.05)])
+def test_masked_fresh_recipe_end_to_end(inputs, tmp_path, obs_version, bc_temperature):
     from teevtol_train.ppo import Args, train
 
     wind, od = inputs
@@ -174,7 +253,7 @@ def test_masked_fresh_recipe_end_to_end(inputs, tmp_path, obs_version):
                 checkpoint_every_s=0, progress=False, seed=2, mask_actions=True, rel_features=True,
                 fresh_pairs_per_class=10, expert_dests_per_field=3, expert_pairs_per_dest=3, dagger_rounds=1,
                 bc_epochs=2, hidden=32, curriculum=False, budget_includes_warm_start=True,
-                wind_scales=[1.0, 1.4], obs_version=obs_version).apply_variant()
+                wind_scales=[1.0, 1.4], obs_version=obs_version, bc_temperature=bc_temperature).apply_variant()
     path = train(args)
     model = onnx.load(path)
     meta = {p.key: p.value for p in model.metadata_props}
@@ -185,6 +264,10 @@ def test_masked_fresh_recipe_end_to_end(inputs, tmp_path, obs_version):
     # The scaled copy is trained on, but the policy's field classes still name the solved asset.
     assert meta["teevtol.wind_scales"] == "1,1.4"
     assert (tmp_path / "run" / "policy_bc.onnx").exists()
+    demos = np.load(tmp_path / "run" / "demonstrations.npz")
+    assert ("regrets" in demos.files) == (bc_temperature > 0)
+    if bc_temperature > 0:
+        assert demos["regrets"].shape == (len(demos["action"]), teevtol.N_ACTIONS)
     rows = (tmp_path / "run" / "progress.csv").read_text().splitlines()
     assert rows[0].endswith("env_s,inference_s,update_s") and len(rows) == 3
     pools = json.loads((tmp_path / "run" / "train_od.json").read_text())["pools"]

@@ -18,7 +18,7 @@ use super::scene::World;
 /// What one step returns.
 #[derive(Clone, Debug)]
 pub struct Transition {
-    /// The observation (layout `env.obs_version`: 22 or 79 entries).
+    /// The observation (layout `env.obs_version`: 22, 79 or 187 entries).
     pub obs: Vec<f32>,
     pub reward: f64,
     pub terminated: bool,

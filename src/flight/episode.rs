@@ -343,6 +343,55 @@ impl Episode {
         if rules.obs_version >= 2 {
             self.write_obs_v2(world, &mut rest[..obs::OBS_DIM_V2 - OBS_DIM]);
         }
+        if rules.obs_version >= 3 {
+            self.write_obs_v3(world, &mut rest[obs::OBS_DIM_V2 - OBS_DIM..obs::OBS_DIM_V3 - OBS_DIM]);
+        }
+    }
+
+    /// Version 3's entries after the first 79: look-ahead energies and free
+    /// lengths of every action repeated up to [`obs::RAY_LEN`] times, each
+    /// move charged and checked exactly as the step rule would.
+    fn write_obs_v3(&self, world: &World, out: &mut [f32]) {
+        let scene = &world.scenes[self.field as usize];
+        let g = &scene.grid;
+        let model = &world.model;
+        let worst = model.max_move_energy_j() * 1e-3;
+        let (e0, f0) = (obs::RAY_ENERGY.start - obs::OBS_DIM_V2, obs::RAY_FREE.start - obs::OBS_DIM_V2);
+        let here = scene.cells[self.cell_idx as usize].wind;
+        for (a, d) in ACTION_OFFSETS.iter().enumerate() {
+            let mut cell = self.cell.map(i64::from);
+            let mut from = here;
+            let (mut sum, mut free, mut stopped) = (0.0f64, 0usize, false);
+            let mut h = 0;
+            for j in 1..=obs::RAY_LEN {
+                let e = if stopped {
+                    worst
+                } else {
+                    let n = [0, 1, 2].map(|i| cell[i] + i64::from(d[i]));
+                    let to =
+                        g.contains(n).then(|| g.index(n.map(|x| x as usize))).filter(|&t| !scene.is_solid(t));
+                    let cost = to.map(|t| (t, model.move_cost(a, from, scene.cells[t].wind)));
+                    match cost {
+                        Some((t, c)) if model.allows(&c) => {
+                            free += 1;
+                            cell = n;
+                            from = scene.cells[t].wind;
+                            c.energy_j * 1e-3
+                        }
+                        _ => {
+                            stopped = true;
+                            worst
+                        }
+                    }
+                };
+                sum += e;
+                if j == obs::RAY_HORIZONS[h] {
+                    out[e0 + h * ACTION_OFFSETS.len() + a] = (sum / j as f64) as f32;
+                    h += 1;
+                }
+            }
+            out[f0 + a] = free as f32;
+        }
     }
 
     /// Version 2's entries after the first 22: move energies, legality, previous move.

@@ -12,6 +12,13 @@
 //!   crash and gap analysis in `assets/policies/README.md`). Because
 //!   version 1 is a prefix, an env writing version 2 serves a version-1
 //!   policy with the first 22 columns of each row.
+//! - Version 3: version 2 unchanged as its first 79 entries, then per
+//!   action the mean energy per move of flying it straight 2, 4 and 8 moves
+//!   ahead (a move that the grid, a building or the airspeed rule stops
+//!   counts as the largest move energy), and how many of those 8 moves are
+//!   possible. Version 2 showed one move ahead; the energy optimum in strong
+//!   wind follows weak-wind corridors (street canyons, lee of blocks) that
+//!   one move does not reveal.
 
 use std::ops::Range;
 
@@ -50,17 +57,35 @@ pub const LAST_MOVE: Range<usize> = 76..79;
 /// Observation length of version 2.
 pub const OBS_DIM_V2: usize = LAST_MOVE.end;
 
+/// Version 3: look-ahead lengths (moves) of [`RAY_ENERGY`], shortest first.
+pub const RAY_HORIZONS: [usize; 3] = [2, 4, 8];
+/// Version 3: the longest look-ahead, also [`RAY_FREE`]'s upper bound.
+pub const RAY_LEN: usize = RAY_HORIZONS[RAY_HORIZONS.len() - 1];
+/// Version 3: per horizon h of [`RAY_HORIZONS`] (horizon-major, then
+/// action), the mean energy per move (kJ) of repeating the action h times
+/// from the current cell; from the first move the grid, a solid cell or the
+/// airspeed rule stops on, each remaining move counts as the largest move
+/// energy. Stay: the hover energy.
+pub const RAY_ENERGY: Range<usize> = OBS_DIM_V2..OBS_DIM_V2 + RAY_HORIZONS.len() * super::N_ACTIONS;
+/// Version 3: per action, how many of [`RAY_LEN`] repeated moves are
+/// possible before the first stopped one (stay: [`RAY_LEN`]).
+pub const RAY_FREE: Range<usize> = RAY_ENERGY.end..RAY_ENERGY.end + super::N_ACTIONS;
+
+/// Observation length of version 3.
+pub const OBS_DIM_V3: usize = RAY_FREE.end;
+
 /// The longest layout (buffers sized for any version).
-pub const OBS_DIM_MAX: usize = OBS_DIM_V2;
+pub const OBS_DIM_MAX: usize = OBS_DIM_V3;
 
 /// Every layout version this build writes and reads.
-pub const OBS_VERSIONS: [u32; 2] = [1, 2];
+pub const OBS_VERSIONS: [u32; 3] = [1, 2, 3];
 
 /// Length of layout `version`, or `None` for an unknown version.
 pub const fn obs_dim(version: u32) -> Option<usize> {
     match version {
         1 => Some(OBS_DIM),
         2 => Some(OBS_DIM_V2),
+        3 => Some(OBS_DIM_V3),
         _ => None,
     }
 }
@@ -70,6 +95,7 @@ pub const fn version_of_width(width: usize) -> Option<u32> {
     match width {
         OBS_DIM => Some(1),
         OBS_DIM_V2 => Some(2),
+        OBS_DIM_V3 => Some(3),
         _ => None,
     }
 }
@@ -78,18 +104,27 @@ pub const fn version_of_width(width: usize) -> Option<u32> {
 pub const OBS_RANGES_V2_EXTRA: [(&str, Range<usize>); 3] =
     [("move_energy", MOVE_ENERGY), ("move_legal", MOVE_LEGAL), ("last_move", LAST_MOVE)];
 
+/// Version 3's ranges after version 2's, in order.
+pub const OBS_RANGES_V3_EXTRA: [(&str, Range<usize>); 2] =
+    [("ray_energy", RAY_ENERGY), ("ray_free", RAY_FREE)];
+
 /// Every named range of layout `version` in order (version 1's, then for
-/// version 2 [`OBS_RANGES_V2_EXTRA`]).
+/// version 2 [`OBS_RANGES_V2_EXTRA`], for version 3 also
+/// [`OBS_RANGES_V3_EXTRA`]).
 pub fn obs_ranges(version: u32) -> Vec<(&'static str, Range<usize>)> {
     let mut r = OBS_RANGES.to_vec();
     if version >= 2 {
         r.extend(OBS_RANGES_V2_EXTRA);
     }
+    if version >= 3 {
+        r.extend(OBS_RANGES_V3_EXTRA);
+    }
     r
 }
 
 /// Entry names of layout `version`: [`OBS_NAMES`], then for version 2
-/// `E_a0..E_a26`, `legal_a0..legal_a26`, `last_dx, last_dy, last_dz`.
+/// `E_a0..E_a26`, `legal_a0..legal_a26`, `last_dx, last_dy, last_dz`; for
+/// version 3 then `E2_a0..E2_a26`, `E4_a0..`, `E8_a0..`, `free_a0..free_a26`.
 pub fn obs_names(version: u32) -> Vec<String> {
     let mut v: Vec<String> = OBS_NAMES.iter().map(|s| s.to_string()).collect();
     if version >= 2 {
@@ -97,7 +132,19 @@ pub fn obs_names(version: u32) -> Vec<String> {
         v.extend(MOVE_LEGAL.map(|i| format!("legal_a{}", i - MOVE_LEGAL.start)));
         v.extend(["last_dx", "last_dy", "last_dz"].map(String::from));
     }
+    if version >= 3 {
+        for h in RAY_HORIZONS {
+            v.extend((0..super::N_ACTIONS).map(|a| format!("E{h}_a{a}")));
+        }
+        v.extend((0..super::N_ACTIONS).map(|a| format!("free_a{a}")));
+    }
     v
+}
+
+/// Offset of the look-ahead energy of action `a` over horizon number `h`
+/// (an index into [`RAY_HORIZONS`]).
+pub const fn ray_energy_index(h: usize, a: usize) -> usize {
+    RAY_ENERGY.start + h * super::N_ACTIONS + a
 }
 
 /// Every named range in order, as the bindings publish them
@@ -165,7 +212,8 @@ pub fn obs_bounds(world: &World) -> ([f32; OBS_DIM], [f32; OBS_DIM]) {
 
 /// [`obs_bounds`] for layout `version`: version 2's move energies lie in
 /// [0, largest move energy] kJ, legal flags in [0, 1], the previous move's
-/// offsets in [−1, 1].
+/// offsets in [−1, 1]; version 3's look-ahead energies in the same range as
+/// move energies, its free lengths in [0, [`RAY_LEN`]].
 ///
 /// # Panics
 /// On a version not in [`OBS_VERSIONS`] (callers validate it first).
@@ -175,11 +223,16 @@ pub fn obs_bounds_of(world: &World, version: u32) -> (Vec<f32>, Vec<f32>) {
     let (mut lo, mut hi) = (lo1.to_vec(), hi1.to_vec());
     lo.resize(n, 0.0);
     hi.resize(n, 0.0);
+    let worst = (world.model.max_move_energy_j() * 1e-3) as f32;
     if version >= 2 {
-        hi[MOVE_ENERGY].fill((world.model.max_move_energy_j() * 1e-3) as f32);
+        hi[MOVE_ENERGY].fill(worst);
         hi[MOVE_LEGAL].fill(1.0);
         lo[LAST_MOVE].fill(-1.0);
         hi[LAST_MOVE].fill(1.0);
+    }
+    if version >= 3 {
+        hi[RAY_ENERGY].fill(worst);
+        hi[RAY_FREE].fill(RAY_LEN as f32);
     }
     (lo, hi)
 }
@@ -238,7 +291,28 @@ mod tests {
         for v in OBS_VERSIONS {
             assert_eq!(version_of_width(obs_dim(v).unwrap()), Some(v));
         }
-        assert_eq!(obs_dim(3), None);
+        assert_eq!(obs_dim(4), None);
         assert_eq!(version_of_width(23), None);
+    }
+
+    #[test]
+    fn version_three_extends_version_two_and_tiles_its_length() {
+        let r3 = obs_ranges(3);
+        assert_eq!(r3[..obs_ranges(2).len()], obs_ranges(2)[..]);
+        let mut next = 0;
+        for (_, r) in &r3 {
+            assert_eq!(r.start, next);
+            next = r.end;
+        }
+        assert_eq!(next, OBS_DIM_V3);
+        assert_eq!(RAY_ENERGY.len(), RAY_HORIZONS.len() * crate::flight::N_ACTIONS);
+        assert_eq!(RAY_FREE.len(), crate::flight::N_ACTIONS);
+        let names = obs_names(3);
+        assert_eq!(names.len(), OBS_DIM_V3);
+        assert_eq!(names[..OBS_DIM_V2], obs_names(2)[..]);
+        assert_eq!(names[ray_energy_index(0, 0)], "E2_a0");
+        assert_eq!(names[ray_energy_index(2, 26)], "E8_a26");
+        assert_eq!(names[RAY_FREE.start], "free_a0");
+        assert_eq!(OBS_DIM_MAX, OBS_DIM_V3);
     }
 }

@@ -6,6 +6,7 @@
 
 use super::dijkstra::dijkstra;
 use super::graph::{CellGraph, Objective};
+use crate::flight::N_ACTIONS;
 
 /// Cost from every cell to one destination, for [`CostToGo::best_move`].
 pub struct CostToGo {
@@ -36,6 +37,28 @@ impl CostToGo {
             }
         });
         best.map(|(_, a)| a)
+    }
+
+    /// How much worse than the best each action is from `cell`: per action
+    /// (move weight + cost-to-go where it lands) minus the best such sum,
+    /// INFINITY for an action that is illegal or leads nowhere; and the
+    /// cheapest legal move's own weight (a scale for the regrets). `None`
+    /// where [`CostToGo::best_move`] is. Soft labels for imitation: a
+    /// near-tie costs nothing, a long detour a lot, which hard labels of the
+    /// best move alone cannot say.
+    pub fn regrets(&self, graph: &CellGraph<'_>, cell: usize) -> Option<([f64; N_ACTIONS], f64)> {
+        if cell == self.dest || !self.dist[cell].is_finite() {
+            return None;
+        }
+        let mut q = [f64::INFINITY; N_ACTIONS];
+        let mut cheapest = f64::INFINITY;
+        graph.for_each_neighbour(cell, false, |a, n| {
+            let w = graph.weight(self.objective, a, cell, n);
+            q[a] = w + self.dist[n];
+            cheapest = cheapest.min(w);
+        });
+        let best = q.iter().copied().fold(f64::INFINITY, f64::min);
+        best.is_finite().then(|| (q.map(|v| v - best), cheapest))
     }
 }
 
@@ -74,5 +97,53 @@ mod tests {
                 assert_eq!(ctg.best_move(&g, d), None);
             }
         }
+    }
+
+    /// The regrets are zero at the best move, each one the action's weight
+    /// plus the cost-to-go where it lands minus the cell's own cost-to-go,
+    /// infinite for moves out of the grid or into buildings; the scale is
+    /// the cheapest move's weight.
+    #[test]
+    fn regrets_measure_each_move_against_the_cost_to_go() {
+        let spec = SyntheticSpec { wind_m_s: [9.0, -3.0], building_cover: 0.2, ..Default::default() };
+        let world = synthetic_world(&spec, &EnergyConfig::default());
+        let g = CellGraph::new(&world.scenes[0], &world.model);
+        let grid = world.grid();
+        let (mut finite, mut infinite) = (0, 0);
+        for obj in [Objective::Energy, Objective::Weighted(1e-3)] {
+            let pair = &world.pools.stages[2][0];
+            let d = grid.index(pair.dest);
+            let ctg = CostToGo::new(&g, obj, d);
+            assert!(ctg.regrets(&g, d).is_none());
+            for cell in (0..grid.n_cells()).step_by(7).filter(|&c| ctg.dist[c].is_finite() && c != d) {
+                let (r, cheapest) = ctg.regrets(&g, cell).expect("a reachable cell has regrets");
+                let best = ctg.best_move(&g, cell).unwrap();
+                assert_eq!(r[best], 0.0);
+                let c = grid.cell(cell);
+                let mut least = f64::INFINITY;
+                for (a, off) in ACTION_OFFSETS.iter().enumerate() {
+                    let n = [0, 1, 2].map(|i| c[i] as i64 + off[i] as i64);
+                    let free = a != crate::flight::STAY_ACTION
+                        && grid.contains(n)
+                        && !world.scenes[0].is_solid(grid.index(n.map(|x| x as usize)));
+                    if !free {
+                        assert_eq!(r[a], f64::INFINITY, "action {a}");
+                        infinite += 1;
+                        continue;
+                    }
+                    let n = grid.index(n.map(|x| x as usize));
+                    let w = g.weight(obj, a, cell, n);
+                    least = least.min(w);
+                    let want = w + ctg.dist[n] - ctg.dist[cell];
+                    assert!(r[a] >= 0.0);
+                    if want.is_finite() {
+                        assert!((r[a] - want).abs() <= 1e-9 * ctg.dist[cell].max(1.0), "action {a}");
+                        finite += 1;
+                    }
+                }
+                assert_eq!(cheapest, least);
+            }
+        }
+        assert!(finite > 1000 && infinite > 100, "{finite} finite, {infinite} infinite regrets");
     }
 }

@@ -66,7 +66,7 @@ pub struct Contract {
     pub input_name: String,
     /// Batch size the graph fixes (`None` when dynamic, the contract case).
     pub fixed_batch: Option<usize>,
-    /// Observation width the graph takes (22 or 79) and the layout version
+    /// Observation width the graph takes (22, 79 or 187) and the layout version
     /// that width is ([`crate::flight::obs::version_of_width`]).
     pub obs_width: usize,
     pub obs_version: u32,

@@ -172,7 +172,7 @@ impl OnnxPolicy {
     }
 
     /// Runs the model on `obs`, row-major [N, width] with the width of its
-    /// observation layout ([`OnnxPolicy::obs_width`]: 22 or 79).
+    /// observation layout ([`OnnxPolicy::obs_width`]: 22, 79 or 187).
     ///
     /// # Errors
     /// [`PolicyError::ObsWidth`] if `obs.len()` is not a multiple of the width,

@@ -14,8 +14,8 @@ use teevtol::city::OdPair;
 use teevtol::flight::synthetic::{synthetic_world, SyntheticSpec};
 use teevtol::flight::{
     obs, obs_bounds, obs_bounds_of, Autoreset, BatchEnv, EpisodeInfo, EvalEpisode, FlightConfig, FlightEnv,
-    PathRecord, Strategy, Termination, World, ACTION_OFFSETS, N_ACTIONS, OBS_DIM, OBS_DIM_V2, OBS_NAMES,
-    OBS_VERSION, OBS_VERSIONS, STAGE_NAMES, STAY_ACTION,
+    PathRecord, Strategy, Termination, World, ACTION_OFFSETS, N_ACTIONS, OBS_DIM, OBS_DIM_V2, OBS_DIM_V3,
+    OBS_NAMES, OBS_VERSION, OBS_VERSIONS, STAGE_NAMES, STAY_ACTION,
 };
 
 mod assets;
@@ -454,7 +454,7 @@ impl PyFlightEnv {
         path_dict(py, self.env.path())
     }
 
-    /// Observation length of this env's layout (`env.obs_version`: 22 or 79).
+    /// Observation length of this env's layout (`env.obs_version`: 22, 79 or 187).
     #[getter]
     fn obs_dim(&self) -> usize {
         self.env.obs_dim()
@@ -663,7 +663,7 @@ impl PyBatchEnv {
         self.env.num_envs()
     }
 
-    /// Observation length of this env's layout (`env.obs_version`: 22 or 79).
+    /// Observation length of this env's layout (`env.obs_version`: 22, 79 or 187).
     #[getter]
     fn obs_dim(&self) -> usize {
         self.env.obs_dim()
@@ -923,6 +923,7 @@ fn _teevtol(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
     m.add("OBS_DIM", OBS_DIM)?;
     m.add("OBS_DIM_V2", OBS_DIM_V2)?;
+    m.add("OBS_DIM_V3", OBS_DIM_V3)?;
     m.add("N_ACTIONS", N_ACTIONS)?;
     m.add("OBS_VERSION", OBS_VERSION)?;
     m.add("OBS_VERSIONS", OBS_VERSIONS.to_vec())?;

@@ -5,7 +5,7 @@
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use teevtol::flight::World;
+use teevtol::flight::{World, N_ACTIONS};
 use teevtol::plan::{pareto_front, shortest_path, CellGraph, CostToGo, Objective};
 
 use crate::{path_dict, value_err, PyWorld};
@@ -18,6 +18,23 @@ pub(crate) fn cell_index(world: &World, c: (usize, usize, usize)) -> PyResult<us
         return Err(value_err(format!("cell {c:?} outside the grid of shape {:?}", g.shape)));
     }
     Ok(g.index(c))
+}
+
+/// Flat indices of `cells` (int64 [N, 3]), refused with a `ValueError`
+/// naming the first row outside the grid.
+fn cell_indices(world: &World, cells: &numpy::ndarray::ArrayView2<'_, i64>) -> PyResult<Vec<usize>> {
+    if cells.ncols() != 3 {
+        return Err(value_err(format!("cells must have shape [N, 3], found {:?}", cells.shape())));
+    }
+    let g = world.grid();
+    let mut idx = Vec::with_capacity(cells.nrows());
+    for (r, c) in cells.rows().into_iter().enumerate() {
+        if !(0..3).all(|a| c[a] >= 0 && (c[a] as usize) < g.shape[a]) {
+            return Err(value_err(format!("cells[{r}] = {c} outside the grid of shape {:?}", g.shape)));
+        }
+        idx.push(g.index([c[0] as usize, c[1] as usize, c[2] as usize]));
+    }
+    Ok(idx)
 }
 
 fn objective_of(objective: &str, weight: Option<f64>) -> PyResult<Objective> {
@@ -94,22 +111,45 @@ impl PyWorld {
         let obj = objective_of(objective, weight)?;
         let d = cell_index(&self.world, dest)?;
         let cells = cells.as_array();
-        if cells.ncols() != 3 {
-            return Err(value_err(format!("cells must have shape [N, 3], found {:?}", cells.shape())));
-        }
-        let g = self.world.grid();
-        let mut idx = Vec::with_capacity(cells.nrows());
-        for (r, c) in cells.rows().into_iter().enumerate() {
-            if !(0..3).all(|a| c[a] >= 0 && (c[a] as usize) < g.shape[a]) {
-                return Err(value_err(format!("cells[{r}] = {c} outside the grid of shape {:?}", g.shape)));
-            }
-            idx.push(g.index([c[0] as usize, c[1] as usize, c[2] as usize]));
-        }
+        let idx = cell_indices(&self.world, &cells)?;
         let actions: Vec<i64> = self.with_graph(py, field, |graph| {
             let ctg = CostToGo::new(graph, obj, d);
             idx.iter().map(|&i| ctg.best_move(graph, i).map_or(-1, |a| a as i64)).collect()
         });
         Ok(PyArray1::from_vec(py, actions))
+    }
+
+    /// Regret of every action from each of `cells` (int64 [N, 3]) towards
+    /// `dest`, float32 [N, 27]: (move weight + cost-to-go where it lands)
+    /// minus the best such sum, in units of the cheapest legal move's weight
+    /// from that cell; inf for an illegal action, and the whole row inf at
+    /// `dest` or where it cannot be reached. Soft imitation labels (the
+    /// expert's action is the row's zero), from one reverse Dijkstra.
+    #[pyo3(signature = (field, dest, cells, objective="energy", weight=None))]
+    fn expert_regrets<'py>(
+        &self,
+        py: Python<'py>,
+        field: usize,
+        dest: (usize, usize, usize),
+        cells: PyReadonlyArray2<'py, i64>,
+        objective: &str,
+        weight: Option<f64>,
+    ) -> PyResult<Bound<'py, PyArray2<f32>>> {
+        self.check_field(field)?;
+        let obj = objective_of(objective, weight)?;
+        let d = cell_index(&self.world, dest)?;
+        let cells = cells.as_array();
+        let idx = cell_indices(&self.world, &cells)?;
+        let flat: Vec<f32> = self.with_graph(py, field, |graph| {
+            let ctg = CostToGo::new(graph, obj, d);
+            idx.iter()
+                .flat_map(|&i| match ctg.regrets(graph, i) {
+                    Some((r, cheapest)) => r.map(|v| (v / cheapest) as f32),
+                    None => [f32::INFINITY; N_ACTIONS],
+                })
+                .collect()
+        });
+        PyArray1::from_vec(py, flat).reshape([idx.len(), N_ACTIONS])
     }
 
     /// Exact (energy_j, time_s) Pareto front, float64 [P, 2] sorted by energy.
