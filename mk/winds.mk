@@ -1,8 +1,9 @@
 # winds stage targets (owned by the winds stage).
 # `make cases`  writes openfoam_cases/ (shared mesh case + one case per condition)
 # `make winds`  meshes once, solves all 20 conditions (2 at once), writes assets/winds/*.h5 (resumable)
-# `make winds-unseen` solves the two unseen-direction conditions (not among the 20 the policies
-#                   see) on the same mesh, preset and grid: assets/winds/D030-S14.h5, D225-S18.h5
+# `make winds-unseen` solves the five unseen-direction conditions (not among the 20 the policies
+#                   see) on the same mesh, preset and grid: assets/winds/D030-S14.h5, D225-S18.h5,
+#                   D045-S10.h5, D135-S10.h5, D315-S10.h5
 # `make winds-metadata` rewrites the metadata of the shipped assets (CF grid mapping with the city's
 #                   lon/lat, inflow, blockage, margins, measured mesh uncertainty) without solving;
 #                   refuses an asset whose inputs differ; the arrays stay bit for bit
@@ -22,7 +23,7 @@ BENCH_TARGETS += bench-foam-parse bench-wind-compress
 comma := ,
 empty :=
 space := $(empty) $(empty)
-UNSEEN_CONDITIONS := D030-S14,D225-S18
+UNSEEN_CONDITIONS := D030-S14,D225-S18,D045-S10,D135-S10,D315-S10
 
 .PHONY: cases winds winds-metadata winds-unseen winds-tiny winds-slurm wind-plots bench-foam-parse bench-wind-compress
 

@@ -1,4 +1,5 @@
-//! The unseen-direction fields (issue 10: D030-S14, D225-S18) are real
+//! The unseen-direction fields (issue 10: D030-S14, D225-S18, and since
+//! 2026-12-21 D045-S10, D135-S10, D315-S10) are real
 //! OpenFOAM solutions of their own condition on the shipped coarse mesh,
 //! not rotated or rescaled copies of the 20 shipped fields; and every
 //! shipped asset's inputs hash is still what the case writer produces today
@@ -9,7 +10,7 @@ use std::path::{Path, PathBuf};
 use teevtol::foam::{CaseSet, Condition, Preset, Surface};
 use teevtol::wind::{read_asset, read_header, WindField};
 
-const UNSEEN: [&str; 2] = ["D030-S14", "D225-S18"];
+const UNSEEN: [&str; 5] = ["D030-S14", "D225-S18", "D045-S10", "D135-S10", "D315-S10"];
 /// Cells of the shipped coarse Helsinki mesh (openfoam_cases/README.md).
 const SHIPPED_CELLS: u64 = 118_144;
 

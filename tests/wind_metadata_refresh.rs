@@ -94,5 +94,5 @@ fn every_shipped_asset_records_its_frame_blockage_margins_mesh_uncertainty_and_r
         }
         n += 1;
     }
-    assert_eq!(n, 22, "the 20 paper conditions and the two unseen directions");
+    assert_eq!(n, 25, "the 20 paper conditions and the five unseen directions");
 }
