@@ -194,7 +194,7 @@ def recipe_and_check(pol: Path) -> list[str]:
         "random pairs over the whole flight band (never a population pair nor OD1-3); (3) `dest - cell`, its "
         "length and direction computed in the first layer inside the ONNX graph; "
         "(4) training fields: all four directions at 4, 8 and 12 m/s (`teevtol.train_fields` in the ONNX "
-        "metadata); 16 and 20 m/s are held out, D030-S14 and D225-S18 are unseen directions. Tried and not "
+        "metadata); 16 and 20 m/s are held out, D030-S14, D225-S18, D045-S10, D135-S10 and D315-S10 are unseen directions. Tried and not "
         "adopted (2026-12-20): wind-speed randomisation (`train_shipped --wind-scales 1 1.6`: every training "
         "field also at 1.6 times its wind, which stands for a solved field at that speed because the shipped "
         "fields are self-similar in speed within 0.2 % rms, openfoam_cases/README.md). On the population, "

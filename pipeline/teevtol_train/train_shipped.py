@@ -19,8 +19,9 @@ training field, cloned and refined by DAgger over the same pairs, then
 fine-tuned by masked PPO with the cloning term, on OD pools of fresh random
 pairs over the whole flight band; invalid-action masking throughout and the
 relative features in the graph; ``energy`` and ``all`` take observation
-layout 2 (each move's energy and legality, the previous move: OBS_VERSIONS) and
-train on every field also at 1.6 times its wind (WIND_SCALES); the whole run
+layout 3 (each move's energy and legality, the previous move, each move's
+energy 2, 4 and 8 repeats ahead: OBS_VERSIONS) and train on every field also
+at 1.6 times its wind (WIND_SCALES); the whole run
 (warm start included) within ``--budget-s``. ``--recipe paper`` is the previous one (Table I's six fields,
 PPO from scratch with stage training, the warm-started energy run beside it).
 """
@@ -50,7 +51,7 @@ DIRECTIONS = ["D000", "D090", "D180", "D270"]
 TRAIN_FIELDS = [f"{d}-{s}" for s in ("S04", "S08", "S12") for d in DIRECTIONS]
 # Evaluated along the way (the 20 m/s ones are held out too, only not flown during training).
 HELDOUT_FIELDS = [f"{d}-S16" for d in DIRECTIONS]
-# The quick check after training: two trained, two held-out and the two unseen-direction fields.
+# The quick check after training: two trained, two held-out and two unseen-direction fields.
 CHECK_FIELDS = ["D000-S08", "D180-S12", "D090-S16", "D270-S20", "D030-S14", "D225-S18"]
 
 
@@ -109,6 +110,11 @@ def run_one(args: Args, dest: Path | None, ship_onnx: bool = True) -> dict:
 
 def fresh_recipe(strategy: str, base: dict, runs: Path, a) -> Args:
     """The issue-10 recipe for one strategy (see the module docstring)."""
+    extra = [w for w in existing(list(own_shared_or_shipped(a, strategy, "extra_train_fields", EXTRA_TRAIN_FIELDS)),
+                                 Path(a.winds_dir)) if w not in base["winds"]]
+    if both := sorted(Path(w).stem for w in set(extra) & set(base["eval_winds"])):
+        sys.exit(f"{strategy}: extra training fields also held out: {' '.join(both)}")
+    base = {**base, "winds": base["winds"] + extra}
     return Args(strategy=strategy, variant="ours", out=str(runs / strategy), time_budget_s=a.budget_s,
                 budget_includes_warm_start=True, mask_actions=True, rel_features=True, curriculum=False,
                 fresh_pairs_per_class=a.fresh_pairs_per_class, eval_pair_fraction=0.05,
@@ -129,12 +135,17 @@ def fresh_recipe(strategy: str, base: dict, runs: Path, a) -> Args:
 # --<strategy>-obs-version say otherwise. Layout 2 shows each move's energy; with the
 # 1.6x wind copies below it lowered energy's population gaps from 9.9 / 33.9 / 31.5 % to
 # 8.6 / 22.9 / 27.1 % and all's from 7.5 / 23.2 / 22.8 % to 5.9 / 18.4 / 20.0 % (2026-12-20,
-# assets/policies/README.md); time's 0.2 % gaps need neither.
-OBS_VERSIONS = {"energy": 2, "time": 1, "all": 2}
+# assets/policies/README.md). Layout 3 adds the look-ahead (2026-12-21: at a 200 s budget
+# energy's gaps 10.4 / 34.6 / 26.7 % with layout 2, 8.4 / 21.3 / 27.7 % with layout 3).
+# time's 0.2 % gaps need neither.
+OBS_VERSIONS = {"energy": 3, "time": 1, "all": 3}
 # Wind-speed randomisation each strategy ships with, unless --wind-scales or
 # --<strategy>-wind-scales say otherwise (an empty list: each field as solved). Layout 2
 # alone was worse at 20 m/s (move energies outside all it trained on); 1.6x covers them.
 WIND_SCALES = {"energy": [1.0, 1.6], "time": [], "all": [1.0, 1.6]}
+# Solved fields each strategy trains on beyond --train-fields, unless --extra-train-fields or
+# --<strategy>-extra-train-fields say otherwise: none of the paper's 20 and neither unseen direction.
+EXTRA_TRAIN_FIELDS = {"energy": [], "time": [], "all": []}
 # Soft cloning labels (ppo.Args.bc_temperature) each strategy ships with, unless --bc-temperature
 # or --<strategy>-bc-temperature say otherwise; 0: the expert's action alone.
 BC_TEMPERATURES = {"energy": 0.0, "time": 0.0, "all": 0.0}
@@ -368,6 +379,12 @@ def main(argv: list[str] | None = None) -> None:
     for s in ("energy", "time", "all"):
         ap.add_argument(f"--{s}-wind-scales", type=float, nargs="*", default=None,
                         help=f"fresh recipe: as --wind-scales, for `{s}` only")
+    ap.add_argument("--extra-train-fields", nargs="*", default=None,
+                    help="fresh recipe: solved fields trained on beyond --train-fields (default: each "
+                         "strategy's, EXTRA_TRAIN_FIELDS; given without names: none)")
+    for s in ("energy", "time", "all"):
+        ap.add_argument(f"--{s}-extra-train-fields", nargs="*", default=None,
+                        help=f"fresh recipe: as --extra-train-fields, for `{s}` only")
     ap.add_argument("--bc-temperature", type=float, default=None,
                     help="fresh recipe: > 0, cloning fits softmax(-regret / T) over the moves instead of the "
                          "expert's action (regret in units of the cheapest legal move; default: each "

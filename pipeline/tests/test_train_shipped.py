@@ -127,3 +127,26 @@ def test_fresh_recipe_takes_each_strategys_observation_layout_and_wind_scales(tm
     assert {s: a.wind_scales for s, a in seen.items()} == {"energy": [1.0, 1.5], "time": [1.0, 1.5], "all": []}
     # The expert's destinations per field are shared among the factors (30 over 2 -> 15 each).
     assert seen["energy"].expert_dests_per_field == 15 and seen["all"].expert_dests_per_field == 30
+
+
+def test_fresh_recipe_adds_each_strategys_extra_fields_and_soft_labels(tmp_path, monkeypatch):
+    for name in [*train_shipped.TRAIN_FIELDS, *train_shipped.HELDOUT_FIELDS, "D045-S10", "D135-S10"]:
+        (tmp_path / f"{name}.h5").write_text("")
+    seen = {}
+    monkeypatch.setattr(train_shipped, "run_one", lambda args, dest: seen.setdefault(args.strategy, args) and {})
+    common = ["--winds-dir", str(tmp_path), "--runs", str(tmp_path / "runs"), "--dest", str(tmp_path / "dest"),
+              "--strategies", "energy", "time", "all"]
+    train_shipped.main(common)
+    for s, a in seen.items():
+        extra = [str(tmp_path / f"{n}.h5") for n in train_shipped.EXTRA_TRAIN_FIELDS[s]]
+        assert a.winds == [str(tmp_path / f"{n}.h5") for n in train_shipped.TRAIN_FIELDS] + extra
+        assert a.bc_temperature == train_shipped.BC_TEMPERATURES[s]
+    seen.clear()
+    # A missing extra field is skipped with a note, as a missing training field is.
+    train_shipped.main([*common, "--extra-train-fields", "D045-S10", "D135-S10", "D999-S99",
+                        "--time-extra-train-fields", "--energy-bc-temperature", "0.05"])
+    assert seen["energy"].winds[-2:] == [str(tmp_path / "D045-S10.h5"), str(tmp_path / "D135-S10.h5")]
+    assert seen["time"].winds == [str(tmp_path / f"{n}.h5") for n in train_shipped.TRAIN_FIELDS]
+    assert (seen["energy"].bc_temperature, seen["all"].bc_temperature) == (0.05, train_shipped.BC_TEMPERATURES["all"])
+    with pytest.raises(SystemExit, match="also held out: D000-S16"):
+        train_shipped.main([*common, "--extra-train-fields", "D000-S16"])
