@@ -235,7 +235,27 @@ def recipe_and_check(pol: Path) -> list[str]:
         "8.5 / 22.7 / 28.6 % against 99.97 / 99.33 / 99.17 % and 8.6 / 22.9 / 27.1 %: no clear difference, two "
         "kept. Cloning agreement after the first round: 85 % (layout 2) against 82 % (layout 1). The gaps "
         "still grow with the wind speed on trained fields too (`energy` 4 % at 4 m/s, 13 % at 12 m/s): a "
-        "policy that sees one move ahead cannot see where the weak-wind corridors of a strong-wind field are.",
+        "policy that sees one move ahead cannot see where the weak-wind corridors of a strong-wind field are. "
+        "Measured 2026-12-21: PPO after cloning barely moves `energy`'s trained-field gap (its training eval "
+        "8.8 % after cloning, 7.5 % at the end), so the cloned policy is what limits it; the energy optimum "
+        "puts 25 / 49 / 56 % of its cells in the ground layer at 4 / 12 / 20 m/s (mid pairs, the time optimum "
+        "0 %), and the layout-2 policy dives too (41-43 %) but picks the wrong canyons. Adopted: observation "
+        "layout 3 for `energy` and `all` (187 entries: layout 2, then per action the mean energy of repeating "
+        "it 2, 4 and 8 times and how many of 8 repeats are possible; the first layer adds each look-ahead "
+        "energy above the cheapest legal move). Quick comparison (`energy`, 200 s budget, population, masked "
+        "mean energy gap trained / held-out / unseen): layout 2 10.4 / 34.6 / 26.7 %, layout 3 8.4 / 21.3 / "
+        "27.7 %. Shipped (840 s, population, masked, unseen now five fields): `energy` success 100.0 / 99.25 "
+        "/ 99.4 %, mean energy gap 7.8 / 19.9 / 18.2 % (on the two old unseen fields 98.5 % and 25.1 %) "
+        "against 100.0 / 99.3 / 99.2 % and 8.6 / 22.9 / 27.1 %; `all` success 99.97 / 99.5 / 99.3 %, own "
+        "gap 5.9 / 16.8 / 13.0 % (old unseen fields 18.0 %) against 5.9 / 18.4 / 20.0 %, front gap (30-pair "
+        "sample) 6.6 / 20.1 / 14.8 % (old unseen fields 19.0 %) against 6.1 / 17.1 / 28.2 %. Tried and not "
+        "adopted (2026-12-21, `energy`, 200 s budget, same population): soft cloning labels "
+        "(`--bc-temperature 0.05`: cross-entropy against softmax(-regret / T) over the moves, the regret of "
+        "each move from the expert's cost-to-go, `World.expert_regrets`) helped layout 2 (10.4 / 34.6 / 26.7 "
+        "-> 9.2 / 26.8 / 25.3 %) but not layout 3 (8.2 / 21.4 / 28.0 % against 8.4 / 21.3 / 27.7 %); "
+        "three extra training fields at diagonal directions (D045-S10, D135-S10, D315-S10, solved for this) "
+        "did not help the unseen 30 and 225 degree fields (21.2 and 37.7 % against 21.3 and 34.1 %) and are "
+        "shipped as unseen-direction fields instead.",
         "",
         "## Quick held-out check (`teevtol_train.check`, greedy, onnxruntime through the Rust env)",
         "",
