@@ -81,14 +81,17 @@ fn main() {
             );
         }
     }
-    let cfg2 = EnvConfig { obs_version: 2, ..EnvConfig::default() };
     let table: Vec<Vec<u8>> = (0..64).map(|_| actions(4096)).collect();
     for threads in [1, 2] {
         let (w1, ..) = batched(&cfg, 4096, threads, &table);
-        let (w2, c2, _) = batched(&cfg2, 4096, threads, &table);
-        println!(
-            "env batched  layout 2 n=4096   threads={threads}  {w2:>7.2} M steps/s wall, {c2:>7.2} M steps per CPU-s  ({:.2}x layout 1's {w1:.2} M, same run)",
-            w2 / w1
-        );
+        // Layout 2 computes 27 move costs per step, layout 3 also 8 repeats of each (243).
+        for version in [2, 3] {
+            let cfg_v = EnvConfig { obs_version: version, ..EnvConfig::default() };
+            let (w, c, _) = batched(&cfg_v, 4096, threads, &table);
+            println!(
+                "env batched  layout {version} n=4096   threads={threads}  {w:>7.2} M steps/s wall, {c:>7.2} M steps per CPU-s  ({:.3}x layout 1's {w1:.2} M, same run)",
+                w / w1
+            );
+        }
     }
 }
