@@ -53,8 +53,15 @@ fn main() {
         steps as f64 / episodes.max(1) as f64
     );
 
+    // Steps per measurement: 40 M for layout 1; the look-ahead layouts are far slower per step,
+    // so they are timed over fewer (the rate, not the count, is what is compared).
     let batched = |cfg: &EnvConfig, n: usize, threads: usize, table: &[Vec<u8>]| -> (f64, f64, f64) {
-        let rounds = (40_000_000 / n).max(50);
+        let steps = match cfg.obs_version {
+            1 => 40_000_000,
+            2 => 4_000_000,
+            _ => 1_000_000,
+        };
+        let rounds = (steps / n).max(50);
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("thread pool");
         pool.install(|| {
             let mut env = BatchEnv::new(world.clone(), cfg, n, 7).expect("batch env");
