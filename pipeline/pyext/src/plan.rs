@@ -60,6 +60,27 @@ impl PyWorld {
         py.detach(|| f(&CellGraph::new(&world.scenes[field], &world.model)))
     }
 
+    /// `f(graph, cost_to_go, cell)` for each of `cells` (int64 [N, 3], each
+    /// checked against the grid) after one reverse Dijkstra towards `dest`
+    /// on `field` under `objective`/`weight`, with the GIL released.
+    fn per_cell_to<'py, R: Send>(
+        &self,
+        py: Python<'py>,
+        (field, dest, cells): (usize, (usize, usize, usize), PyReadonlyArray2<'py, i64>),
+        objective: &str,
+        weight: Option<f64>,
+        f: impl Fn(&CellGraph<'_>, &CostToGo, usize) -> R + Send + Sync,
+    ) -> PyResult<Vec<R>> {
+        self.check_field(field)?;
+        let obj = objective_of(objective, weight)?;
+        let d = cell_index(&self.world, dest)?;
+        let idx = cell_indices(&self.world, &cells.as_array())?;
+        Ok(self.with_graph(py, field, |graph| {
+            let ctg = CostToGo::new(graph, obj, d);
+            idx.iter().map(|&i| f(graph, &ctg, i)).collect()
+        }))
+    }
+
     /// `f(graph, origin, dest)` on the graph of `field` for a query between
     /// two cells, each checked against the grid.
     fn between<R: Send>(
@@ -107,15 +128,10 @@ impl PyWorld {
         objective: &str,
         weight: Option<f64>,
     ) -> PyResult<Bound<'py, PyArray1<i64>>> {
-        self.check_field(field)?;
-        let obj = objective_of(objective, weight)?;
-        let d = cell_index(&self.world, dest)?;
-        let cells = cells.as_array();
-        let idx = cell_indices(&self.world, &cells)?;
-        let actions: Vec<i64> = self.with_graph(py, field, |graph| {
-            let ctg = CostToGo::new(graph, obj, d);
-            idx.iter().map(|&i| ctg.best_move(graph, i).map_or(-1, |a| a as i64)).collect()
-        });
+        let actions: Vec<i64> =
+            self.per_cell_to(py, (field, dest, cells), objective, weight, |graph, ctg, i| {
+                ctg.best_move(graph, i).map_or(-1, |a| a as i64)
+            })?;
         Ok(PyArray1::from_vec(py, actions))
     }
 
@@ -135,21 +151,15 @@ impl PyWorld {
         objective: &str,
         weight: Option<f64>,
     ) -> PyResult<Bound<'py, PyArray2<f32>>> {
-        self.check_field(field)?;
-        let obj = objective_of(objective, weight)?;
-        let d = cell_index(&self.world, dest)?;
-        let cells = cells.as_array();
-        let idx = cell_indices(&self.world, &cells)?;
-        let flat: Vec<f32> = self.with_graph(py, field, |graph| {
-            let ctg = CostToGo::new(graph, obj, d);
-            idx.iter()
-                .flat_map(|&i| match ctg.regrets(graph, i) {
+        let rows: Vec<[f32; N_ACTIONS]> =
+            self.per_cell_to(py, (field, dest, cells), objective, weight, |graph, ctg, i| {
+                match ctg.regrets(graph, i) {
                     Some((r, cheapest)) => r.map(|v| (v / cheapest) as f32),
                     None => [f32::INFINITY; N_ACTIONS],
-                })
-                .collect()
-        });
-        PyArray1::from_vec(py, flat).reshape([idx.len(), N_ACTIONS])
+                }
+            })?;
+        let flat: Vec<f32> = rows.concat();
+        PyArray1::from_vec(py, flat).reshape([rows.len(), N_ACTIONS])
     }
 
     /// Exact (energy_j, time_s) Pareto front, float64 [P, 2] sorted by energy.
