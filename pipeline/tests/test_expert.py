@@ -106,6 +106,12 @@ def test_expert_actions_lead_to_the_goal_at_the_optimal_cost(world):
     assert list(world.expert_actions(f, d, np.array([d], np.int64))) == [-1]
     with pytest.raises(ValueError, match="outside the grid"):
         world.expert_actions(f, d, np.array([[99, 0, 0]], np.int64))
+    # Nor any regret: the row is infinite; bad cells and shapes are refused the same way.
+    assert np.isinf(world.expert_regrets(f, d, np.array([d], np.int64))).all()
+    with pytest.raises(ValueError, match="outside the grid"):
+        world.expert_regrets(f, d, np.array([[99, 0, 0]], np.int64))
+    with pytest.raises(ValueError, match=r"shape \[N, 3\]"):
+        world.expert_regrets(f, d, np.zeros((2, 2), np.int64))
 
 
 def test_dagger_labels_the_states_a_policy_visits(world):
