@@ -79,7 +79,8 @@ def main() -> None:
         "",
         f"{names}: PPO policies (pipeline/teevtol_train/ppo.py, `make train`) "
         "trained against the Rust environment on the real OpenFOAM wind fields, exported to the ONNX contract "
-        "of DESIGN.md (`obs` float32 [N, 22] → `logits` [N, 27] + `value` [N, 1]; observation normalisation "
+        "of DESIGN.md (`obs` float32 [N, W], W = 22, 79 or 187 for observation layout 1, 2 or 3, named in "
+        "`teevtol.obs_version`: `time` layout 1, `energy` and `all` layout 3; → `logits` [N, 27] + `value` [N, 1]; observation normalisation "
         "inside the graph; metadata `teevtol.strategy`, `teevtol.wind_fields`). Beside each: `args.json` "
         "(every hyperparameter), `progress.csv` (per iteration: return, success rate, remaining distance, "
         "losses), `eval.csv` (greedy evaluation pairs during training, with the Dijkstra references), "
