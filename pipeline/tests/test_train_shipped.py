@@ -94,12 +94,18 @@ def test_fresh_recipe_gives_energy_its_own_dagger_rounds(tmp_path, monkeypatch):
     assert a.expert_dests_per_field == 15  # 30 per field shared by the two factors
 
 
-def test_fresh_recipe_sizes_each_strategys_expert(tmp_path, monkeypatch):
-    for name in train_shipped.TRAIN_FIELDS:
+def _recorded_recipes(tmp_path, monkeypatch, fields) -> tuple[dict, list[str]]:
+    """Empty wind files for ``fields`` in tmp_path, ``run_one`` replaced by a recorder of each
+    strategy's Args: (the record, train_shipped's directory options)."""
+    for name in fields:
         (tmp_path / f"{name}.h5").write_text("")
     seen = {}
     monkeypatch.setattr(train_shipped, "run_one", lambda args, dest: seen.setdefault(args.strategy, args) and {})
-    common = ["--winds-dir", str(tmp_path), "--runs", str(tmp_path / "runs"), "--dest", str(tmp_path / "dest")]
+    return seen, ["--winds-dir", str(tmp_path), "--runs", str(tmp_path / "runs"), "--dest", str(tmp_path / "dest")]
+
+
+def test_fresh_recipe_sizes_each_strategys_expert(tmp_path, monkeypatch):
+    seen, common = _recorded_recipes(tmp_path, monkeypatch, train_shipped.TRAIN_FIELDS)
     train_shipped.main(["--strategies", "energy", "time", "all", *common])
     sizes = {s: (a.expert_dests_per_field, a.expert_pairs_per_dest) for s, a in seen.items()}
     # energy and all train on two wind scales (WIND_SCALES): their 30 destinations are shared among them.
@@ -111,12 +117,8 @@ def test_fresh_recipe_sizes_each_strategys_expert(tmp_path, monkeypatch):
 
 
 def test_fresh_recipe_takes_each_strategys_observation_layout_and_wind_scales(tmp_path, monkeypatch):
-    for name in train_shipped.TRAIN_FIELDS:
-        (tmp_path / f"{name}.h5").write_text("")
-    seen = {}
-    monkeypatch.setattr(train_shipped, "run_one", lambda args, dest: seen.setdefault(args.strategy, args) and {})
-    common = ["--winds-dir", str(tmp_path), "--runs", str(tmp_path / "runs"), "--dest", str(tmp_path / "dest"),
-              "--strategies", "energy", "time", "all"]
+    seen, common = _recorded_recipes(tmp_path, monkeypatch, train_shipped.TRAIN_FIELDS)
+    common += ["--strategies", "energy", "time", "all"]
     train_shipped.main(common)
     assert {s: a.obs_version for s, a in seen.items()} == train_shipped.OBS_VERSIONS
     assert {s: a.wind_scales for s, a in seen.items()} == train_shipped.WIND_SCALES
@@ -130,12 +132,9 @@ def test_fresh_recipe_takes_each_strategys_observation_layout_and_wind_scales(tm
 
 
 def test_fresh_recipe_adds_each_strategys_extra_fields_and_soft_labels(tmp_path, monkeypatch):
-    for name in [*train_shipped.TRAIN_FIELDS, *train_shipped.HELDOUT_FIELDS, "D045-S10", "D135-S10"]:
-        (tmp_path / f"{name}.h5").write_text("")
-    seen = {}
-    monkeypatch.setattr(train_shipped, "run_one", lambda args, dest: seen.setdefault(args.strategy, args) and {})
-    common = ["--winds-dir", str(tmp_path), "--runs", str(tmp_path / "runs"), "--dest", str(tmp_path / "dest"),
-              "--strategies", "energy", "time", "all"]
+    fields = [*train_shipped.TRAIN_FIELDS, *train_shipped.HELDOUT_FIELDS, "D045-S10", "D135-S10"]
+    seen, common = _recorded_recipes(tmp_path, monkeypatch, fields)
+    common += ["--strategies", "energy", "time", "all"]
     train_shipped.main(common)
     for s, a in seen.items():
         extra = [str(tmp_path / f"{n}.h5") for n in train_shipped.EXTRA_TRAIN_FIELDS[s]]
