@@ -380,3 +380,83 @@ fn layout_three_looks_ahead_by_repeating_each_move() {
     }
     assert!(stopped_seen > 100 && full_seen > 100, "{stopped_seen} stopped, {full_seen} full rays checked");
 }
+
+/// Layout 4: the first 187 entries are layout 3's; each horizontal move's
+/// profile at layer k is the mean energy of 16 repeats from (cx, cy, k),
+/// walked here cell by cell with the energy model (a stopped move and every
+/// later one at the largest move energy, a solid start or a layer above the
+/// grid all of them, free length 0), on random legal walks over a synthetic
+/// city with 6 layers (so layers 6-9 show as blocked).
+#[test]
+fn layout_four_profiles_each_horizontal_move_at_every_layer() {
+    use rand::{Rng, SeedableRng};
+    let spec = SyntheticSpec { n_fields: 2, n_pairs: 8, ..Default::default() };
+    let world = synthetic_world(&spec, &EnergyConfig::default());
+    let cfg3 = EnvConfig { obs_version: 3, ..EnvConfig::default() };
+    let cfg4 = EnvConfig { obs_version: 4, ..EnvConfig::default() };
+    let worst = world.model.max_move_energy_j() * 1e-3;
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
+    let (mut solid_starts, mut stopped, mut full, mut above) = (0, 0, 0, 0);
+    for seed in 0..4u64 {
+        let mut e3 = FlightEnv::new(world.clone(), &cfg3, seed);
+        let mut e4 = FlightEnv::new(world.clone(), &cfg4, seed);
+        let mut o4 = e4.observation();
+        for _ in 0..20 {
+            assert_eq!(o4.len(), obs::OBS_DIM_V4);
+            assert_eq!(o4[..obs::OBS_DIM_V3], e3.observation()[..]);
+            let scene = &world.scenes[e4.current().0];
+            let g = &scene.grid;
+            let cell = [0, 1, 2].map(|i| o4[obs::CELL.start + i] as i64);
+            for (i, &a) in obs::PROFILE_ACTIONS.iter().enumerate() {
+                let d = teevtol::flight::ACTION_OFFSETS[a];
+                for k in 0..obs::PROFILE_LAYERS {
+                    let mut c = [cell[0], cell[1], k as i64];
+                    let (mut sum, mut free) = (0.0f64, 0usize);
+                    let start_free = g.contains(c) && !scene.is_solid(g.index(c.map(|x| x as usize)));
+                    let mut blocked = !start_free;
+                    for _ in 0..obs::PROFILE_LEN {
+                        let n = [c[0] + d[0] as i64, c[1] + d[1] as i64, c[2]];
+                        if !blocked && g.contains(n) && !scene.is_solid(g.index(n.map(|x| x as usize))) {
+                            let (wa, wb) = (
+                                scene.wind_at(g.index(c.map(|x| x as usize))),
+                                scene.wind_at(g.index(n.map(|x| x as usize))),
+                            );
+                            sum += world.model.move_cost(a, wa, wb).energy_j * 1e-3;
+                            free += 1;
+                            c = n;
+                        } else {
+                            blocked = true;
+                            sum += worst;
+                        }
+                    }
+                    let want = sum / obs::PROFILE_LEN as f64;
+                    let got = o4[obs::profile_energy_index(i, k)] as f64;
+                    assert!(
+                        (got - want).abs() <= 1e-5 * want.max(1.0),
+                        "action {a} layer {k}: {got} vs {want}"
+                    );
+                    assert_eq!(o4[obs::PROFILE_FREE.start + i * obs::PROFILE_LAYERS + k], free as f32);
+                    match (start_free, free) {
+                        _ if k >= g.shape[2] => above += 1,
+                        (false, _) => solid_starts += 1,
+                        (true, f) if f == obs::PROFILE_LEN => full += 1,
+                        _ => stopped += 1,
+                    }
+                }
+            }
+            let mask = e4.action_mask();
+            let legal: Vec<usize> = (0..27).filter(|&a| (mask >> a) & 1 == 1 && a != STAY_ACTION).collect();
+            let a = legal[rng.random_range(0..legal.len())];
+            let (t3, t4) = (e3.step(a as i64).unwrap(), e4.step(a as i64).unwrap());
+            if t4.info.is_some() {
+                break;
+            }
+            assert_eq!(t4.obs[..obs::OBS_DIM_V3], t3.obs[..]);
+            o4 = t4.obs;
+        }
+    }
+    assert!(
+        solid_starts > 0 && stopped > 0 && full > 0 && above > 0,
+        "{solid_starts} {stopped} {full} {above}"
+    );
+}

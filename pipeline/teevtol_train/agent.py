@@ -133,7 +133,8 @@ def obs_columns(obs_dim: int | None = None) -> tuple:
     """Slices of the current cell and the destination cell in the raw observation: the named
     ranges the bindings publish from ``flight::obs`` (``teevtol.OBS_SLICES``), so no offset is
     spelled here. For layout 2's width also the move energy and legality slices and the action
-    offsets, for layout 3's also the look-ahead energies (the :class:`RelFeatures` arguments)."""
+    offsets, for layout 3's also the look-ahead energies, for layout 4's also the profile energies
+    (the :class:`RelFeatures` arguments)."""
     import teevtol
 
     cols = (teevtol.OBS_SLICES["cell"], teevtol.OBS_SLICES["dest"])
@@ -142,7 +143,18 @@ def obs_columns(obs_dim: int | None = None) -> tuple:
         cols += (teevtol.OBS_SLICES["move_energy"], teevtol.OBS_SLICES["move_legal"], teevtol.ACTION_OFFSETS)
     if version >= 3:
         cols += (teevtol.OBS_SLICES["ray_energy"],)
+    if version >= 4:
+        cols += (teevtol.OBS_SLICES["profile_energy"],)
     return cols
+
+
+def reversal_columns(obs_dim: int) -> tuple:
+    """:class:`NoReversal`'s arguments for a layout of width ``obs_dim`` (>= 2: the previous move)."""
+    import teevtol
+
+    if teevtol.obs_version_of_width(obs_dim) < 2:
+        raise ValueError(f"no_reversal needs the previous move (observation layout >= 2), not width {obs_dim}")
+    return teevtol.OBS_SLICES["last_move"], teevtol.ACTION_OFFSETS, teevtol.STAY_ACTION
 
 
 class RelFeatures(nn.Module):
@@ -150,7 +162,8 @@ class RelFeatures(nn.Module):
     for observation layout 2 (``move_energy`` given) also, per action a, the progress it makes
     (|dest − cell| − |dest − cell − offset_a|, cells) and its energy above the cheapest legal move
     (kJ) (+54 columns); for layout 3 (``ray_energy`` given) also each look-ahead energy above the
-    cheapest legal move (+81 columns).
+    cheapest legal move (+81 columns); for layout 4 (``profile_energy`` given) also each profile
+    energy above it (+80 columns).
 
     The observation carries absolute cell and destination indices, so without
     this a network must learn the relative vector for every pair; computed
@@ -163,7 +176,7 @@ class RelFeatures(nn.Module):
 
     def __init__(self, cell: slice, dest: slice, move_energy: slice | None = None,
                  move_legal: slice | None = None, offsets: np.ndarray | None = None,
-                 ray_energy: slice | None = None):
+                 ray_energy: slice | None = None, profile_energy: slice | None = None):
         super().__init__()
         self.cell, self.dest = (cell.start, cell.stop), (dest.start, dest.stop)
         self.moves = None
@@ -175,6 +188,9 @@ class RelFeatures(nn.Module):
         self.rays = None if ray_energy is None else (ray_energy.start, ray_energy.stop)
         if self.rays is not None:
             self.extra += ray_energy.stop - ray_energy.start
+        self.profile = None if profile_energy is None else (profile_energy.start, profile_energy.stop)
+        if self.profile is not None:
+            self.extra += profile_energy.stop - profile_energy.start
 
     def forward(self, obs: torch.Tensor) -> torch.Tensor:
         rel = obs[:, self.dest[0]:self.dest[1]] - obs[:, self.cell[0]:self.cell[1]]
@@ -189,13 +205,50 @@ class RelFeatures(nn.Module):
             parts += [progress, energy - cheapest]
             if self.rays is not None:
                 parts.append(obs[:, self.rays[0]:self.rays[1]] - cheapest)
+            if self.profile is not None:
+                parts.append(obs[:, self.profile[0]:self.profile[1]] - cheapest)
         return torch.cat(parts, 1)
+
+
+# How far the undoing move's logit drops under :class:`NoReversal`: far below any learned logit,
+# far above MASKED_LOGIT, so in a dead end (every other move illegal) the undoing move still wins.
+REVERSAL_PENALTY = 1e4
+
+
+class NoReversal(nn.Module):
+    """The logit of the move that undoes the previous one (observation layout >= 2's
+    ``last_move``; none before the first move or after a hover) lowered by
+    :data:`REVERSAL_PENALTY`. A shortest path never returns to the cell it has just left (every
+    move costs time and energy), and the layout-2 and -3 policies' masked failures were mostly
+    two-cell loops, each cell's preferred move leading to the other: the previous move was in
+    their observation and their choice did not use it. Part of the network, so training,
+    every rollout and the exported graph see the same rule; cloning fits the actor's logits
+    before it (``Agent.logits(prior=False)``), since the expert may undo a move the policy
+    should not have made."""
+
+    def __init__(self, last_move: slice, offsets: np.ndarray, stay: int):
+        super().__init__()
+        self.last = (last_move.start, last_move.stop)
+        off = np.asarray(offsets, np.float32)
+        # DESIGN.md's action index (ax+1)·9 + (ay+1)·3 + (az+1) is stay + offset · (9, 3, 1).
+        strides = np.array([9.0, 3.0, 1.0], np.float32)
+        if not np.array_equal(stay + off @ strides, np.arange(len(off))):
+            raise ValueError("action offsets are not in DESIGN.md's (ax+1)*9 + (ay+1)*3 + (az+1) order")
+        self.register_buffer("strides", torch.as_tensor(strides))
+        self.register_buffer("actions", torch.arange(len(off), dtype=torch.float32))
+        self.stay = float(stay)
+
+    def forward(self, obs: torch.Tensor, logits: torch.Tensor) -> torch.Tensor:
+        undo = self.stay - obs[:, self.last[0]:self.last[1]] @ self.strides
+        hit = (self.actions.unsqueeze(0) == undo.unsqueeze(1)) & (undo.unsqueeze(1) != self.stay)
+        return logits - REVERSAL_PENALTY * hit.to(logits.dtype)
 
 
 class Agent(nn.Module):
     """Separate actor and critic MLPs over the normalised observation (with ``rel_columns`` =
     (cell slice, dest slice[, move_energy slice, move_legal slice, action offsets]): over the
-    observation extended by :class:`RelFeatures`)."""
+    observation extended by :class:`RelFeatures`; with ``no_reversal`` = (last_move slice,
+    action offsets, stay action) the actor's logits pass :class:`NoReversal`)."""
 
     def __init__(
         self,
@@ -207,8 +260,10 @@ class Agent(nn.Module):
         batch_norm: bool = True,
         dropout: float = 0.0,
         rel_columns: tuple[slice, slice] | None = None,
+        no_reversal: tuple | None = None,
     ):
         super().__init__()
+        self.no_reversal = NoReversal(*no_reversal) if no_reversal is not None else None
         self.obs_dim = obs_dim
         self.features = RelFeatures(*rel_columns) if rel_columns is not None else nn.Identity()
         feat_dim = obs_dim + (self.features.extra if rel_columns is not None else 0)
@@ -228,15 +283,20 @@ class Agent(nn.Module):
     def get_value(self, obs: torch.Tensor) -> torch.Tensor:
         return self.critic(self._x(obs))
 
-    def logits(self, obs: torch.Tensor, mask: torch.Tensor | None = None) -> torch.Tensor:
-        return mask_logits(self.actor(self._x(obs)), mask)
+    def _policy_logits(self, obs: torch.Tensor, x: torch.Tensor, prior: bool = True) -> torch.Tensor:
+        logits = self.actor(x)
+        return self.no_reversal(obs, logits) if prior and self.no_reversal is not None else logits
+
+    def logits(self, obs: torch.Tensor, mask: torch.Tensor | None = None, prior: bool = True) -> torch.Tensor:
+        """Masked logits; ``prior=False`` leaves out :class:`NoReversal` (cloning's targets)."""
+        return mask_logits(self._policy_logits(obs, self._x(obs), prior), mask)
 
     def get_action_and_value(self, obs: torch.Tensor, action: torch.Tensor | None = None,
                              mask: torch.Tensor | None = None):
         """MaskablePPO's masked distribution when ``mask`` is given: sampling, log-prob and
         entropy all see only the legal actions."""
         x = self._x(obs)
-        dist = Categorical(logits=mask_logits(self.actor(x), mask))
+        dist = Categorical(logits=mask_logits(self._policy_logits(obs, x), mask))
         if action is None:
             action = dist.sample()
         return action, dist.log_prob(action), dist.entropy(), self.critic(x)
@@ -252,7 +312,7 @@ class ExportedPolicy(nn.Module):
 
     def forward(self, obs: torch.Tensor):
         x = self.agent._x(obs)
-        return self.agent.actor(x), self.agent.critic(x)
+        return self.agent._policy_logits(obs, x), self.agent.critic(x)
 
 
 def _mask(mask: np.ndarray | None) -> torch.Tensor | None:

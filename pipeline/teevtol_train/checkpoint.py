@@ -11,7 +11,7 @@ from types import SimpleNamespace
 
 import torch
 
-from .agent import Agent, obs_columns
+from .agent import Agent, obs_columns, reversal_columns
 
 
 def _fields(args) -> SimpleNamespace:
@@ -25,8 +25,9 @@ def make_agent(args, obs_dim: int, n_actions: int) -> Agent:
     rel = None
     if getattr(a, "rel_features", False):
         rel = obs_columns(obs_dim)
+    prior = reversal_columns(obs_dim) if getattr(a, "no_reversal", False) else None
     return Agent(obs_dim, n_actions, a.hidden, layer_norm=a.layer_norm, batch_norm=a.batch_norm, dropout=a.dropout,
-                 rel_columns=rel)
+                 rel_columns=rel, no_reversal=prior)
 
 
 def export_metadata(args, global_step: int) -> dict[str, str]:
@@ -43,6 +44,8 @@ def export_metadata(args, global_step: int) -> dict[str, str]:
         "teevtol.masked_training": str(bool(getattr(a, "mask_actions", False))).lower(),
         # Wind-speed randomisation of the training fields (empty: none).
         "teevtol.wind_scales": ",".join(f"{s:g}" for s in getattr(a, "wind_scales", []) or []),
+        # agent.NoReversal inside the graph: the move undoing the previous one is never chosen.
+        "teevtol.no_reversal": str(bool(getattr(a, "no_reversal", False))).lower(),
     }
 
 

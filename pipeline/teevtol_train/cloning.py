@@ -56,7 +56,7 @@ def bc_loss(agent: Agent, demos: Demos, idx: torch.Tensor, masked: bool, tempera
     """Cross-entropy against the expert's action, or with ``temperature`` > 0 and regrets in the
     demonstrations against :func:`soft_targets` of them."""
     obs, act, mask, regrets = demos
-    logits = agent.logits(obs[idx], mask[idx] if masked else None)
+    logits = agent.logits(obs[idx], mask[idx] if masked else None, prior=False)
     if temperature > 0 and regrets.shape[1] == teevtol.N_ACTIONS:
         p = soft_targets(regrets[idx], temperature)
         logp = torch.log_softmax(logits, dim=1)
@@ -119,7 +119,7 @@ def behaviour_clone(agent: Agent, demos: Demos, args, out: Path,
             agent.eval()
             with torch.no_grad():
                 sub = torch.randperm(n)[:50_000]
-                acc = float((agent.logits(demos[0][sub], demos[2][sub] if masked else None).argmax(1)
+                acc = float((agent.logits(demos[0][sub], demos[2][sub] if masked else None, prior=False).argmax(1)
                              == demos[1][sub]).float().mean())
             log.row(round=rnd, epoch=epoch + 1, states=n, loss=total / n, accuracy=acc, wall_s=time.time() - t0)
             if deadline is not None and time.time() > deadline:

@@ -218,7 +218,11 @@ class Args:
     """observation layout (flight::obs): 1, DESIGN.md's 22 entries; 2, + each move's energy and legality
     and the previous move (79 entries; with rel_features also each move's progress and energy above
     the cheapest move in the first layer); 3, + each move's mean energy over 2, 4 and 8 repeats and how
-    many of 8 are possible (187 entries)"""
+    many of 8 are possible (187 entries); 4, + each horizontal move's mean energy over 16 repeats at each of
+    the lowest 10 layers of the current column and how many are possible (347 entries)"""
+    no_reversal: bool = False
+    """the actor never undoes its previous move: that move's logit is lowered by 1e4 inside the network
+    (agent.NoReversal; in training, every rollout and the exported graph; needs obs_version >= 2)"""
     fresh_pairs_per_class: int = 0
     """> 0: the env's OD pools are this many fresh random pairs per distance class over all free cells of
     the flight band (never a population pair nor OD1-3), plus the city's pools; no stage training"""

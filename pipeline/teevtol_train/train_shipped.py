@@ -21,7 +21,8 @@ pairs over the whole flight band; invalid-action masking throughout and the
 relative features in the graph; ``energy`` and ``all`` take observation
 layout 3 (each move's energy and legality, the previous move, each move's
 energy 2, 4 and 8 repeats ahead: OBS_VERSIONS) and train on every field also
-at 1.6 times its wind (WIND_SCALES); the whole run
+at 1.6 times its wind (WIND_SCALES), and their actor never undoes its previous move
+(NO_REVERSAL: agent.NoReversal inside the network); the whole run
 (warm start included) within ``--budget-s``. ``--recipe paper`` is the previous one (Table I's six fields,
 PPO from scratch with stage training, the warm-started energy run beside it).
 """
@@ -40,7 +41,7 @@ from pathlib import Path
 
 import teevtol
 
-from .ppo import Args, train
+from .ppo import Args, strict_bool, train
 
 ROOT = Path(__file__).resolve().parents[2]
 # The paper's Table I fields are the training fields; the 16 m/s fields (all
@@ -128,6 +129,7 @@ def fresh_recipe(strategy: str, base: dict, runs: Path, a) -> Args:
                 bc_coef=a.bc_coef, bc_until=0.0, hidden=a.expert_hidden, warm_start_frac=a.warm_start_frac,
                 obs_version=obs_version_of(a, strategy),
                 bc_temperature=float(own_shared_or_shipped(a, strategy, "bc_temperature", BC_TEMPERATURES)),
+                no_reversal=bool(own_shared_or_shipped(a, strategy, "no_reversal", NO_REVERSAL)),
                 **base).apply_variant()
 
 
@@ -149,6 +151,10 @@ EXTRA_TRAIN_FIELDS = {"energy": [], "time": [], "all": []}
 # Soft cloning labels (ppo.Args.bc_temperature) each strategy ships with, unless --bc-temperature
 # or --<strategy>-bc-temperature say otherwise; 0: the expert's action alone.
 BC_TEMPERATURES = {"energy": 0.0, "time": 0.0, "all": 0.0}
+# Whether each strategy's actor never undoes its previous move (ppo.Args.no_reversal, agent.NoReversal),
+# unless --no-reversal or --<strategy>-no-reversal say otherwise. Layouts 2 and 3 show the previous
+# move; `time` (layout 1) has no loops to break.
+NO_REVERSAL = {"energy": True, "time": False, "all": True}
 
 
 def wind_scales_of(a, strategy: str) -> list[float]:
@@ -353,12 +359,13 @@ def main(argv: list[str] | None = None) -> None:
                          "own time gaps 0.25 / 0.29 / 0.26 %% trained / held-out / unseen against 1.1 / 0.6 / "
                          "1.0 %% with 30 x 6: more destinations teach the detours around more buildings)")
     ap.add_argument("--time-expert-pairs-per-dest", type=int, default=1)
-    ap.add_argument("--obs-version", type=int, default=None, choices=[1, 2, 3],
+    ap.add_argument("--obs-version", type=int, default=None, choices=list(teevtol.OBS_VERSIONS),
                     help="fresh recipe: observation layout the policies take (flight::obs; 2 adds each move's "
                          "energy and legality and the previous move; 3 adds each move's energy 2, 4 and 8 moves ahead; "
+                         "4 adds each horizontal move's energy 16 moves ahead at each of the lowest 10 layers; "
                          "default: each strategy's, OBS_VERSIONS)")
     for s in ("energy", "time", "all"):
-        ap.add_argument(f"--{s}-obs-version", type=int, default=None, choices=[1, 2, 3],
+        ap.add_argument(f"--{s}-obs-version", type=int, default=None, choices=list(teevtol.OBS_VERSIONS),
                         help=f"fresh recipe: as --obs-version, for `{s}` only")
     ap.add_argument("--energy-expert-dests-per-field", type=int, default=None,
                     help="fresh recipe: as --time-expert-dests-per-field, for `energy` (default: --expert-dests-per-field)")
@@ -392,6 +399,12 @@ def main(argv: list[str] | None = None) -> None:
     for s in ("energy", "time", "all"):
         ap.add_argument(f"--{s}-bc-temperature", type=float, default=None,
                         help=f"fresh recipe: as --bc-temperature, for `{s}` only")
+    ap.add_argument("--no-reversal", type=strict_bool, default=None, metavar="BOOL",
+                    help="fresh recipe: the actor never undoes its previous move (needs observation layout >= 2; "
+                         "default: each strategy's, NO_REVERSAL)")
+    for s in ("energy", "time", "all"):
+        ap.add_argument(f"--{s}-no-reversal", type=strict_bool, default=None, metavar="BOOL",
+                        help=f"fresh recipe: as --no-reversal, for `{s}` only")
     ap.add_argument("--check-pairs-per-class", type=int, default=0,
                     help="after training: teevtol_train.check on this many fresh pairs per class on a trained, "
                          "held-out and unseen-direction sample of fields -> <dest>/<strategy>/check.json")

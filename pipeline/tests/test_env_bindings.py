@@ -31,7 +31,8 @@ def test_constants_come_from_rust():
     # with the names.
     slices = list(teevtol.OBS_SLICES.items())
     assert [s.start for _, s in slices] == [0] + [s.stop for _, s in slices[:-1]]
-    assert slices[-1][1].stop == teevtol.OBS_DIMS[3] == teevtol.OBS_DIM_V3 == 187
+    assert slices[-1][1].stop == teevtol.OBS_DIMS[4] == teevtol.OBS_DIM_V4 == 347
+    assert teevtol.OBS_SLICES["ray_free"].stop == teevtol.OBS_DIMS[3] == teevtol.OBS_DIM_V3 == 187
     assert teevtol.OBS_SLICES["last_move"].stop == teevtol.OBS_DIMS[2] == teevtol.OBS_DIM_V2 == 79
     assert teevtol.OBS_SLICES["energy_history"].stop == teevtol.OBS_DIM == teevtol.OBS_DIMS[1]
     assert teevtol.OBS_NAMES_OF[1] == teevtol.OBS_NAMES

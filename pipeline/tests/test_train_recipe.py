@@ -18,7 +18,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 teevtol = pytest.importorskip("teevtol")
 
 from teevtol_train import expert  # noqa: E402
-from teevtol_train.agent import MASKED_LOGIT, Agent, obs_columns  # noqa: E402
+from teevtol_train.agent import MASKED_LOGIT, REVERSAL_PENALTY, Agent, obs_columns, reversal_columns  # noqa: E402
 from teevtol_train.export import export_agent  # noqa: E402
 from teevtol_train.testing import random_observations, trained_like  # noqa: E402
 
@@ -132,11 +132,11 @@ def test_expert_tables_fly_the_dijkstra_optimum(inputs, world, strategy):
             assert p[cost] == pytest.approx(ref[cost], rel=1e-9)
 
 
-@pytest.mark.parametrize("version", [2, 3])
+@pytest.mark.parametrize("version", [2, 3, 4])
 def test_layout_features_are_in_the_exported_graph(inputs, tmp_path, version):
-    """Observation layouts 2 and 3: each move's progress and its energy above the cheapest legal
-    move are computed in the first layer (layout 3: also each look-ahead energy above it), the
-    export takes the layout's width and says its obs_version."""
+    """Observation layouts 2 to 4: each move's progress and its energy above the cheapest legal
+    move are computed in the first layer (layout 3: also each look-ahead energy above it, layout
+    4: also each profile energy), the export takes the layout's width and says its obs_version."""
     wind, od = inputs
     world_v = teevtol.World.from_assets([str(wind)], od=str(od), config={"env": {"obs_version": version}})
     obs = random_observations(world_v, 20)
@@ -160,7 +160,10 @@ def test_layout_features_are_in_the_exported_graph(inputs, tmp_path, version):
     if version >= 3:
         rays = obs[:, teevtol.OBS_SLICES["ray_energy"]]
         np.testing.assert_allclose(feats[:, base + 54:base + 54 + rays.shape[1]], rays - cheapest, atol=1e-5)
-    assert feats.shape[1] == base + 54 + (81 if version >= 3 else 0)
+    if version >= 4:
+        profile = obs[:, teevtol.OBS_SLICES["profile_energy"]]
+        np.testing.assert_allclose(feats[:, base + 135:base + 215], profile - cheapest, atol=1e-5)
+    assert feats.shape[1] == base + 54 + (81 if version >= 3 else 0) + (80 if version >= 4 else 0)
     path = export_agent(agent, tmp_path / f"v{version}.onnx", {"teevtol.strategy": "energy"})
     m = onnx.load(path)
     assert [d.dim_value for d in m.graph.input[0].type.tensor_type.shape.dim][1] == width
@@ -169,6 +172,47 @@ def test_layout_features_are_in_the_exported_graph(inputs, tmp_path, version):
     with torch.no_grad():
         want = agent.logits(torch.as_tensor(obs)).numpy()
     assert np.abs(logits - want).max() < 1e-4
+
+
+def test_no_reversal_lowers_exactly_the_undoing_move_in_torch_and_in_the_exported_graph(inputs, tmp_path):
+    """agent.NoReversal: after a move d the action of -d drops by REVERSAL_PENALTY and nothing
+    else changes; before the first move and after a hover nothing changes; a dead end (only the
+    undoing move legal) still takes it; cloning's logits (prior=False) are the raw ones; the
+    exported graph does the same."""
+    wind, od = inputs
+    world_v = teevtol.World.from_assets([str(wind)], od=str(od), config={"env": {"obs_version": 3}})
+    obs = random_observations(world_v, 20)
+    width = teevtol.OBS_DIMS[3]
+    torch.manual_seed(4)
+    agent = trained_like(Agent(width, teevtol.N_ACTIONS, 32, dropout=0.02, rel_columns=obs_columns(width),
+                               no_reversal=reversal_columns(width)), obs)
+    last = obs[:, teevtol.OBS_SLICES["last_move"]]
+    offsets = teevtol.ACTION_OFFSETS
+    moved = np.abs(last).sum(1) > 0
+    assert moved.sum() > 100 and (~moved).sum() > 10
+    with torch.no_grad():
+        x = torch.as_tensor(obs)
+        with_prior, raw = agent.logits(x).numpy(), agent.logits(x, prior=False).numpy()
+    for row in range(len(obs)):
+        want = raw[row].copy()
+        if moved[row]:
+            undo = [a for a in range(teevtol.N_ACTIONS) if (offsets[a] == -last[row]).all()]
+            assert len(undo) == 1 and undo[0] != teevtol.STAY_ACTION
+            want[undo[0]] -= REVERSAL_PENALTY
+        np.testing.assert_allclose(with_prior[row], want, atol=1e-2)
+    assert (with_prior.argmax(1) != raw.argmax(1)).sum() < moved.sum(), "only undoing choices change"
+    # A dead end: every move but the undoing one illegal; it is still the one chosen.
+    row = int(np.flatnonzero(moved)[0])
+    undo = int(np.flatnonzero((offsets == -last[row]).all(1))[0])
+    dead_end = torch.zeros(1, teevtol.N_ACTIONS, dtype=torch.bool)
+    dead_end[0, undo] = True
+    assert int(agent.logits(x[row:row + 1], dead_end).argmax(1)) == undo
+    path = export_agent(agent, tmp_path / "norev.onnx", {"teevtol.strategy": "energy"})
+    logits = ort.InferenceSession(str(path)).run(["logits"], {"obs": obs})[0]
+    assert np.abs(logits - with_prior).max() < 1e-2
+    assert (logits.argmax(1) == with_prior.argmax(1)).all()
+    with pytest.raises(ValueError, match="layout >= 2"):
+        reversal_columns(teevtol.OBS_DIM)
 
 
 @pytest.mark.parametrize("strategy", ["energy", "all"])
@@ -243,8 +287,9 @@ def test_soft_targets_weigh_moves_by_regret_and_reduce_to_the_experts_action():
     assert float(bc_loss(agent, demos, idx, False, temperature=0.0)) == pytest.approx(float(hard))
 
 
-@pytest.mark.parametrize("obs_version,bc_temperature", [(1, 0.0), (2, 0.0), (3, 0.05)])
-def test_masked_fresh_recipe_end_to_end(inputs, tmp_path, obs_version, bc_temperature):
+@pytest.mark.parametrize("obs_version,bc_temperature,no_reversal", [(1, 0.0, False), (2, 0.0, False),
+                                                                     (3, 0.05, True)])
+def test_masked_fresh_recipe_end_to_end(inputs, tmp_path, obs_version, bc_temperature, no_reversal):
     from teevtol_train.ppo import Args, train
 
     wind, od = inputs
@@ -253,7 +298,8 @@ def test_masked_fresh_recipe_end_to_end(inputs, tmp_path, obs_version, bc_temper
                 checkpoint_every_s=0, progress=False, seed=2, mask_actions=True, rel_features=True,
                 fresh_pairs_per_class=10, expert_dests_per_field=3, expert_pairs_per_dest=3, dagger_rounds=1,
                 bc_epochs=2, hidden=32, curriculum=False, budget_includes_warm_start=True,
-                wind_scales=[1.0, 1.4], obs_version=obs_version, bc_temperature=bc_temperature).apply_variant()
+                wind_scales=[1.0, 1.4], obs_version=obs_version, bc_temperature=bc_temperature,
+                no_reversal=no_reversal).apply_variant()
     path = train(args)
     model = onnx.load(path)
     meta = {p.key: p.value for p in model.metadata_props}
@@ -263,6 +309,7 @@ def test_masked_fresh_recipe_end_to_end(inputs, tmp_path, obs_version, bc_temper
     assert meta["teevtol.train_fields"] == "D000-S08" and meta["teevtol.masked_training"] == "true"
     # The scaled copy is trained on, but the policy's field classes still name the solved asset.
     assert meta["teevtol.wind_scales"] == "1,1.4"
+    assert meta["teevtol.no_reversal"] == str(no_reversal).lower()
     assert (tmp_path / "run" / "policy_bc.onnx").exists()
     demos = np.load(tmp_path / "run" / "demonstrations.npz")
     assert ("regrets" in demos.files) == (bc_temperature > 0)

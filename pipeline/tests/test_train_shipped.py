@@ -122,6 +122,10 @@ def test_fresh_recipe_takes_each_strategys_observation_layout_and_wind_scales(tm
     train_shipped.main(common)
     assert {s: a.obs_version for s, a in seen.items()} == train_shipped.OBS_VERSIONS
     assert {s: a.wind_scales for s, a in seen.items()} == train_shipped.WIND_SCALES
+    assert {s: a.no_reversal for s, a in seen.items()} == train_shipped.NO_REVERSAL
+    seen.clear()
+    train_shipped.main([*common, "--no-reversal", "false", "--all-no-reversal", "true"])
+    assert {s: a.no_reversal for s, a in seen.items()} == {"energy": False, "time": False, "all": True}
     seen.clear()
     train_shipped.main([*common, "--obs-version", "2", "--time-obs-version", "1", "--wind-scales", "1", "1.5",
                         "--all-wind-scales"])

@@ -247,9 +247,9 @@ mod tests {
         std::fs::write(&p, "[energy]\neta_esc = 2.0\n").unwrap();
         let err = FlightConfig::load(&p).unwrap_err().to_string();
         assert!(err.contains("energy.eta_esc") && err.contains("(0, 1]"), "{err}");
-        std::fs::write(&p, "[env]\nobs_version = 4\n").unwrap();
+        std::fs::write(&p, "[env]\nobs_version = 5\n").unwrap();
         let err = FlightConfig::load(&p).unwrap_err().to_string();
-        assert!(err.contains("env.obs_version") && err.contains("[1, 2, 3]"), "{err}");
+        assert!(err.contains("env.obs_version") && err.contains("[1, 2, 3, 4]"), "{err}");
         std::fs::write(&p, "[env]\nobs_version = 2\n").unwrap();
         assert_eq!(FlightConfig::load(&p).unwrap().env.obs_version, 2);
     }

@@ -346,6 +346,9 @@ impl Episode {
         if rules.obs_version >= 3 {
             self.write_obs_v3(world, &mut rest[obs::OBS_DIM_V2 - OBS_DIM..obs::OBS_DIM_V3 - OBS_DIM]);
         }
+        if rules.obs_version >= 4 {
+            self.write_obs_v4(world, &mut rest[obs::OBS_DIM_V3 - OBS_DIM..obs::OBS_DIM_V4 - OBS_DIM]);
+        }
     }
 
     /// Version 3's entries after the first 79: look-ahead energies and free
@@ -353,44 +356,41 @@ impl Episode {
     /// move charged and checked exactly as the step rule would.
     fn write_obs_v3(&self, world: &World, out: &mut [f32]) {
         let scene = &world.scenes[self.field as usize];
-        let g = &scene.grid;
-        let model = &world.model;
-        let worst = model.max_move_energy_j() * 1e-3;
         let (e0, f0) = (obs::RAY_ENERGY.start - obs::OBS_DIM_V2, obs::RAY_FREE.start - obs::OBS_DIM_V2);
-        let here = scene.cells[self.cell_idx as usize].wind;
-        for (a, d) in ACTION_OFFSETS.iter().enumerate() {
-            let mut cell = self.cell.map(i64::from);
-            let mut from = here;
-            let (mut sum, mut free, mut stopped) = (0.0f64, 0usize, false);
-            let mut h = 0;
-            for j in 1..=obs::RAY_LEN {
-                let e = if stopped {
-                    worst
-                } else {
-                    let n = [0, 1, 2].map(|i| cell[i] + i64::from(d[i]));
-                    let to =
-                        g.contains(n).then(|| g.index(n.map(|x| x as usize))).filter(|&t| !scene.is_solid(t));
-                    let cost = to.map(|t| (t, model.move_cost(a, from, scene.cells[t].wind)));
-                    match cost {
-                        Some((t, c)) if model.allows(&c) => {
-                            free += 1;
-                            cell = n;
-                            from = scene.cells[t].wind;
-                            c.energy_j * 1e-3
-                        }
-                        _ => {
-                            stopped = true;
-                            worst
-                        }
-                    }
-                };
-                sum += e;
-                if j == obs::RAY_HORIZONS[h] {
-                    out[e0 + h * ACTION_OFFSETS.len() + a] = (sum / j as f64) as f32;
-                    h += 1;
-                }
+        let start = self.cell.map(i64::from);
+        let mut means = [0f32; obs::RAY_HORIZONS.len()];
+        for a in 0..ACTION_OFFSETS.len() {
+            let free = repeat_move(scene, &world.model, start, a, &obs::RAY_HORIZONS, &mut means);
+            for (h, m) in means.iter().enumerate() {
+                out[e0 + h * ACTION_OFFSETS.len() + a] = *m;
             }
             out[f0 + a] = free as f32;
+        }
+    }
+
+    /// Version 4's entries after the first 187: each horizontal move
+    /// repeated [`obs::PROFILE_LEN`] times at each of the lowest
+    /// [`obs::PROFILE_LAYERS`] layers of the current cell's column.
+    fn write_obs_v4(&self, world: &World, out: &mut [f32]) {
+        let scene = &world.scenes[self.field as usize];
+        let worst = (world.model.max_move_energy_j() * 1e-3) as f32;
+        let (e0, f0) =
+            (obs::PROFILE_ENERGY.start - obs::OBS_DIM_V3, obs::PROFILE_FREE.start - obs::OBS_DIM_V3);
+        let mut mean = [0f32; 1];
+        for (i, &a) in obs::PROFILE_ACTIONS.iter().enumerate() {
+            for k in 0..obs::PROFILE_LAYERS {
+                let start = [i64::from(self.cell[0]), i64::from(self.cell[1]), k as i64];
+                let open = scene.grid.contains(start)
+                    && !scene.is_solid(scene.grid.index(start.map(|x| x as usize)));
+                let free = if open {
+                    repeat_move(scene, &world.model, start, a, &[obs::PROFILE_LEN], &mut mean)
+                } else {
+                    mean[0] = worst;
+                    0
+                };
+                out[e0 + i * obs::PROFILE_LAYERS + k] = mean[0];
+                out[f0 + i * obs::PROFILE_LAYERS + k] = free as f32;
+            }
         }
     }
 
@@ -438,4 +438,54 @@ impl Episode {
             capped_moves: self.capped_moves,
         }
     }
+}
+
+/// Repeats action `a` from the free cell `start` up to the last of
+/// `horizons` (increasing) times, each move charged and checked as the step
+/// rule would (grid, solid cells, the airspeed rule); from the first move
+/// that is stopped, it and every later one count as the largest move energy.
+/// Writes the mean energy per move (kJ) over the first `horizons[h]` moves
+/// to `means[h]`; returns how many moves were possible before the first
+/// stopped one.
+fn repeat_move(
+    scene: &super::Scene,
+    model: &super::EnergyModel,
+    start: [i64; 3],
+    a: usize,
+    horizons: &[usize],
+    means: &mut [f32],
+) -> usize {
+    let g = &scene.grid;
+    let worst = model.max_move_energy_j() * 1e-3;
+    let d = ACTION_OFFSETS[a];
+    let mut cell = start;
+    let mut from = scene.cells[g.index(start.map(|x| x as usize))].wind;
+    let (mut sum, mut free, mut stopped) = (0.0f64, 0usize, false);
+    let mut h = 0;
+    for j in 1..=horizons[horizons.len() - 1] {
+        let e = if stopped {
+            worst
+        } else {
+            let n = [0, 1, 2].map(|i| cell[i] + i64::from(d[i]));
+            let to = g.contains(n).then(|| g.index(n.map(|x| x as usize))).filter(|&t| !scene.is_solid(t));
+            match to.map(|t| (t, model.move_cost(a, from, scene.cells[t].wind))) {
+                Some((t, c)) if model.allows(&c) => {
+                    free += 1;
+                    cell = n;
+                    from = scene.cells[t].wind;
+                    c.energy_j * 1e-3
+                }
+                _ => {
+                    stopped = true;
+                    worst
+                }
+            }
+        };
+        sum += e;
+        if j == horizons[h] {
+            means[h] = (sum / j as f64) as f32;
+            h += 1;
+        }
+    }
+    free
 }

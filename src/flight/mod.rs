@@ -41,8 +41,8 @@ pub use env::{FlightEnv, Transition};
 pub use episode::{strategy_cost, EpisodeInfo, Progress, Termination};
 pub use error::FlightError;
 pub use obs::{
-    obs_bounds, obs_bounds_of, obs_dim, OBS_DIM, OBS_DIM_MAX, OBS_DIM_V2, OBS_DIM_V3, OBS_NAMES, OBS_VERSION,
-    OBS_VERSIONS,
+    obs_bounds, obs_bounds_of, obs_dim, OBS_DIM, OBS_DIM_MAX, OBS_DIM_V2, OBS_DIM_V3, OBS_DIM_V4, OBS_NAMES,
+    OBS_VERSION, OBS_VERSIONS,
 };
 pub use path::PathRecord;
 pub use scene::{Scene, World};

@@ -19,6 +19,15 @@
 //!   possible. Version 2 showed one move ahead; the energy optimum in strong
 //!   wind follows weak-wind corridors (street canyons, lee of blocks) that
 //!   one move does not reveal.
+//! - Version 4: version 3 unchanged as its first 187 entries, then for each
+//!   of the 8 horizontal moves and each of the lowest 10 cell layers, the
+//!   mean energy per move of flying that move 16 times at that layer from
+//!   the column of the current cell, and how many of the 16 are possible.
+//!   Version 3 looked along the moves from the current cell only; the
+//!   energy optimum picks a layer (in strong wind a quarter to a half of its
+//!   cells lie in the ground layer) and a street for 10-20 cells, and the
+//!   gap grew with the wind speed (4 % at 4 m/s, 22 % at 20 m/s): a vertical
+//!   profile of the energy ahead shows which layer to fly in.
 
 use std::ops::Range;
 
@@ -74,11 +83,34 @@ pub const RAY_FREE: Range<usize> = RAY_ENERGY.end..RAY_ENERGY.end + super::N_ACT
 /// Observation length of version 3.
 pub const OBS_DIM_V3: usize = RAY_FREE.end;
 
+/// Version 4: the horizontal move actions the profile looks along, in
+/// [`super::ACTION_OFFSETS`] order (every offset with dz = 0 but the stay).
+pub const PROFILE_ACTIONS: [usize; 8] = [1, 4, 7, 10, 16, 19, 22, 25];
+/// Version 4: the cell layers profiled, counted from the ground (layer k is
+/// the k-th layer of cells; on a grid with fewer layers the missing ones
+/// show as blocked).
+pub const PROFILE_LAYERS: usize = 10;
+/// Version 4: moves per profile ray.
+pub const PROFILE_LEN: usize = 16;
+/// Version 4: per profile action (outer, [`PROFILE_ACTIONS`] order) and
+/// layer k (inner), the mean energy per move (kJ) of repeating the action
+/// [`PROFILE_LEN`] times from the cell at layer k above or below the
+/// current one; stopped moves as in [`RAY_ENERGY`], and all of them when
+/// that start cell is solid or outside the grid.
+pub const PROFILE_ENERGY: Range<usize> = OBS_DIM_V3..OBS_DIM_V3 + PROFILE_ACTIONS.len() * PROFILE_LAYERS;
+/// Version 4: per profile action and layer, how many of the
+/// [`PROFILE_LEN`] moves are possible (0 from a solid start cell).
+pub const PROFILE_FREE: Range<usize> =
+    PROFILE_ENERGY.end..PROFILE_ENERGY.end + PROFILE_ACTIONS.len() * PROFILE_LAYERS;
+
+/// Observation length of version 4.
+pub const OBS_DIM_V4: usize = PROFILE_FREE.end;
+
 /// The longest layout (buffers sized for any version).
-pub const OBS_DIM_MAX: usize = OBS_DIM_V3;
+pub const OBS_DIM_MAX: usize = OBS_DIM_V4;
 
 /// Every layout version this build writes and reads.
-pub const OBS_VERSIONS: [u32; 3] = [1, 2, 3];
+pub const OBS_VERSIONS: [u32; 4] = [1, 2, 3, 4];
 
 /// Length of layout `version`, or `None` for an unknown version.
 pub const fn obs_dim(version: u32) -> Option<usize> {
@@ -86,6 +118,7 @@ pub const fn obs_dim(version: u32) -> Option<usize> {
         1 => Some(OBS_DIM),
         2 => Some(OBS_DIM_V2),
         3 => Some(OBS_DIM_V3),
+        4 => Some(OBS_DIM_V4),
         _ => None,
     }
 }
@@ -96,6 +129,7 @@ pub const fn version_of_width(width: usize) -> Option<u32> {
         OBS_DIM => Some(1),
         OBS_DIM_V2 => Some(2),
         OBS_DIM_V3 => Some(3),
+        OBS_DIM_V4 => Some(4),
         _ => None,
     }
 }
@@ -108,9 +142,13 @@ pub const OBS_RANGES_V2_EXTRA: [(&str, Range<usize>); 3] =
 pub const OBS_RANGES_V3_EXTRA: [(&str, Range<usize>); 2] =
     [("ray_energy", RAY_ENERGY), ("ray_free", RAY_FREE)];
 
+/// Version 4's ranges after version 3's, in order.
+pub const OBS_RANGES_V4_EXTRA: [(&str, Range<usize>); 2] =
+    [("profile_energy", PROFILE_ENERGY), ("profile_free", PROFILE_FREE)];
+
 /// Every named range of layout `version` in order (version 1's, then for
 /// version 2 [`OBS_RANGES_V2_EXTRA`], for version 3 also
-/// [`OBS_RANGES_V3_EXTRA`]).
+/// [`OBS_RANGES_V3_EXTRA`], for version 4 also [`OBS_RANGES_V4_EXTRA`]).
 pub fn obs_ranges(version: u32) -> Vec<(&'static str, Range<usize>)> {
     let mut r = OBS_RANGES.to_vec();
     if version >= 2 {
@@ -119,12 +157,16 @@ pub fn obs_ranges(version: u32) -> Vec<(&'static str, Range<usize>)> {
     if version >= 3 {
         r.extend(OBS_RANGES_V3_EXTRA);
     }
+    if version >= 4 {
+        r.extend(OBS_RANGES_V4_EXTRA);
+    }
     r
 }
 
 /// Entry names of layout `version`: [`OBS_NAMES`], then for version 2
 /// `E_a0..E_a26`, `legal_a0..legal_a26`, `last_dx, last_dy, last_dz`; for
-/// version 3 then `E2_a0..E2_a26`, `E4_a0..`, `E8_a0..`, `free_a0..free_a26`.
+/// version 3 then `E2_a0..E2_a26`, `E4_a0..`, `E8_a0..`, `free_a0..free_a26`;
+/// for version 4 then `P_a1_z0..P_a25_z9`, `Pfree_a1_z0..Pfree_a25_z9`.
 pub fn obs_names(version: u32) -> Vec<String> {
     let mut v: Vec<String> = OBS_NAMES.iter().map(|s| s.to_string()).collect();
     if version >= 2 {
@@ -138,7 +180,19 @@ pub fn obs_names(version: u32) -> Vec<String> {
         }
         v.extend((0..super::N_ACTIONS).map(|a| format!("free_a{a}")));
     }
+    if version >= 4 {
+        for prefix in ["P", "Pfree"] {
+            for a in PROFILE_ACTIONS {
+                v.extend((0..PROFILE_LAYERS).map(|k| format!("{prefix}_a{a}_z{k}")));
+            }
+        }
+    }
     v
+}
+
+/// Offset of the profile energy of [`PROFILE_ACTIONS`]`[i]` at layer `k`.
+pub const fn profile_energy_index(i: usize, k: usize) -> usize {
+    PROFILE_ENERGY.start + i * PROFILE_LAYERS + k
 }
 
 /// Offset of the look-ahead energy of action `a` over horizon number `h`
@@ -213,7 +267,8 @@ pub fn obs_bounds(world: &World) -> ([f32; OBS_DIM], [f32; OBS_DIM]) {
 /// [`obs_bounds`] for layout `version`: version 2's move energies lie in
 /// [0, largest move energy] kJ, legal flags in [0, 1], the previous move's
 /// offsets in [−1, 1]; version 3's look-ahead energies in the same range as
-/// move energies, its free lengths in [0, [`RAY_LEN`]].
+/// move energies, its free lengths in [0, [`RAY_LEN`]]; version 4's profile
+/// likewise, its free lengths in [0, [`PROFILE_LEN`]].
 ///
 /// # Panics
 /// On a version not in [`OBS_VERSIONS`] (callers validate it first).
@@ -233,6 +288,10 @@ pub fn obs_bounds_of(world: &World, version: u32) -> (Vec<f32>, Vec<f32>) {
     if version >= 3 {
         hi[RAY_ENERGY].fill(worst);
         hi[RAY_FREE].fill(RAY_LEN as f32);
+    }
+    if version >= 4 {
+        hi[PROFILE_ENERGY].fill(worst);
+        hi[PROFILE_FREE].fill(PROFILE_LEN as f32);
     }
     (lo, hi)
 }
@@ -291,7 +350,7 @@ mod tests {
         for v in OBS_VERSIONS {
             assert_eq!(version_of_width(obs_dim(v).unwrap()), Some(v));
         }
-        assert_eq!(obs_dim(4), None);
+        assert_eq!(obs_dim(5), None);
         assert_eq!(version_of_width(23), None);
     }
 
@@ -313,6 +372,28 @@ mod tests {
         assert_eq!(names[ray_energy_index(0, 0)], "E2_a0");
         assert_eq!(names[ray_energy_index(2, 26)], "E8_a26");
         assert_eq!(names[RAY_FREE.start], "free_a0");
-        assert_eq!(OBS_DIM_MAX, OBS_DIM_V3);
+    }
+
+    #[test]
+    fn version_four_extends_version_three_and_profiles_the_horizontal_moves() {
+        let r4 = obs_ranges(4);
+        assert_eq!(r4[..obs_ranges(3).len()], obs_ranges(3)[..]);
+        let mut next = 0;
+        for (_, r) in &r4 {
+            assert_eq!(r.start, next);
+            next = r.end;
+        }
+        assert_eq!(next, OBS_DIM_V4);
+        assert_eq!(OBS_DIM_MAX, OBS_DIM_V4);
+        let horizontal: Vec<usize> = (0..crate::flight::N_ACTIONS)
+            .filter(|&a| super::super::ACTION_OFFSETS[a][2] == 0 && a != crate::flight::STAY_ACTION)
+            .collect();
+        assert_eq!(PROFILE_ACTIONS.to_vec(), horizontal);
+        let names = obs_names(4);
+        assert_eq!(names.len(), OBS_DIM_V4);
+        assert_eq!(names[..OBS_DIM_V3], obs_names(3)[..]);
+        assert_eq!(names[profile_energy_index(0, 0)], "P_a1_z0");
+        assert_eq!(names[profile_energy_index(7, 9)], "P_a25_z9");
+        assert_eq!(names[PROFILE_FREE.start], "Pfree_a1_z0");
     }
 }

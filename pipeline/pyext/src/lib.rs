@@ -14,7 +14,7 @@ use teevtol::city::OdPair;
 use teevtol::flight::synthetic::{synthetic_world, SyntheticSpec};
 use teevtol::flight::{
     obs, obs_bounds, obs_bounds_of, Autoreset, BatchEnv, EpisodeInfo, EvalEpisode, FlightConfig, FlightEnv,
-    PathRecord, Strategy, Termination, World, ACTION_OFFSETS, N_ACTIONS, OBS_DIM, OBS_DIM_V2, OBS_DIM_V3,
+    PathRecord, Strategy, Termination, World, ACTION_OFFSETS, N_ACTIONS, OBS_DIM, OBS_DIM_V2, OBS_DIM_V3, OBS_DIM_V4,
     OBS_NAMES, OBS_VERSION, OBS_VERSIONS, STAGE_NAMES, STAY_ACTION,
 };
 
@@ -924,6 +924,7 @@ fn _teevtol(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("OBS_DIM", OBS_DIM)?;
     m.add("OBS_DIM_V2", OBS_DIM_V2)?;
     m.add("OBS_DIM_V3", OBS_DIM_V3)?;
+    m.add("OBS_DIM_V4", OBS_DIM_V4)?;
     m.add("N_ACTIONS", N_ACTIONS)?;
     m.add("OBS_VERSION", OBS_VERSION)?;
     m.add("OBS_VERSIONS", OBS_VERSIONS.to_vec())?;
