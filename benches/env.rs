@@ -3,8 +3,9 @@
 //! city of the shipped grid's size. The reference figures (Gymnasium's
 //! SyncVectorEnv over the single env, and the vector env through Python) are
 //! printed by pipeline/bench/bench_env.py in the same make target. Last, the
-//! batch in observation layout 2 (each move's energy: 26 move costs per step)
-//! against layout 1 at the same size and threads.
+//! batch in observation layouts 2-4 (each move's energy: 27 move costs per
+//! step; layout 3 also 216 look-ahead costs, layout 4 another 1280 for the
+//! profile) against layout 1 at the same size and threads.
 
 use std::time::Instant;
 
@@ -59,7 +60,8 @@ fn main() {
         let steps = match cfg.obs_version {
             1 => 40_000_000,
             2 => 4_000_000,
-            _ => 1_000_000,
+            3 => 1_000_000,
+            _ => 200_000,
         };
         let rounds = (steps / n).max(50);
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("thread pool");
@@ -91,8 +93,9 @@ fn main() {
     let table: Vec<Vec<u8>> = (0..64).map(|_| actions(4096)).collect();
     for threads in [1, 2] {
         let (w1, ..) = batched(&cfg, 4096, threads, &table);
-        // Layout 2 computes 27 move costs per step, layout 3 also 8 repeats of each (243).
-        for version in [2, 3] {
+        // Layout 2 computes 27 move costs per step, layout 3 also 8 repeats of each (243),
+        // layout 4 also 16 repeats of 8 moves at 10 layers (1523).
+        for version in [2, 3, 4] {
             let cfg_v = EnvConfig { obs_version: version, ..EnvConfig::default() };
             let (w, c, _) = batched(&cfg_v, 4096, threads, &table);
             println!(

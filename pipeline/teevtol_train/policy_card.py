@@ -79,7 +79,7 @@ def main() -> None:
         "",
         f"{names}: PPO policies (pipeline/teevtol_train/ppo.py, `make train`) "
         "trained against the Rust environment on the real OpenFOAM wind fields, exported to the ONNX contract "
-        "of DESIGN.md (`obs` float32 [N, W], W = 22, 79 or 187 for observation layout 1, 2 or 3, named in "
+        "of DESIGN.md (`obs` float32 [N, W], W = 22, 79, 187 or 347 for observation layout 1, 2, 3 or 4, named in "
         "`teevtol.obs_version`: `time` layout 1, `energy` and `all` layout 3; → `logits` [N, 27] + `value` [N, 1]; observation normalisation "
         "inside the graph; metadata `teevtol.strategy`, `teevtol.wind_fields`). Beside each: `args.json` "
         "(every hyperparameter), `progress.csv` (per iteration: return, success rate, remaining distance, "
@@ -256,7 +256,20 @@ def recipe_and_check(pol: Path) -> list[str]:
         "-> 9.2 / 26.8 / 25.3 %) but not layout 3 (8.2 / 21.4 / 28.0 % against 8.4 / 21.3 / 27.7 %); "
         "three extra training fields at diagonal directions (D045-S10, D135-S10, D315-S10, solved for this) "
         "did not help the unseen 30 and 225 degree fields (21.2 and 37.7 % against 21.3 and 34.1 %) and are "
-        "shipped as unseen-direction fields instead.",
+        "shipped as unseen-direction fields instead. Adopted (2026-12-22): `energy` and `all` never undo their "
+        "previous move (`NO_REVERSAL`, `agent.NoReversal`: that move's logit is lowered by 1e4 inside the "
+        "network, in training, every rollout and the exported graph; cloning fits the logits before it). A "
+        "shortest path never returns to the cell it has just left, and 21 of the 27 masked failures of the "
+        "layout-3 `energy` were two-cell loops. The shipped layout-3 `energy` with the rule added to its graph "
+        "after training reached 99.83 / 99.87 % masked success on the held-out / unseen fields (against 99.25 / "
+        "99.4 %); trained with it (840 s, population, masked): `energy` 100.0 / 99.67 / 99.87 %, mean energy "
+        "gap 7.7 / 19.3 / 17.6 % (against 100.0 / 99.25 / 99.4 % and 7.8 / 19.9 / 18.2 %), `all` 100.0 / 99.63 / "
+        "100.0 %, own gap 6.0 / 15.7 / 13.6 % (against 99.97 / 99.5 / 99.3 % and 5.9 / 16.8 / 13.0 %). Tried "
+        "and not adopted (2026-12-22, `energy`, 200 s budget, both runs side by side, population masked gap "
+        "trained / held-out / unseen): observation layout 4 (layout 3 plus, for each horizontal move and each "
+        "of the lowest 10 layers of the current column, the mean energy of 16 repeats: which layer and street "
+        "is cheap ahead) 8.3 / 21.5 / 17.7 % against 8.3 / 21.1 / 18.4 % with layout 3: the profile of the "
+        "energy ahead is not what the policy lacks.",
         "",
         "## Quick held-out check (`teevtol_train.check`, greedy, onnxruntime through the Rust env)",
         "",
