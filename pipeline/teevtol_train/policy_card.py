@@ -14,6 +14,7 @@ import argparse
 import csv
 import json
 import os
+import re
 from pathlib import Path
 
 import teevtol
@@ -48,6 +49,45 @@ def population_table(md: Path) -> list[str]:
         out.pop()
     while out and not out[0].strip():
         out.pop(0)
+    return out
+
+
+def _speed_of(field: str) -> str:
+    """The inflow speed of a condition name (D090-S16 -> '16 m/s'); other names as they are."""
+    m = re.search(r"-S(\d+)$", field)
+    return f"{int(m.group(1))} m/s" if m else field
+
+
+def gap_anatomy(eval_csv: Path, policy: str = "energy") -> list[str]:
+    """Where a policy's energy gap comes from, per inflow speed, over its masked successful
+    population flights (``teevtol eval``'s eval.csv): energy over the energy optimum's, split into
+    flight time over the optimum's (the ground speed is fixed, so this is path length) and energy
+    per second over the optimum's; beside it how far each flies beyond the time optimum (the
+    detour). Ratios of means over the flights of each speed."""
+    rows = [r for r in csv.DictReader(open(eval_csv))
+            if r["policy"] == policy and r["mask"] == "on" and r["success"] == "true"]
+    groups: dict[str, list[dict]] = {}
+    for r in rows:
+        groups.setdefault(_speed_of(r["field"]), []).append(r)
+    if not groups:
+        return []
+    out = ["| inflow | flights | energy / optimum | flight time / optimum's | energy per s / optimum's | "
+           "optimum's time / time optimum | policy's time / time optimum |", "|---|---|---|---|---|---|---|"]
+
+    def key(k: str) -> tuple:
+        m = re.match(r"(\d+) m/s$", k)
+        return (0, int(m.group(1)), "") if m else (1, 0, k)
+
+    for speed in sorted(groups, key=key):
+        g = groups[speed]
+
+        def total(col: str) -> float:
+            return sum(float(r[col]) for r in g)
+
+        e, eo = total("energy_kj"), total("dijkstra_energy_kj")
+        t, to, tt = total("time_s"), total("dijkstra_energy_time_s"), total("dijkstra_time_s")
+        out.append(f"| {speed} | {len(g)} | {e / eo:.3f} | {t / to:.3f} | {(e / t) / (eo / to):.3f} | "
+                   f"{to / tt:.3f} | {t / tt:.3f} |")
     return out
 
 
@@ -144,6 +184,17 @@ def main() -> None:
             "",
             *population_table(Path(a.population)),
         ]
+        anatomy = gap_anatomy(Path(a.population).with_name("eval.csv"))
+        if anatomy:
+            lines += [
+                "",
+                "Where `energy`'s gap comes from (masked successful population flights, per inflow speed; "
+                "ratios of sums over the flights): its flights are shorter than the energy optimum's and "
+                "spend more energy per second; the optimum flies further beyond the shortest (time-optimal) "
+                "path than the policy does, the more so the stronger the wind.",
+                "",
+                *anatomy,
+            ]
     lines += [
         "",
         f"## The paper's OD1-3 (Rust evaluation through ort, greedy, `{os.path.relpath(a.eval, pol)}`)",
@@ -269,7 +320,9 @@ def recipe_and_check(pol: Path) -> list[str]:
         "trained / held-out / unseen): observation layout 4 (layout 3 plus, for each horizontal move and each "
         "of the lowest 10 layers of the current column, the mean energy of 16 repeats: which layer and street "
         "is cheap ahead) 8.3 / 21.5 / 17.7 % against 8.3 / 21.1 / 18.4 % with layout 3: the profile of the "
-        "energy ahead is not what the policy lacks.",
+        "energy ahead is not what the policy lacks. Four DAgger rounds for `energy` instead of one (now that "
+        "the loops the extra rounds used to bring are gone; 840 s, population, masked): gaps 7.3 / 18.3 / "
+        "19.2 % against 7.7 / 19.3 / 17.6 %, success 99.94 / 99.71 / 99.67 %: no clear gain, one round kept.",
         "",
         "## Quick held-out check (`teevtol_train.check`, greedy, onnxruntime through the Rust env)",
         "",

@@ -40,3 +40,26 @@ def test_a_rewrite_keeps_the_evaluation_sides_last_section(tmp_path):
     (tmp_path / "README.md").write_text("# card without it\n")
     policy_card.write(tmp_path, ["# new card"])
     assert (tmp_path / "README.md").read_text() == "# new card"
+
+
+def test_gap_anatomy_splits_the_energy_gap_into_path_length_and_energy_per_second(tmp_path):
+    cols = ["policy", "field", "mask", "success", "energy_kj", "time_s", "dijkstra_energy_kj",
+            "dijkstra_energy_time_s", "dijkstra_time_s"]
+    rows = [
+        # 20 m/s: 20 % more energy on a 10 % shorter flight -> 1.2 / 0.9 per second.
+        ["energy", "D000-S20", "on", "true", 120, 90, 100, 100, 80],
+        ["energy", "D090-S20", "on", "true", 120, 90, 100, 100, 80],
+        # Not counted: unmasked, failed, another policy.
+        ["energy", "D000-S20", "off", "true", 500, 10, 100, 100, 80],
+        ["energy", "D000-S20", "on", "false", 500, 10, 100, 100, 80],
+        ["all", "D000-S20", "on", "true", 500, 10, 100, 100, 80],
+        ["energy", "D000-S04", "on", "true", 100, 50, 100, 50, 50],
+        ["energy", "custom", "on", "true", 110, 50, 100, 50, 40],
+    ]
+    path = tmp_path / "eval.csv"
+    path.write_text("\n".join(",".join(map(str, r)) for r in [cols, *rows]) + "\n")
+    table = policy_card.gap_anatomy(path)
+    assert table[2] == "| 4 m/s | 1 | 1.000 | 1.000 | 1.000 | 1.000 | 1.000 |"
+    assert table[3] == "| 20 m/s | 2 | 1.200 | 0.900 | 1.333 | 1.250 | 1.125 |"
+    assert table[4] == "| custom | 1 | 1.100 | 1.000 | 1.100 | 1.250 | 1.250 |"
+    assert policy_card.gap_anatomy(path, policy="time") == []
