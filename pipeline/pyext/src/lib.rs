@@ -14,8 +14,8 @@ use teevtol::city::OdPair;
 use teevtol::flight::synthetic::{synthetic_world, SyntheticSpec};
 use teevtol::flight::{
     obs, obs_bounds, obs_bounds_of, Autoreset, BatchEnv, EpisodeInfo, EvalEpisode, FlightConfig, FlightEnv,
-    PathRecord, Strategy, Termination, World, ACTION_OFFSETS, N_ACTIONS, OBS_DIM, OBS_DIM_V2, OBS_DIM_V3, OBS_DIM_V4,
-    OBS_NAMES, OBS_VERSION, OBS_VERSIONS, STAGE_NAMES, STAY_ACTION,
+    PathRecord, Strategy, Termination, World, ACTION_OFFSETS, N_ACTIONS, OBS_DIM, OBS_DIM_V2, OBS_DIM_V3,
+    OBS_DIM_V4, OBS_NAMES, OBS_VERSION, OBS_VERSIONS, STAGE_NAMES, STAY_ACTION,
 };
 
 mod assets;
