@@ -248,6 +248,9 @@ class Args:
             self.curriculum = False
         elif self.variant != "ours":
             raise SystemExit(f"--variant: expected ours | nostage | vanilla, found {self.variant!r}")
+        if self.no_reversal and self.obs_version < 2:
+            raise SystemExit(f"{self.strategy}: --no-reversal needs the previous move in the observation "
+                             f"(--obs-version 2 or later), found --obs-version {self.obs_version}")
         return self
 
 

@@ -126,6 +126,8 @@ def test_fresh_recipe_takes_each_strategys_observation_layout_and_wind_scales(tm
     seen.clear()
     train_shipped.main([*common, "--no-reversal", "false", "--all-no-reversal", "true"])
     assert {s: a.no_reversal for s, a in seen.items()} == {"energy": False, "time": False, "all": True}
+    with pytest.raises(SystemExit, match="time: --no-reversal needs the previous move"):
+        train_shipped.main([*common, "--time-no-reversal", "true"])
     seen.clear()
     train_shipped.main([*common, "--obs-version", "2", "--time-obs-version", "1", "--wind-scales", "1", "1.5",
                         "--all-wind-scales"])
