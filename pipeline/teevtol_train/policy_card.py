@@ -324,7 +324,9 @@ def recipe_and_check(pol: Path) -> list[str]:
         "the loops the extra rounds used to bring are gone; 840 s, population, masked): gaps 7.3 / 18.3 / "
         "19.2 % against 7.7 / 19.3 / 17.6 %, success 99.94 / 99.71 / 99.67 %: no clear gain, one round kept. "
         "An `energy` expert nearer the pure energy optimum (w = 1e-2 instead of 1e-3, so that the labels "
-        "detour more into weak wind; 840 s): 7.1 / 18.6 / 20.0 %, success 100.0 / 99.42 / 99.27 %: not better.",
+        "detour more into weak wind; 840 s): 7.1 / 18.6 / 20.0 %, success 100.0 / 99.42 / 99.27 %: not better. "
+        "A fifth of the progress reward in PPO (alpha_distance -0.1 instead of -0.5 per metre, which favours "
+        "direct moves; 840 s): 7.6 / 19.3 / 17.7 %, success 100.0 / 99.79 / 99.87 %: the same as with -0.5.",
         "",
         "## Quick held-out check (`teevtol_train.check`, greedy, onnxruntime through the Rust env)",
         "",
