@@ -63,7 +63,7 @@ def gap_anatomy(eval_csv: Path, policy: str = "energy") -> list[str]:
     population flights (``teevtol eval``'s eval.csv): energy over the energy optimum's, split into
     flight time over the optimum's (the ground speed is fixed, so this is path length) and energy
     per second over the optimum's; beside it how far each flies beyond the time optimum (the
-    detour). Ratios of means over the flights of each speed."""
+    detour). Ratios of sums over the flights of each speed."""
     rows = [r for r in csv.DictReader(open(eval_csv))
             if r["policy"] == policy and r["mask"] == "on" and r["success"] == "true"]
     groups: dict[str, list[dict]] = {}

@@ -357,10 +357,11 @@ impl Episode {
     fn write_obs_v3(&self, world: &World, out: &mut [f32]) {
         let scene = &world.scenes[self.field as usize];
         let (e0, f0) = (obs::RAY_ENERGY.start - obs::OBS_DIM_V2, obs::RAY_FREE.start - obs::OBS_DIM_V2);
+        let worst = world.model.max_move_energy_j() * 1e-3;
         let start = self.cell.map(i64::from);
         let mut means = [0f32; obs::RAY_HORIZONS.len()];
         for a in 0..ACTION_OFFSETS.len() {
-            let free = repeat_move(scene, &world.model, start, a, &obs::RAY_HORIZONS, &mut means);
+            let free = repeat_move(scene, &world.model, worst, start, a, &obs::RAY_HORIZONS, &mut means);
             for (h, m) in means.iter().enumerate() {
                 out[e0 + h * ACTION_OFFSETS.len() + a] = *m;
             }
@@ -373,21 +374,14 @@ impl Episode {
     /// [`obs::PROFILE_LAYERS`] layers of the current cell's column.
     fn write_obs_v4(&self, world: &World, out: &mut [f32]) {
         let scene = &world.scenes[self.field as usize];
-        let worst = (world.model.max_move_energy_j() * 1e-3) as f32;
+        let worst = world.model.max_move_energy_j() * 1e-3;
         let (e0, f0) =
             (obs::PROFILE_ENERGY.start - obs::OBS_DIM_V3, obs::PROFILE_FREE.start - obs::OBS_DIM_V3);
         let mut mean = [0f32; 1];
         for (i, &a) in obs::PROFILE_ACTIONS.iter().enumerate() {
             for k in 0..obs::PROFILE_LAYERS {
                 let start = [i64::from(self.cell[0]), i64::from(self.cell[1]), k as i64];
-                let open = scene.grid.contains(start)
-                    && !scene.is_solid(scene.grid.index(start.map(|x| x as usize)));
-                let free = if open {
-                    repeat_move(scene, &world.model, start, a, &[obs::PROFILE_LEN], &mut mean)
-                } else {
-                    mean[0] = worst;
-                    0
-                };
+                let free = repeat_move(scene, &world.model, worst, start, a, &[obs::PROFILE_LEN], &mut mean);
                 out[e0 + i * obs::PROFILE_LAYERS + k] = mean[0];
                 out[f0 + i * obs::PROFILE_LAYERS + k] = free as f32;
             }
@@ -440,35 +434,41 @@ impl Episode {
     }
 }
 
-/// Repeats action `a` from the free cell `start` up to the last of
-/// `horizons` (increasing) times, each move charged and checked as the step
-/// rule would (grid, solid cells, the airspeed rule); from the first move
-/// that is stopped, it and every later one count as the largest move energy.
+/// Repeats action `a` from the cell `start` up to the last of `horizons`
+/// (increasing) times, each move charged and checked as the step rule would
+/// (grid, solid cells, the airspeed rule); from the first move that is
+/// stopped, it and every later one count as `worst_kj` (the model's largest
+/// move energy), and all of them when `start` is solid or outside the grid.
 /// Writes the mean energy per move (kJ) over the first `horizons[h]` moves
 /// to `means[h]`; returns how many moves were possible before the first
 /// stopped one.
 fn repeat_move(
     scene: &super::Scene,
     model: &super::EnergyModel,
+    worst_kj: f64,
     start: [i64; 3],
     a: usize,
     horizons: &[usize],
     means: &mut [f32],
 ) -> usize {
     let g = &scene.grid;
-    let worst = model.max_move_energy_j() * 1e-3;
+    let free_cell =
+        |c: [i64; 3]| g.contains(c).then(|| g.index(c.map(|x| x as usize))).filter(|&i| !scene.is_solid(i));
+    let Some(start_idx) = free_cell(start) else {
+        means.fill(worst_kj as f32);
+        return 0;
+    };
     let d = ACTION_OFFSETS[a];
     let mut cell = start;
-    let mut from = scene.cells[g.index(start.map(|x| x as usize))].wind;
+    let mut from = scene.cells[start_idx].wind;
     let (mut sum, mut free, mut stopped) = (0.0f64, 0usize, false);
     let mut h = 0;
     for j in 1..=horizons[horizons.len() - 1] {
         let e = if stopped {
-            worst
+            worst_kj
         } else {
             let n = [0, 1, 2].map(|i| cell[i] + i64::from(d[i]));
-            let to = g.contains(n).then(|| g.index(n.map(|x| x as usize))).filter(|&t| !scene.is_solid(t));
-            match to.map(|t| (t, model.move_cost(a, from, scene.cells[t].wind))) {
+            match free_cell(n).map(|t| (t, model.move_cost(a, from, scene.cells[t].wind))) {
                 Some((t, c)) if model.allows(&c) => {
                     free += 1;
                     cell = n;
@@ -477,7 +477,7 @@ fn repeat_move(
                 }
                 _ => {
                     stopped = true;
-                    worst
+                    worst_kj
                 }
             }
         };
